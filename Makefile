@@ -1,0 +1,136 @@
+# Makefile - sisr: libsisr.a, the sisrz/unsisrz command line, tests and tools (GNU make).
+#
+#   make              libsisr.a sisrz unsisrz   (installs missing Debian packages first, as root)
+#   make test         everything, then tests/run.sh (V=1 shows all test output)
+#   make demo         round trip of corpus/bvh/*.bvh, or DEMO=path.bvh, with an error table
+#   make check-decoder  the decoder alone (library minus *_enc.c) must link
+#   make corpus       regenerate corpus/bvh with tools/gen_clips
+#   make install PREFIX=/usr/local DESTDIR=    make uninstall    make clean
+# Settings live in config.mk.  CI=true (or WERROR=1) adds -Werror.
+
+include config.mk
+
+# Library and CLI sources are picked up by wildcard: a new file is built without editing here.
+LIB_SRC := $(sort $(wildcard format/*.c codec/*.c))
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
+# The decoder-only library: every library file except the encoder-only parts (*_enc.c).
+DEC_OBJ := $(filter-out %_enc.o,$(LIB_OBJ))
+CLI_SRC := $(sort $(wildcard cli/*.c))
+CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/%.o)
+
+DEPS_STAMP := $(BUILD)/.deps-ok
+
+# pkg-config is asked once, on first use (in a recipe, i.e. after tools/deps.sh has run).
+PKG_CFLAGS = $(eval PKG_CFLAGS := $$(shell $(PKG_CONFIG) --cflags $(PKGS)))$(PKG_CFLAGS)
+PKG_LIBS = $(eval PKG_LIBS := $$(shell $(PKG_CONFIG) --libs $(PKGS)))$(PKG_LIBS)
+
+BASE_CFLAGS = $(CSTD) $(OPT) $(WARN) $(WERROR_FLAG) $(FP)
+ALL_CFLAGS = $(BASE_CFLAGS) $(INCS) $(PKG_CFLAGS) $(CPPFLAGS) $(CFLAGS)
+ALL_LIBS = $(LDFLAGS) $(PKG_LIBS) -lm $(LDLIBS)
+
+VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include/sisr.h)
+
+.SUFFIXES:
+.DELETE_ON_ERROR:
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env
+
+all: libsisr.a sisrz unsisrz
+
+deps: $(DEPS_STAMP)
+$(DEPS_STAMP): tools/deps.sh
+	@sh tools/deps.sh $@
+
+$(BUILD)/%.o: %.c | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+libsisr.a: $(LIB_OBJ)
+	@rm -f $@
+	$(AR) $(ARFLAGS) $@ $^
+
+sisrz: $(CLI_OBJ) libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(CLI_OBJ) libsisr.a $(ALL_LIBS)
+
+# One binary: it picks its behaviour from argv[0].
+unsisrz: sisrz
+	ln -sf sisrz $@
+
+# ---------------------------------------------------------------- decoder without encoder
+
+check-decoder: $(BUILD)/decoder_only
+	@echo "check-decoder: $(BUILD)/decoder_only links against $(words $(DEC_OBJ)) of \
+	$(words $(LIB_OBJ)) library objects (left out: $(or $(notdir $(filter %_enc.o,$(LIB_OBJ))),none))"
+
+$(BUILD)/libsisr_dec.a: $(DEC_OBJ)
+	@rm -f $@
+	$(AR) $(ARFLAGS) $@ $^
+
+$(BUILD)/decoder_only: $(BUILD)/tests/decoder_only.o $(BUILD)/libsisr_dec.a
+	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libsisr_dec.a $(ALL_LIBS)
+
+# ---------------------------------------------------------------- standalone tools
+# Neither uses the library (bvhcmp is the independent checker), nor the packages.
+
+$(BUILD)/bvhcmp: tests/bvhcmp.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(DEPFLAGS) -o $@ $< $(LDFLAGS) -lm
+
+$(BUILD)/gen_clips: tools/gen_clips.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(DEPFLAGS) -o $@ $< $(LDFLAGS) -lm
+
+corpus: $(BUILD)/gen_clips
+	$(BUILD)/gen_clips corpus/bvh
+
+# ---------------------------------------------------------------- tests and demo
+
+# What tests/run.sh needs to build tests/unit/test_*.c (also printed by `make -s test-env`).
+TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS)' \
+	SISR_LDLIBS='libsisr.a $(ALL_LIBS)' SISR_BUILD='$(BUILD)' \
+	SISR_DECODER_ONLY='$(BUILD)/decoder_only'
+
+test: all check-decoder $(BUILD)/bvhcmp
+	@$(TEST_ENV) V='$(V)' bash tests/run.sh
+
+test-env: | $(DEPS_STAMP)
+	@echo "export $(TEST_ENV)"
+
+demo: all $(BUILD)/bvhcmp
+	@BVHCMP='$(BUILD)/bvhcmp' bash tools/demo.sh $(DEMO)
+
+# ---------------------------------------------------------------- install
+
+$(BUILD)/sisr.pc: sisr.pc.in include/sisr.h
+	@mkdir -p $(@D)
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
+	    -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' -e 's|@VERSION@|$(VERSION)|g' \
+	    -e 's|@PKGS@|$(PKGS)|g' sisr.pc.in > $@
+
+# The .pc embeds PREFIX: regenerate it on every install.
+.PHONY: $(BUILD)/sisr.pc
+
+install: all $(BUILD)/sisr.pc
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR) \
+	    $(DESTDIR)$(PKGCONFIGDIR) $(DESTDIR)$(MANDIR)/man1
+	$(INSTALL) -m 755 sisrz $(DESTDIR)$(BINDIR)/sisrz
+	ln -sf sisrz $(DESTDIR)$(BINDIR)/unsisrz
+	$(INSTALL) -m 644 libsisr.a $(DESTDIR)$(LIBDIR)/libsisr.a
+	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
+	$(INSTALL) -m 644 $(BUILD)/sisr.pc $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc
+	@if [ -f cli/sisrz.1 ]; then \
+	    echo "$(INSTALL) -m 644 cli/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1"; \
+	    $(INSTALL) -m 644 cli/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1 && \
+	    echo '.so man1/sisrz.1' > $(DESTDIR)$(MANDIR)/man1/unsisrz.1; \
+	else echo "install: cli/sisrz.1 not found, no man page installed"; fi
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz \
+	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(INCLUDEDIR)/sisr.h \
+	    $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc \
+	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
+
+clean:
+	rm -rf $(BUILD) libsisr.a sisrz unsisrz
+
+-include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(BUILD)/tests/decoder_only.d \
+	$(BUILD)/bvhcmp.d $(BUILD)/gen_clips.d

@@ -1,0 +1,117 @@
+/*
+ * list.c - sisrz -l (see list.h).
+ *
+ *   frames joints channels    fps duration  original compressed   ratio mode                    name
+ *      120      3       15 120.00     1.00     12345       2345   5.26:1 max 0.1 deg, 0.05 units clip.sisr
+ *
+ * -lv adds, under each line, what the header says beyond the table: frame time as written,
+ * End Sites, blocks, checksum, the bounds and the stored original name.
+ */
+#include "list.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "msg.h"
+#include "progress.h"
+
+static unsigned listed;
+static uint64_t tot_frames, tot_orig, tot_comp;
+static double tot_duration;
+
+static void header(void)
+{
+    printf("%8s %6s %8s %8s %10s %12s %12s %9s  %-26s %s\n", "frames", "joints", "channels", "fps",
+           "duration", "original", "compressed", "ratio", "mode", "name");
+}
+
+static void ratio_text(char *buf, size_t size, uint64_t orig, uint64_t comp)
+{
+    if (comp > 0)
+        snprintf(buf, size, "%.2f:1", (double)orig / (double)comp);
+    else
+        snprintf(buf, size, "-");
+}
+
+void list_file(const cli_options *opt, sisrz_in *in)
+{
+    sisr_dctx *dctx = sisr_dctx_create();
+    sisr_info info;
+    char fps[32], dur[32], ratio[32], mode[96];
+    double duration;
+    int rc;
+
+    if (!dctx) {
+        msg_error("%s: %s", in->name, sisr_error_name(SISR_E_NOMEM));
+        return;
+    }
+    if (opt->have_memlimit)
+        sisr_dctx_set_memlimit(dctx, opt->memlimit);
+    sisr_dctx_set_callbacks(dctx, msg_lib_callback, NULL, (void *)in->name);
+    memset(&info, 0, sizeof info);
+    rc = sisr_get_info(dctx, in->fp, &info);
+    if (rc != SISR_OK) {
+        msg_lib_error(in->name, rc, sisr_dctx_message(dctx), 0);
+        sisr_dctx_free(dctx);
+        return;
+    }
+    if (info.compressed_size == 0 && in->path && S_ISREG(in->st.st_mode))
+        info.compressed_size = (uint64_t)in->st.st_size;
+
+    if (info.frame_time > 0 && isfinite(info.frame_time)) {
+        snprintf(fps, sizeof fps, "%.2f", 1.0 / info.frame_time);
+        duration = (double)info.frames * info.frame_time;
+        snprintf(dur, sizeof dur, "%.2f", duration);
+    } else {
+        snprintf(fps, sizeof fps, "-");
+        snprintf(dur, sizeof dur, "-");
+        duration = 0;
+    }
+    ratio_text(ratio, sizeof ratio, info.original_size, info.compressed_size);
+    if (info.lossless)
+        snprintf(mode, sizeof mode, "lossless");
+    else
+        snprintf(mode, sizeof mode, "max %g deg, %g units", info.max_error, info.max_pos_error);
+
+    if (listed == 0)
+        header();
+    printf("%8llu %6u %8u %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)info.frames,
+           info.joints, info.channels, fps, dur, (unsigned long long)info.original_size,
+           (unsigned long long)info.compressed_size, ratio, mode, in->name);
+    if (opt->verbose) {
+        printf("    format version:  %u\n", info.format_version);
+        printf("    original name:   %s\n", info.original_name && *info.original_name ?
+               info.original_name : "(none)");
+        printf("    frame time:      %s s\n", info.frame_time_text ? info.frame_time_text : "");
+        printf("    end sites:       %u\n", info.end_sites);
+        printf("    blocks:          %u\n", info.blocks);
+        printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info.checksum);
+        if (info.lossless)
+            printf("    bounds:          none (lossless)\n");
+        else
+            printf("    bounds:          rotation %g deg, position %g units\n", info.max_error,
+                   info.max_pos_error);
+    }
+    listed++;
+    tot_frames += info.frames;
+    tot_orig += info.original_size;
+    tot_comp += info.compressed_size;
+    tot_duration += duration;
+    sisr_dctx_free(dctx);
+}
+
+void list_finish(const cli_options *opt)
+{
+    char dur[32], ratio[32], files[32];
+
+    (void)opt;
+    if (listed < 2)
+        return;
+    snprintf(dur, sizeof dur, "%.2f", tot_duration);
+    ratio_text(ratio, sizeof ratio, tot_orig, tot_comp);
+    snprintf(files, sizeof files, "(%u files)", listed);
+    printf("%8llu %6s %8s %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)tot_frames, "",
+           "", "", dur, (unsigned long long)tot_orig, (unsigned long long)tot_comp, ratio, files,
+           "(total)");
+}

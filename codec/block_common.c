@@ -1,0 +1,95 @@
+/* block_common.c - what block_enc.c and block_dec.c share: models, branch units, rendering. */
+#include "block.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "container.h"
+
+void block_models_init(block_models *m)
+{
+    ic_model_init(&m->res[0][0][0], CLS_N * PRED_CTX_LEVELS * IC_BUCKETS);
+    ic_model_init(&m->konst, 1);
+    ic_model_init(&m->brk, 1);
+    ic_model_init(&m->xdelta, 1);
+    ic_model_init(&m->vlen, 1);
+    ic_model_init(&m->seplen, 1);
+    rc_probs_init(m->mode, PRED_MODES);
+    rc_probs_init(m->br_changed, 2);
+    rc_probs_init(m->br_flip, 2);
+    rc_probs_init(m->style_same, 2);
+    rc_probs_init(m->style_tree, 1 << TOKEN_STYLE_BITS);
+    rc_probs_init(m->vbyte, 256);
+    rc_probs_init(m->sepbyte, 256);
+    rc_probs_init(m->sep_same, 2);
+    rc_probs_init(m->negzero, 2);
+}
+
+void block_text_free(block_text *t)
+{
+    free(t->text);
+    t->text = NULL;
+    t->len = t->cap = 0;
+}
+
+int block_text_reserve(block_text *t, size_t extra)
+{
+    if (extra <= t->cap - t->len) return 0;
+    size_t cap = t->cap ? t->cap : 4096;
+    while (cap - t->len < extra) {
+        if (cap > SIZE_MAX / 2) return -1;
+        cap *= 2;
+    }
+    char *n = realloc(t->text, cap);
+    if (!n) return -1;
+    t->text = n;
+    t->cap = cap;
+    return 0;
+}
+
+/* Units of branch tracking: a triple (3 channels) or a lone rotation channel. unit_first[u]
+ * is the first channel, unit_size[u] 3 or 1; the other channels of a triple are found by
+ * their `triple` field.  Returns the number of units. */
+int branch_units(const clip_desc *clip, int *unit_first, int *unit_size)
+{
+    int n = 0;
+    for (int c = 0; c < clip->nchannels; c++) {
+        int role = clip->ch[c].role;
+        if (role == SISR_ROLE_ANGLE || role == SISR_ROLE_TRIPLE_1) {
+            unit_first[n] = c;
+            unit_size[n] = role == SISR_ROLE_ANGLE ? 1 : 3;
+            n++;
+        }
+    }
+    return n;
+}
+
+static const double P10D[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+
+void block_render_lossy(const clip_desc *clip, const int64_t *q, const block_branch *br,
+                        size_t n, block_text *out)
+{
+    int C = clip->nchannels;
+    int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
+    unsigned char *dec = malloc((size_t)(C ? C : 1));
+    if (!mm || !dec || block_text_reserve(out, n * bvh_frame_bound(C))) {
+        free(mm);
+        free(dec);
+        out->len = SIZE_MAX; /* signals out of memory to the caller */
+        return;
+    }
+    for (int c = 0; c < C; c++) dec[c] = clip->ch[c].out_dec;
+    for (size_t t = 0; t < n; t++) {
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            double v = (double)q[i] * clip->ch[c].step;
+            double o = br->sigma[i] * v + 180.0 * br->a[i];
+            double s = o * P10D[dec[c]];
+            mm[c] = (int64_t)llround(s);
+        }
+        out->len += bvh_format_frame(out->text + out->len, mm, dec, C, clip->crlf);
+    }
+    free(mm);
+    free(dec);
+}

@@ -1,0 +1,263 @@
+/* block_enc.c - encoder of one block (see block.h for the pipeline). */
+#include "block.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "branch.h"
+#include "container.h"
+#include "sisr.h"
+
+/* Per-channel scratch, reused across the channels of a block. */
+typedef struct {
+    int64_t *m;     /* grid integers */
+    double *v;      /* their values */
+    int *x;         /* lossless: decimal exponents */
+    unsigned *style;
+    uint32_t *idx;
+    uint8_t *lvl;
+} scratch;
+
+static void scratch_free(scratch *s)
+{
+    free(s->m); free(s->v); free(s->x); free(s->style); free(s->idx); free(s->lvl);
+}
+
+static int scratch_alloc(scratch *s, size_t n)
+{
+    size_t k = n ? n : 1;
+    s->m = malloc(k * sizeof *s->m);
+    s->v = malloc(k * sizeof *s->v);
+    s->x = malloc(k * sizeof *s->x);
+    s->style = malloc(k * sizeof *s->style);
+    s->idx = malloc(k * sizeof *s->idx);
+    s->lvl = malloc(k);
+    return (s->m && s->v && s->x && s->style && s->idx && s->lvl) ? 0 : -1;
+}
+
+static int kind_class(const clip_channel *ch) { return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS; }
+
+/* Grid integer of the prediction p for sample t. */
+static int64_t predicted(const scratch *s, int lossless, double step, double p, size_t t)
+{
+    return pred_round(lossless ? token_scale(p, s->x[t]) : p / step);
+}
+
+/* Estimated bits of a channel under `mode` (samples with skip[t] set are not coded). */
+static uint64_t mode_cost(scratch *s, int mode, size_t n, int lossless, double step,
+                          const unsigned *style)
+{
+    pred_order(mode, n, s->idx, s->lvl);
+    uint64_t bits = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = s->idx[k];
+        if (style && style[t] == TOKEN_VERBATIM) continue;
+        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
+        bits += ic_cost_estimate(s->m[t] - predicted(s, lossless, step, p, t));
+    }
+    return bits;
+}
+
+static int choose_mode(scratch *s, size_t n, int lossless, double step, const unsigned *style)
+{
+    int best = PRED_ORDER2;
+    uint64_t best_bits = UINT64_MAX;
+    for (int mode = PRED_ORDER2; mode < PRED_MODES; mode++) {
+        if (mode >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(mode)) >= n) break;
+        uint64_t b = mode_cost(s, mode, n, lossless, step, style);
+        if (b < best_bits) {
+            best_bits = b;
+            best = mode;
+        }
+    }
+    return best;
+}
+
+static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_t n,
+                        int lossless, double step, int cls, const unsigned *style)
+{
+    pred_order(mode, n, s->idx, s->lvl);
+    int bucket = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = s->idx[k];
+        int c = cls;
+        if (style) {
+            if (style[t] == TOKEN_VERBATIM) continue;
+            if (style[t] & TOK_SCI) c = CLS_SCI;
+        }
+        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
+        int64_t r = s->m[t] - predicted(s, lossless, step, p, t);
+        ic_encode(e, &md->res[c][s->lvl[k]][bucket], r);
+        bucket = ic_bucket(r);
+    }
+}
+
+static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, const double *orig,
+                        const double *cont, const block_branch *br, size_t n, scratch *s,
+                        int64_t *q)
+{
+    int C = clip->nchannels;
+    for (int c = 0; c < C; c++) {
+        const clip_channel *ch = &clip->ch[c];
+        int allsame = 1;
+        for (size_t t = 0; t < n; t++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            double g = cont[i] / ch->step;
+            if (!(fabs(g) < 4.0e15) || !(fabs(orig[i]) < 1e9)) return SISR_E_LIMIT;
+            s->m[t] = (int64_t)llround(g);
+            s->v[t] = (double)s->m[t] * ch->step;
+            q[i] = s->m[t];
+            if (s->m[t] != s->m[0]) allsame = 0;
+        }
+        /* Self-check of the guarantee, on exactly what the decoder will write. */
+        double scale = pow(10.0, ch->out_dec);
+        for (size_t t = 0; t < n; t++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            double o = br->sigma[i] * s->v[t] + 180.0 * br->a[i];
+            double written = (double)llround(o * scale) / scale;
+            if (!(fabs(written - orig[i]) <= ch->bound)) return SISR_E_GENERIC;
+        }
+        int mode = allsame ? PRED_CONST : choose_mode(s, n, 0, ch->step, NULL);
+        rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+        if (mode == PRED_CONST) ic_encode(e, &md->konst, s->m[0]);
+        else code_values(e, md, s, mode, n, 0, ch->step, kind_class(ch), NULL);
+    }
+    return SISR_OK;
+}
+
+/* Lossless: every token as (m, x, style) on the continuous branch, or verbatim. */
+static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
+                           const bvh_block_text *txt, const block_branch *br, size_t n,
+                           scratch *s)
+{
+    int C = clip->nchannels;
+    for (int c = 0; c < C; c++) {
+        for (size_t t = 0; t < n; t++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            const char *tok = txt->text + txt->tok_off[i];
+            size_t len = txt->tok_len[i];
+            int64_t m;
+            int x;
+            unsigned st;
+            int ok = token_parse(tok, len, &m, &x, &st);
+            int32_t a = br->a[i];
+            if (ok && a != 0) {
+                /* m_c = sigma * (m - 180 a 10^-x), exactly, or verbatim. */
+                int64_t p = token_pow10i(-x), off;
+                if (x > 0 || p == 0 || __builtin_mul_overflow((int64_t)180 * a, p, &off) ||
+                    __builtin_sub_overflow(m, off, &m))
+                    ok = 0;
+            }
+            if (ok && br->sigma[i] < 0) m = -m;
+            if (ok && (m > INT64_C(1000000000000000000) || m < -INT64_C(1000000000000000000)))
+                ok = 0;
+            if (ok) {
+                s->m[t] = m;
+                s->x[t] = x;
+                s->style[t] = st;
+                s->v[t] = token_value(m, x);
+            } else {
+                if (len > TOKEN_VERBATIM_MAX) return SISR_E_LIMIT;
+                s->m[t] = 0;
+                s->x[t] = 0;
+                s->style[t] = TOKEN_VERBATIM;
+                s->v[t] = br->sigma[i] * (token_verbatim_value(tok, len) - 180.0 * a);
+            }
+        }
+        int mode = choose_mode(s, n, 1, 1.0, s->style);
+        rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+        int xref = 0;
+        for (size_t t = 0; t < n; t++) {
+            if (t > 0) {
+                int same = s->style[t] == s->style[t - 1];
+                rc_enc_bit(e, &md->style_same[0], (unsigned)!same);
+                if (!same) rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
+            } else {
+                rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
+            }
+            if (s->style[t] == TOKEN_VERBATIM) {
+                size_t i = t * (size_t)C + (size_t)c;
+                const unsigned char *tok = (const unsigned char *)txt->text + txt->tok_off[i];
+                ic_encode(e, &md->vlen, txt->tok_len[i]);
+                for (size_t b = 0; b < txt->tok_len[i]; b++) rc_enc_tree(e, md->vbyte, 8, tok[b]);
+            } else {
+                ic_encode(e, &md->xdelta, s->x[t] - xref);
+                xref = s->x[t];
+            }
+        }
+        code_values(e, md, s, mode, n, 1, 1.0, kind_class(&clip->ch[c]), s->style);
+    }
+    /* Whitespace before every token, in text order, mostly "same as the one above". */
+    size_t prev_end = 0;
+    for (size_t t = 0; t < n; t++) {
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            size_t start = prev_end, len = txt->tok_off[i] - prev_end;
+            prev_end = txt->tok_off[i] + txt->tok_len[i];
+            size_t r = t > 0 ? i - (size_t)C : (c > 0 ? i - 1 : SIZE_MAX);
+            if (r != SIZE_MAX) {
+                size_t rend = txt->tok_off[r];
+                size_t rstart = r == 0 ? 0 : txt->tok_off[r - 1] + txt->tok_len[r - 1];
+                int same = rend - rstart == len &&
+                           memcmp(txt->text + rstart, txt->text + start, len) == 0;
+                rc_enc_bit(e, &md->sep_same[c == 0], (unsigned)!same);
+                if (same) continue;
+            }
+            ic_encode(e, &md->seplen, (int64_t)len);
+            for (size_t b = 0; b < len; b++)
+                rc_enc_tree(e, md->sepbyte, 8, (unsigned char)txt->text[start + b]);
+        }
+    }
+    return SISR_OK;
+}
+
+int block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
+                 size_t n, uint64_t first_frame, sisr_buf *payload, block_text *out)
+{
+    int C = clip->nchannels;
+    size_t N = n * (size_t)C;
+    double *cont = malloc((N ? N : 1) * sizeof *cont);
+    int64_t *q = malloc((N ? N : 1) * sizeof *q);
+    block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
+    block_models *md = malloc(sizeof *md);
+    scratch s = {0};
+    rc_enc e;
+    rc_enc_init(&e);
+    int rc = SISR_E_NOMEM;
+    if (!cont || !q || !br.a || !br.sigma || !md || scratch_alloc(&s, n)) goto done;
+    rc = branch_choose(clip, values, n, &br, cont);
+    if (rc) goto done;
+    block_models_init(md);
+    sisr_buf_varint(payload, first_frame);
+    sisr_buf_varint(payload, n);
+    branch_encode(&e, md, clip, &br, n);
+    if (clip->lossless) {
+        rc = encode_lossless(&e, md, clip, txt, &br, n, &s);
+        if (rc == SISR_OK && block_text_reserve(out, txt->text_len) == 0) {
+            memcpy(out->text + out->len, txt->text, txt->text_len);
+            out->len += txt->text_len;
+        } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
+    } else {
+        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, q);
+        if (rc == SISR_OK) {
+            size_t before = out->len;
+            block_render_lossy(clip, q, &br, n, out);
+            if (out->len == SIZE_MAX) { out->len = before; rc = SISR_E_NOMEM; }
+        }
+    }
+    if (rc) goto done;
+    rc_enc_finish(&e);
+    if (e.oom) { rc = SISR_E_NOMEM; goto done; }
+    sisr_buf_put(payload, e.buf, e.len);
+    rc = payload->oom ? SISR_E_NOMEM : SISR_OK;
+done:
+    rc_enc_free(&e);
+    scratch_free(&s);
+    free(md);
+    free(cont);
+    free(q);
+    free(br.a);
+    free(br.sigma);
+    return rc;
+}

@@ -1,0 +1,245 @@
+/* clip.c - CLIP and CLIP_END payloads (see clip.h and SPEC.md). */
+#include "clip.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h>
+
+#include "container.h"
+#include "sisr.h"
+
+void clip_info_free(clip_info *ci)
+{
+    free(ci->name);
+    free(ci->frame_time_text);
+    free(ci->desc.ch);
+    free(ci->prefix);
+    memset(ci, 0, sizeof *ci);
+}
+
+int clip_info_write(const clip_info *ci, sisr_buf *b)
+{
+    sisr_buf_le64(b, ci->frames);
+    sisr_buf_u8(b, ci->flags);
+    sisr_buf_u8(b, ci->method);
+    sisr_buf_varint(b, ci->block_frames);
+    sisr_buf_bytes(b, ci->name, strlen(ci->name));
+    sisr_buf_bytes(b, ci->frame_time_text, strlen(ci->frame_time_text));
+    sisr_buf_varint(b, ci->njoints);
+    sisr_buf_varint(b, ci->nend_sites);
+    sisr_buf_f64(b, ci->max_error);
+    sisr_buf_f64(b, ci->max_pos_error);
+    sisr_buf_varint(b, (uint64_t)ci->desc.nchannels);
+    for (int c = 0; c < ci->desc.nchannels; c++) {
+        const clip_channel *ch = &ci->desc.ch[c];
+        sisr_buf_u8(b, ch->kind);
+        sisr_buf_u8(b, ch->role);
+        sisr_buf_varint(b, (uint64_t)ch->triple);
+        sisr_buf_u8(b, ch->out_dec);
+        sisr_buf_f64(b, ch->bound);
+        sisr_buf_f64(b, ch->step);
+    }
+    sisr_buf_varint(b, ci->prefix_len);
+    sisr_buf_varint(b, ci->skeleton_off);
+    sisr_buf_varint(b, ci->skeleton_len);
+    size_t cap = ZSTD_compressBound(ci->prefix_len);
+    void *z = malloc(cap ? cap : 1);
+    if (!z) return SISR_E_NOMEM;
+    size_t zn = ZSTD_compress(z, cap, ci->prefix, ci->prefix_len, 19);
+    if (ZSTD_isError(zn)) { free(z); return SISR_E_GENERIC; }
+    sisr_buf_bytes(b, z, zn);
+    free(z);
+    return b->oom ? SISR_E_NOMEM : SISR_OK;
+}
+
+static char *dup_bytes(const unsigned char *p, size_t n)
+{
+    char *s = malloc(n + 1);
+    if (s) {
+        if (n) memcpy(s, p, n);
+        s[n] = 0;
+    }
+    return s;
+}
+
+/* The branch units must be well formed: every TRIPLE_1 has exactly one TRIPLE_2 and one
+ * TRIPLE_3 naming it, and triples only hold rotation channels. */
+static int check_roles(const clip_desc *d)
+{
+    int C = d->nchannels;
+    int *cnt = calloc((size_t)C * 2 + 2, sizeof(int));
+    if (!cnt) return SISR_E_NOMEM;
+    int ok = 1;
+    for (int c = 0; c < C && ok; c++) {
+        const clip_channel *ch = &d->ch[c];
+        if (ch->role == SISR_ROLE_POSITION || ch->role == SISR_ROLE_ANGLE) {
+            if (ch->triple != c) ok = 0;
+            if (ch->role == SISR_ROLE_ANGLE && !BVH_IS_ROT(ch->kind)) ok = 0;
+            continue;
+        }
+        if (!BVH_IS_ROT(ch->kind)) { ok = 0; break; }
+        int t = ch->triple;
+        if (t < 0 || t >= C || d->ch[t].role != SISR_ROLE_TRIPLE_1) { ok = 0; break; }
+        if (ch->role == SISR_ROLE_TRIPLE_1 && t != c) ok = 0;
+        if (ch->role == SISR_ROLE_TRIPLE_2) cnt[2 * t]++;
+        if (ch->role == SISR_ROLE_TRIPLE_3) cnt[2 * t + 1]++;
+    }
+    for (int c = 0; c < C && ok; c++)
+        if (d->ch[c].role == SISR_ROLE_TRIPLE_1 && (cnt[2 * c] != 1 || cnt[2 * c + 1] != 1)) ok = 0;
+    free(cnt);
+    return ok ? SISR_OK : SISR_E_CORRUPT;
+}
+
+int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
+{
+    memset(ci, 0, sizeof *ci);
+    sisr_rd r;
+    sisr_rd_init(&r, p, len);
+    ci->frames = sisr_rd_le64(&r);
+    ci->flags = sisr_rd_u8(&r);
+    ci->method = sisr_rd_u8(&r);
+    uint64_t bf = sisr_rd_varint(&r);
+    size_t n;
+    const unsigned char *s = sisr_rd_bytes(&r, &n, SISR_LIMIT_NAME);
+    if (!r.err) ci->name = dup_bytes(s, n);
+    s = sisr_rd_bytes(&r, &n, 1024);
+    if (!r.err) ci->frame_time_text = dup_bytes(s, n);
+    uint64_t nj = sisr_rd_varint(&r), ne = sisr_rd_varint(&r);
+    ci->max_error = sisr_rd_f64(&r);
+    ci->max_pos_error = sisr_rd_f64(&r);
+    uint64_t C = sisr_rd_varint(&r);
+    if (r.err) return SISR_E_CORRUPT;
+    if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
+    if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if (ci->method > SISR_METHOD_PREDICTIVE) return SISR_E_UNSUPPORTED;
+    if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
+        nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || C * 22 > sisr_rd_left(&r))
+        return SISR_E_CORRUPT;
+    ci->block_frames = (uint32_t)bf;
+    ci->njoints = (unsigned)nj;
+    ci->nend_sites = (unsigned)ne;
+    ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
+    ci->desc.crlf = !!(ci->flags & SISR_CLIP_F_CRLF);
+    ci->desc.nchannels = (int)C;
+    ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
+    if (!ci->desc.ch) return SISR_E_NOMEM;
+    for (uint64_t c = 0; c < C; c++) {
+        clip_channel *ch = &ci->desc.ch[c];
+        ch->kind = (unsigned char)sisr_rd_u8(&r);
+        ch->role = (unsigned char)sisr_rd_u8(&r);
+        uint64_t t = sisr_rd_varint(&r);
+        ch->out_dec = (unsigned char)sisr_rd_u8(&r);
+        ch->bound = sisr_rd_f64(&r);
+        ch->step = sisr_rd_f64(&r);
+        if (r.err || ch->kind > BVH_ZROT || ch->role > SISR_ROLE_TRIPLE_3 || t >= C ||
+            ch->out_dec > 9)
+            return SISR_E_CORRUPT;
+        if (!ci->desc.lossless && !(ch->step > 0 && ch->step < 1e9 && ch->bound > 0 && isfinite(ch->bound)))
+            return SISR_E_CORRUPT;
+        ch->triple = (int)t;
+    }
+    int rc = check_roles(&ci->desc);
+    if (rc) return rc;
+    uint64_t plen = sisr_rd_varint(&r), soff = sisr_rd_varint(&r), slen = sisr_rd_varint(&r);
+    const unsigned char *z = sisr_rd_bytes(&r, &n, len);
+    if (r.err || sisr_rd_left(&r) != 0) return SISR_E_CORRUPT;
+    if (plen > BVH_MAX_HEADER || soff > plen || slen > plen - soff) return SISR_E_CORRUPT;
+    if (plen > memlimit) return SISR_E_MEMLIMIT;
+    unsigned long long fsz = ZSTD_getFrameContentSize(z, n);
+    if (fsz != plen) return SISR_E_CORRUPT;
+    ci->prefix = malloc(plen ? plen : 1);
+    if (!ci->prefix) return SISR_E_NOMEM;
+    size_t got = ZSTD_decompress(ci->prefix, plen, z, n);
+    if (ZSTD_isError(got) || got != plen) return SISR_E_CORRUPT;
+    ci->prefix_len = plen;
+    ci->skeleton_off = soff;
+    ci->skeleton_len = slen;
+    return SISR_OK;
+}
+
+void clip_end_free(clip_end *ce)
+{
+    free(ce->blocks);
+    free(ce->tail);
+    memset(ce, 0, sizeof *ce);
+}
+
+int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc)
+{
+    if (ce->nblocks == ce->cap) {
+        size_t cap = ce->cap ? ce->cap * 2 : 64;
+        index_entry *b = realloc(ce->blocks, cap * sizeof *b);
+        if (!b) return SISR_E_NOMEM;
+        ce->blocks = b;
+        ce->cap = cap;
+    }
+    ce->blocks[ce->nblocks++] = (index_entry){first, n, offset, crc};
+    return SISR_OK;
+}
+
+int clip_end_write(const clip_end *ce, sisr_buf *b)
+{
+    sisr_buf_varint(b, ce->nblocks);
+    uint64_t prev_off = 0;
+    for (size_t i = 0; i < ce->nblocks; i++) {
+        sisr_buf_varint(b, ce->blocks[i].nframes);
+        sisr_buf_varint(b, ce->blocks[i].offset - prev_off);
+        sisr_buf_le32(b, ce->blocks[i].text_crc);
+        prev_off = ce->blocks[i].offset;
+    }
+    sisr_buf_varint(b, ce->frames);
+    sisr_buf_varint(b, ce->original_size);
+    sisr_buf_varint(b, ce->output_size);
+    sisr_buf_le32(b, ce->header_crc);
+    sisr_buf_le32(b, ce->motion_crc);
+    sisr_buf_bytes(b, ce->tail, ce->tail_len);
+    return b->oom ? SISR_E_NOMEM : SISR_OK;
+}
+
+int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit)
+{
+    memset(ce, 0, sizeof *ce);
+    sisr_rd r;
+    sisr_rd_init(&r, p, len);
+    uint64_t nb = sisr_rd_varint(&r);
+    if (r.err || nb > sisr_rd_left(&r) / 6) return SISR_E_CORRUPT;
+    if (nb * sizeof(index_entry) > memlimit) return SISR_E_MEMLIMIT;
+    uint64_t first = 0, off = 0;
+    for (uint64_t i = 0; i < nb; i++) {
+        uint64_t n = sisr_rd_varint(&r), d = sisr_rd_varint(&r);
+        uint32_t crc = sisr_rd_le32(&r);
+        if (r.err || n == 0 || n > SISR_LIMIT_BLOCK_FRAMES || d == 0 || off + d < off) return SISR_E_CORRUPT;
+        off += d;
+        int rc = clip_end_add(ce, first, n, off, crc);
+        if (rc) return rc;
+        first += n;
+    }
+    ce->frames = sisr_rd_varint(&r);
+    ce->original_size = sisr_rd_varint(&r);
+    ce->output_size = sisr_rd_varint(&r);
+    ce->header_crc = sisr_rd_le32(&r);
+    ce->motion_crc = sisr_rd_le32(&r);
+    size_t tl;
+    const unsigned char *t = sisr_rd_bytes(&r, &tl, len);
+    if (r.err || sisr_rd_left(&r) != 0 || ce->frames != first) return SISR_E_CORRUPT;
+    ce->tail = dup_bytes(t, tl);
+    if (!ce->tail) return SISR_E_NOMEM;
+    ce->tail_len = tl;
+    return SISR_OK;
+}
+
+int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
+{
+    const char *eol = ci->desc.crlf ? "\r\n" : "\n";
+    size_t need = ci->skeleton_len + strlen(ci->frame_time_text) + 80;
+    if (block_text_reserve(out, need)) return SISR_E_NOMEM;
+    memcpy(out->text + out->len, ci->prefix + ci->skeleton_off, ci->skeleton_len);
+    out->len += ci->skeleton_len;
+    int k = snprintf(out->text + out->len, out->cap - out->len, "MOTION%sFrames: %llu%sFrame Time: %s%s",
+                     eol, (unsigned long long)frames, eol, ci->frame_time_text, eol);
+    if (k < 0) return SISR_E_GENERIC;
+    out->len += (size_t)k;
+    return SISR_OK;
+}

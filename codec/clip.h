@@ -1,0 +1,55 @@
+/*
+ * clip.h - the CLIP and CLIP_END sections (SPEC.md 5.1, 5.3): what a decoder needs to know
+ * about a clip before its blocks, and the index and checksums after them.
+ */
+#ifndef SISR_CLIP_H
+#define SISR_CLIP_H
+
+#include <stdint.h>
+
+#include "block.h"
+#include "bytes.h"
+
+typedef struct {
+    uint64_t frames;       /* final count if flags & SISR_CLIP_F_FRAMES_EXACT */
+    unsigned flags;
+    unsigned method;
+    uint32_t block_frames;
+    char *name;
+    char *frame_time_text;
+    unsigned njoints, nend_sites;
+    double max_error, max_pos_error; /* the user's bounds (lossy) */
+    clip_desc desc;
+    /* prefix of the original file (lossless output; holds the skeleton section) */
+    char *prefix;
+    size_t prefix_len, skeleton_off, skeleton_len;
+} clip_info;
+
+void clip_info_free(clip_info *ci);
+/* Payload of a CLIP section; the 8-byte frames field is at offset 0 so it can be patched. */
+int clip_info_write(const clip_info *ci, sisr_buf *out);
+int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit);
+
+typedef struct {
+    uint64_t first_frame, nframes, offset;
+    uint32_t text_crc;
+} index_entry;
+
+typedef struct {
+    index_entry *blocks;
+    size_t nblocks, cap;
+    uint64_t frames, original_size, output_size;
+    uint32_t header_crc, motion_crc;
+    char *tail;
+    size_t tail_len;
+} clip_end;
+
+void clip_end_free(clip_end *ce);
+int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc);
+int clip_end_write(const clip_end *ce, sisr_buf *out);
+int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit);
+
+/* The lossy header text: skeleton, MOTION, Frames: N, Frame Time: as the input spelt it. */
+int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out);
+
+#endif

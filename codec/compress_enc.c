@@ -1,0 +1,348 @@
+/*
+ * compress_enc.c - sisr_compress_stream: BVH text in, .sisr container out, front to back.
+ *
+ * The reader delivers the motion in blocks of frames; each block is coded and written at once,
+ * so memory is one block (frames x channels) whatever the clip length.  The frame count is
+ * known only at the end: it is written in CLIP_END, and patched into the CLIP section when the
+ * output is seekable (SISR_CLIP_F_FRAMES_EXACT), which lets a sequential decoder write the
+ * "Frames:" line before the motion.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "bvh.h"
+#include "clip.h"
+#include "container.h"
+#include "sisr.h"
+
+/* Presets -1..-9: max rotation error in degrees (SPEC.md "Presets"). */
+static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0};
+#define DEFAULT_LEVEL 5
+
+struct sisr_cctx_s {
+    int level;
+    double max_error, max_pos_error;
+    int lossless, method;
+    uint32_t block_frames;
+    uint64_t input_size;
+    sisr_message_fn msg;
+    sisr_progress_fn progress;
+    void *opaque;
+    char message[1024];
+};
+
+sisr_cctx *sisr_cctx_create(void)
+{
+    sisr_cctx *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->level = DEFAULT_LEVEL;
+    c->block_frames = 4096;
+    c->method = SISR_METHOD_AUTO;
+    return c;
+}
+
+void sisr_cctx_free(sisr_cctx *c) { free(c); }
+
+const char *sisr_cctx_message(const sisr_cctx *c) { return c ? c->message : ""; }
+
+void sisr_cctx_set_callbacks(sisr_cctx *c, sisr_message_fn msg, sisr_progress_fn progress,
+                             void *opaque)
+{
+    c->msg = msg;
+    c->progress = progress;
+    c->opaque = opaque;
+}
+
+static int fail(sisr_cctx *c, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(c->message, sizeof c->message, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
+{
+    switch (p) {
+    case SISR_P_LEVEL:
+        if (!(v >= 1 && v <= 9) || v != floor(v)) return fail(c, SISR_E_PARAM, "level must be 1..9");
+        c->level = (int)v;
+        c->max_error = 0;
+        return SISR_OK;
+    case SISR_P_MAX_ERROR:
+        if (!(v >= 1e-6 && v <= 90)) return fail(c, SISR_E_PARAM, "--max-error must be in [1e-6, 90] degrees");
+        c->max_error = v;
+        return SISR_OK;
+    case SISR_P_MAX_POS_ERROR:
+        if (!(v == 0 || (v >= 1e-6 && v <= 1e6)))
+            return fail(c, SISR_E_PARAM, "--max-pos-error must be 0 (automatic) or in [1e-6, 1e6]");
+        c->max_pos_error = v;
+        return SISR_OK;
+    case SISR_P_LOSSLESS:
+        c->lossless = v != 0;
+        return SISR_OK;
+    case SISR_P_BLOCK_FRAMES:
+        if (!(v >= 16 && v <= SISR_LIMIT_BLOCK_FRAMES) || v != floor(v))
+            return fail(c, SISR_E_PARAM, "--block-frames must be 16..%d", SISR_LIMIT_BLOCK_FRAMES);
+        c->block_frames = (uint32_t)v;
+        return SISR_OK;
+    case SISR_P_METHOD:
+        if (v != SISR_METHOD_AUTO && v != SISR_METHOD_PREDICTIVE)
+            return fail(c, SISR_E_PARAM, "unknown method");
+        c->method = (int)v;
+        return SISR_OK;
+    case SISR_P_INPUT_SIZE:
+        c->input_size = v > 0 ? (uint64_t)v : 0;
+        return SISR_OK;
+    }
+    return fail(c, SISR_E_PARAM, "unknown parameter %d", (int)p);
+}
+
+/* Bounding-box diagonal of the rest pose: the skeleton's size in file units. */
+static double skeleton_size(const bvh_header *h)
+{
+    double *pos = malloc(sizeof(double) * 3 * (size_t)(h->nnodes ? h->nnodes : 1));
+    if (!pos) return 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < h->nnodes; i++) {
+        const bvh_node *nd = &h->nodes[i];
+        for (int k = 0; k < 3; k++) {
+            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
+            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
+            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
+        }
+    }
+    free(pos);
+    if (h->nnodes == 0) return 0;
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return isfinite(d) ? d : 0;
+}
+
+/* Output decimals and quantiser step for a bound: the text rounding (half a unit of the last
+ * decimal) plus the grid rounding (step / 2) stay within the bound with a margin. */
+static void set_bound(clip_channel *ch, double e)
+{
+    int d = (int)ceil(-log10(e)) + 2;
+    if (d < 1) d = 1;
+    if (d > 9) d = 9;
+    double margin = pow(10.0, -d);
+    ch->out_dec = (unsigned char)d;
+    ch->bound = e;
+    ch->step = 2.0 * (e - margin);
+}
+
+static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_info *ci)
+{
+    memset(ci, 0, sizeof *ci);
+    const char *base = name ? strrchr(name, '/') : NULL;
+    base = base ? base + 1 : (name ? name : "");
+    if (!strcmp(base, "(stdin)") || !strcmp(base, "-")) base = "";
+    ci->name = strdup(base);
+    ci->frame_time_text = strdup(h->frame_time_text ? h->frame_time_text : "");
+    ci->prefix = malloc(h->prefix_len ? h->prefix_len : 1);
+    ci->desc.ch = calloc((size_t)(h->nchannels ? h->nchannels : 1), sizeof(clip_channel));
+    if (!ci->name || !ci->frame_time_text || !ci->prefix || !ci->desc.ch) return SISR_E_NOMEM;
+    memcpy(ci->prefix, h->prefix, h->prefix_len);
+    ci->prefix_len = h->prefix_len;
+    ci->skeleton_off = h->skeleton_off;
+    ci->skeleton_len = h->skeleton_len;
+    ci->frames = h->frames_declared > 0 ? (uint64_t)h->frames_declared : 0;
+    ci->block_frames = c->block_frames;
+    ci->method = (unsigned)c->method;
+    ci->njoints = (unsigned)h->njoints;
+    ci->nend_sites = (unsigned)(h->nnodes - h->njoints);
+    ci->desc.lossless = c->lossless;
+    ci->desc.crlf = h->eol_crlf;
+    ci->desc.nchannels = h->nchannels;
+    ci->flags = (c->lossless ? SISR_CLIP_F_LOSSLESS : 0) | (h->eol_crlf ? SISR_CLIP_F_CRLF : 0);
+
+    double e = c->max_error > 0 ? c->max_error : LEVEL_MAX_ERROR[c->level];
+    double ep = c->max_pos_error;
+    if (ep == 0) {
+        /* An angle error e at a bone a tenth of the skeleton long moves its end by this much:
+         * a position bound that scales with the figure, not with the file's length unit. */
+        double S = skeleton_size(h);
+        ep = (S > 0 ? S : 1.0) * 0.1 * e * (3.14159265358979323846 / 180.0);
+        if (ep < 1e-6) ep = 1e-6;
+    }
+    if (!c->lossless) {
+        ci->max_error = e;
+        ci->max_pos_error = ep;
+    }
+    for (int j = 0; j < h->nnodes; j++) {
+        const bvh_node *nd = &h->nodes[j];
+        int rot[6], nrot = 0, axes = 0;
+        for (int k = 0; k < nd->nch; k++) {
+            int ch = nd->first_channel + k;
+            ci->desc.ch[ch].kind = nd->ch[k];
+            ci->desc.ch[ch].triple = ch;
+            if (BVH_IS_ROT(nd->ch[k])) {
+                rot[nrot++] = ch;
+                axes |= 1 << BVH_AXIS(nd->ch[k]);
+                ci->desc.ch[ch].role = SISR_ROLE_ANGLE;
+            } else ci->desc.ch[ch].role = SISR_ROLE_POSITION;
+            if (!c->lossless) set_bound(&ci->desc.ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
+        }
+        if (nrot == 3 && axes == 7) /* three distinct axes: a Tait-Bryan triple */
+            for (int k = 0; k < 3; k++) {
+                ci->desc.ch[rot[k]].role = (unsigned char)(SISR_ROLE_TRIPLE_1 + k);
+                ci->desc.ch[rot[k]].triple = rot[0];
+            }
+    }
+    return SISR_OK;
+}
+
+static void warn(sisr_cctx *c, const char *fmt, ...)
+{
+    if (!c->msg) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    c->msg(c->opaque, 1, buf);
+}
+
+int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
+{
+    c->message[0] = 0;
+    const char *name = in_name ? in_name : "(stdin)";
+    bvh_reader *r = bvh_reader_create(in, name);
+    if (!r) return fail(c, SISR_E_NOMEM, "out of memory");
+    bvh_header h;
+    memset(&h, 0, sizeof h);
+    clip_info ci;
+    memset(&ci, 0, sizeof ci);
+    clip_end ce;
+    memset(&ce, 0, sizeof ce);
+    sisr_buf payload = {0}, clip_payload = {0};
+    bvh_block_text txt;
+    memset(&txt, 0, sizeof txt);
+    block_text out_text = {0};
+    double *values = NULL;
+    uint64_t pos = 0, clip_pos = 0;
+    off_t start = ftello(out);
+
+    int rc = bvh_read_header(r, &h);
+    if (rc) {
+        fail(c, rc, "%s", bvh_reader_message(r));
+        goto done;
+    }
+    rc = build_clip(c, &h, in_name, &ci);
+    if (rc) goto oom;
+    size_t nval = (size_t)c->block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
+    values = malloc(nval * sizeof *values);
+    if (!values) goto oom;
+    rc = sisr_write_file_header(out);
+    if (rc) goto io;
+    pos = SISR_FILE_HEADER_LEN;
+    rc = clip_info_write(&ci, &clip_payload);
+    if (rc) goto oom;
+    clip_pos = pos;
+    rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
+    if (rc) goto io;
+
+    uint64_t frames = 0;
+    for (;;) {
+        long got = bvh_read_frames(r, values, c->block_frames, c->lossless ? &txt : NULL);
+        if (got < 0) {
+            rc = (int)got;
+            fail(c, rc, "%s", bvh_reader_message(r));
+            goto done;
+        }
+        if (got == 0) break;
+        payload.len = 0;
+        out_text.len = 0;
+        rc = block_encode(&ci.desc, values, c->lossless ? &txt : NULL, (size_t)got, frames,
+                          &payload, &out_text);
+        if (rc == SISR_E_LIMIT) {
+            fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
+            goto done;
+        }
+        if (rc == SISR_E_GENERIC) {
+            fail(c, rc, "%s: internal error: the error bound check failed; please report", name);
+            goto done;
+        }
+        if (rc) goto oom;
+        uint32_t tcrc = sisr_crc32(0, out_text.text, out_text.len);
+        ce.motion_crc = sisr_crc32(ce.motion_crc, out_text.text, out_text.len);
+        ce.output_size += out_text.len;
+        rc = clip_end_add(&ce, frames, (uint64_t)got, pos, tcrc);
+        if (rc) goto oom;
+        rc = sisr_write_section(out, SISR_SEC_BLOCK, 0, payload.data, payload.len, &pos);
+        if (rc) goto io;
+        frames += (uint64_t)got;
+        if (c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
+            rc = fail(c, SISR_E_INTERRUPTED, "interrupted");
+            goto done;
+        }
+    }
+    if (h.frames_declared != (long long)frames)
+        warn(c, "Frames: says %lld but the file has %llu frames; the data is trusted",
+             h.frames_declared, (unsigned long long)frames);
+    ce.frames = frames;
+    ce.original_size = bvh_reader_position(r);
+    if (c->lossless) {
+        size_t tl;
+        const char *tail = bvh_reader_tail(r, &tl);
+        ce.tail = malloc(tl ? tl : 1);
+        if (!ce.tail) goto oom;
+        memcpy(ce.tail, tail, tl);
+        ce.tail_len = tl;
+        ce.motion_crc = sisr_crc32(ce.motion_crc, tail, tl);
+        ce.output_size += tl + ci.prefix_len;
+        ce.header_crc = sisr_crc32(0, ci.prefix, ci.prefix_len);
+    } else {
+        out_text.len = 0;
+        rc = clip_lossy_header(&ci, frames, &out_text);
+        if (rc) goto oom;
+        ce.header_crc = sisr_crc32(0, out_text.text, out_text.len);
+        ce.output_size += out_text.len;
+    }
+    payload.len = 0;
+    rc = clip_end_write(&ce, &payload);
+    if (rc) goto oom;
+    uint64_t clip_end_pos = pos;
+    rc = sisr_write_section(out, SISR_SEC_CLIP_END, 0, payload.data, payload.len, &pos);
+    if (rc) goto io;
+    unsigned char endp[SISR_END_PAYLOAD_LEN];
+    sisr_put_le64(endp, clip_end_pos);
+    sisr_put_le64(endp + 8, 1);
+    rc = sisr_write_section(out, SISR_SEC_END, 0, endp, sizeof endp, &pos);
+    if (rc) goto io;
+    /* Patch the final frame count into CLIP when the output can seek. */
+    if (start >= 0 && fflush(out) == 0 && fseeko(out, start + (off_t)clip_pos, SEEK_SET) == 0) {
+        sisr_put_le64(clip_payload.data, frames);
+        clip_payload.data[8] |= SISR_CLIP_F_FRAMES_EXACT;
+        rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, NULL);
+        if (rc || fseeko(out, 0, SEEK_END) != 0) goto io;
+    } else {
+        clearerr(out);
+    }
+    if (fflush(out) != 0) goto io;
+    rc = SISR_OK;
+    goto done;
+io:
+    rc = fail(c, SISR_E_IO, "write error");
+    goto done;
+oom:
+    if (rc == SISR_OK || rc == SISR_E_NOMEM) rc = fail(c, SISR_E_NOMEM, "out of memory");
+done:
+    free(values);
+    sisr_buf_free(&payload);
+    sisr_buf_free(&clip_payload);
+    bvh_block_text_free(&txt);
+    block_text_free(&out_text);
+    clip_info_free(&ci);
+    clip_end_free(&ce);
+    bvh_header_free(&h);
+    bvh_reader_free(r);
+    return rc;
+}

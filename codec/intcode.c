@@ -1,0 +1,10 @@
+/* intcode.c - model initialisation shared by encoder and decoder. */
+#include "intcode.h"
+
+void ic_model_init(ic_model *m, int n)
+{
+    for (int i = 0; i < n; i++) {
+        rc_probs_init(m[i].tree, 1 << IC_TREE_BITS);
+        rc_probs_init(m[i].second, 64);
+    }
+}

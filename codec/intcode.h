@@ -1,0 +1,60 @@
+/*
+ * intcode.h - adaptive coding of signed integers (prediction residuals, lengths, deltas) on
+ * the range coder.  An integer r becomes a token: 0 for r == 0, else 2*nb - 1 + (r < 0) where
+ * nb is the bit length of |r| (1..63); the token goes through a 7-level bit tree, the bit
+ * below the leading one of |r| through an adaptive bit chosen by nb, the rest as raw bits.
+ * Small residuals therefore cost what their frequency says, large ones stay cheap to code.
+ */
+#ifndef SISR_INTCODE_H
+#define SISR_INTCODE_H
+
+#include <stdint.h>
+
+#include "rc.h"
+
+#define IC_TREE_BITS 7
+
+typedef struct {
+    rc_prob tree[1 << IC_TREE_BITS];
+    rc_prob second[64];
+} ic_model;
+
+void ic_model_init(ic_model *m, int n);
+
+static inline int ic_bitlen(uint64_t v)
+{
+    return v ? 64 - __builtin_clzll(v) : 0;
+}
+
+/* Context bucket of a previous residual's magnitude (0..5). */
+static inline int ic_bucket(int64_t r)
+{
+    uint64_t a = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
+    return a == 0 ? 0 : a == 1 ? 1 : a < 4 ? 2 : a < 16 ? 3 : a < 256 ? 4 : 5;
+}
+#define IC_BUCKETS 6
+
+static inline int64_t ic_decode(rc_dec *d, ic_model *m)
+{
+    unsigned tok = rc_dec_tree(d, m->tree, IC_TREE_BITS);
+    if (tok == 0) return 0;
+    int nb = (int)((tok + 1) >> 1);
+    int neg = !(tok & 1);
+    if (nb > 63) { d->over = 1; return 0; } /* token 127: never written */
+    uint64_t mag = 1;
+    if (nb >= 2) {
+        mag = (mag << 1) | rc_dec_bit(d, &m->second[nb]);
+        if (nb >= 3) mag = (mag << (nb - 2)) | rc_dec_direct(d, nb - 2);
+    }
+    return neg ? -(int64_t)mag : (int64_t)mag;
+}
+
+void ic_encode(rc_enc *e, ic_model *m, int64_t r); /* |r| < 2^63 */
+/* Approximate cost of r in bits, for the encoder's choices (no model state). */
+static inline unsigned ic_cost_estimate(int64_t r)
+{
+    uint64_t a = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
+    return a == 0 ? 1 : (unsigned)(2 * ic_bitlen(a) + 1);
+}
+
+#endif

@@ -1,0 +1,41 @@
+/*
+ * predict.h - the predictors of the error-bounded coder, on integer grids.
+ *
+ * A channel of a block is a sequence of integers M[t] on a grid: the value is
+ * v[t] = M[t] * step (lossy: the quantiser step, 2e less the output rounding margin) or
+ * v[t] = M[t] * 10^X[t] (lossless: the token's own decimal exponent).  Each sample is predicted
+ * from already coded values, p, and the residual M[t] - round(p / grid[t]) is entropy coded.
+ * Because the decoder rebuilds exactly the same v[], the error is the grid rounding alone:
+ * |v - x| <= step / 2 for every sample, a guarantee rather than a statistic.
+ *
+ * Predictors:
+ *   PRED_PREV    p = v[t-1]                       (constant runs, repeated noise values)
+ *   PRED_ORDER2  p = 2 v[t-1] - v[t-2]            (the classic linear predictor)
+ *   PRED_INTERP  SZ3-style multilevel interpolation: anchors every 2^L samples coded first
+ *                (order 2 along the anchors), then the midpoints of each level by cubic
+ *                interpolation (-1, 9, 9, -1)/16 from decoded neighbours, linear at the edges.
+ *                At 120 fps the channels are heavily oversampled, which this exploits.
+ */
+#ifndef SISR_PREDICT_H
+#define SISR_PREDICT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+enum { PRED_CONST = 0, PRED_ORDER2 = 1, PRED_PREV = 2, PRED_INTERP2 = 3 /* .. 7 = L 2..6 */ };
+#define PRED_MODES 8
+#define PRED_INTERP_LEVELS(mode) ((mode) - PRED_INTERP2 + 2)
+#define PRED_CTX_LEVELS 8 /* context levels: 0..5 interp levels, 6 time-order, 7 anchors */
+
+/* Fills idx[0..n) with the coding order of `mode` and lvl[] with each sample's context level. */
+void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
+
+/* Prediction of sample t (coded at context level `lvl`) from v[], whose entries at already
+ * coded positions are valid. */
+double pred_value(int mode, const double *v, size_t n, size_t t, int lvl);
+
+/* round(p / grid) clamped to +-2^60, with grid given as a multiplier inv = 1/grid applied
+ * exactly as encoder and decoder both do. */
+int64_t pred_round(double scaled);
+
+#endif

@@ -1,0 +1,119 @@
+/*
+ * rc.h - adaptive binary range coder (the LZMA construction: 32-bit range, 11-bit
+ * probabilities, carry propagation through a cache byte) and the integer symbol models built
+ * on it.  Every coded stream of a block goes through one coder; models are reset per block so
+ * that blocks decode independently.
+ *
+ * The decoder never reads past its buffer: past the end it feeds zero bytes and sets `over`,
+ * which the caller turns into SISR_E_CORRUPT.
+ */
+#ifndef SISR_RC_H
+#define SISR_RC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define RC_PROB_BITS 11
+#define RC_PROB_ONE (1u << RC_PROB_BITS)
+#define RC_ADAPT 4 /* adaptation shift: 4 learns fast enough for short (20-frame) blocks */
+#define RC_TOP (1u << 24)
+
+typedef uint16_t rc_prob;
+
+static inline void rc_probs_init(rc_prob *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++) p[i] = RC_PROB_ONE / 2;
+}
+
+typedef struct {
+    const unsigned char *p, *end;
+    uint32_t range, code;
+    int over; /* read past the end: the stream is corrupt */
+} rc_dec;
+
+static inline unsigned rc_dec_byte(rc_dec *d)
+{
+    if (d->p < d->end) return *d->p++;
+    d->over = 1;
+    return 0;
+}
+
+static inline void rc_dec_init(rc_dec *d, const unsigned char *p, size_t n)
+{
+    d->p = p;
+    d->end = p + n;
+    d->over = 0;
+    d->range = 0xFFFFFFFFu;
+    d->code = 0;
+    for (int i = 0; i < 5; i++) d->code = (d->code << 8) | rc_dec_byte(d);
+}
+
+static inline unsigned rc_dec_bit(rc_dec *d, rc_prob *prob)
+{
+    uint32_t bound = (d->range >> RC_PROB_BITS) * *prob;
+    unsigned bit;
+    if (d->code < bound) {
+        d->range = bound;
+        *prob = (rc_prob)(*prob + ((RC_PROB_ONE - *prob) >> RC_ADAPT));
+        bit = 0;
+    } else {
+        d->code -= bound;
+        d->range -= bound;
+        *prob = (rc_prob)(*prob - (*prob >> RC_ADAPT));
+        bit = 1;
+    }
+    if (d->range < RC_TOP) {
+        d->range <<= 8;
+        d->code = (d->code << 8) | rc_dec_byte(d);
+    }
+    return bit;
+}
+
+/* n raw bits, most significant first, each with probability 1/2. */
+static inline uint64_t rc_dec_direct(rc_dec *d, int n)
+{
+    uint64_t v = 0;
+    while (n-- > 0) {
+        d->range >>= 1;
+        unsigned bit = d->code >= d->range;
+        if (bit) d->code -= d->range;
+        v = (v << 1) | bit;
+        if (d->range < RC_TOP) {
+            d->range <<= 8;
+            d->code = (d->code << 8) | rc_dec_byte(d);
+        }
+    }
+    return v;
+}
+
+/* Bit tree of `bits` levels: a symbol in [0, 2^bits) with one adaptive probability per node.
+ * probs has 2^bits entries (index 0 unused). */
+static inline unsigned rc_dec_tree(rc_dec *d, rc_prob *probs, int bits)
+{
+    unsigned m = 1;
+    for (int i = 0; i < bits; i++) m = (m << 1) | rc_dec_bit(d, probs + m);
+    return m - (1u << bits);
+}
+
+typedef struct {
+    unsigned char *buf;
+    size_t len, cap;
+    uint64_t low;
+    uint32_t range;
+    unsigned char cache;
+    uint64_t cache_size;
+    int oom;
+} rc_enc;
+
+void rc_enc_init(rc_enc *e);
+void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit);
+void rc_enc_direct(rc_enc *e, uint64_t v, int n);
+void rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym);
+/* Flush; the coded bytes are e->buf[0..e->len).  The caller frees e->buf. */
+void rc_enc_finish(rc_enc *e);
+void rc_enc_free(rc_enc *e);
+
+/* Cost in 1/16 bit of coding `bit` with probability *prob (for the encoder's choices). */
+unsigned rc_cost_bit(rc_prob prob, unsigned bit);
+
+#endif

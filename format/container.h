@@ -1,0 +1,80 @@
+/*
+ * container.h - the .sisr v1 container: file header, typed sections with CRCs, and the
+ * constants of SPEC.md mirrored as code (field widths, section types, flags, limits).
+ * Keep this file and SPEC.md in step.
+ */
+#ifndef SISR_CONTAINER_H
+#define SISR_CONTAINER_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "bytes.h"
+
+/* File header: magic (8) version (1) flags (1) reserved (2) crc32 of bytes 0..11 (4). */
+#define SISR_MAGIC "\x89SISR\r\n\x1a"
+#define SISR_MAGIC_LEN 8
+#define SISR_FILE_HEADER_LEN 16
+
+/* Section header: type (1) flags (1) reserved (2) payload length (4) crc32 of bytes 0..7 (4);
+ * then the payload, then the crc32 of the payload (4). */
+#define SISR_SECTION_HEADER_LEN 12
+#define SISR_SECTION_OVERHEAD 16
+#define SISR_SECTION_F_OPTIONAL 0x01 /* unknown optional sections are skipped */
+#define SISR_SECTION_F_RESERVED 0xFE /* must be zero */
+
+enum {
+    SISR_SEC_CLIP = 0x01,     /* starts a clip: name, skeleton, channel table, bounds */
+    SISR_SEC_BLOCK = 0x02,    /* an independently decodable block of frames */
+    SISR_SEC_CLIP_END = 0x03, /* block index, frame count, checksums of the decoded text */
+    SISR_SEC_END = 0x7F       /* last section of the file: where the last index is */
+};
+
+/* END payload: offset of the last CLIP_END section (8), number of clips (8). */
+#define SISR_END_PAYLOAD_LEN 16
+#define SISR_END_SECTION_LEN (SISR_SECTION_OVERHEAD + SISR_END_PAYLOAD_LEN)
+
+/* CLIP flags */
+#define SISR_CLIP_F_LOSSLESS 0x01
+#define SISR_CLIP_F_CRLF 0x02         /* motion lines end in CRLF (lossy output) */
+#define SISR_CLIP_F_FRAMES_EXACT 0x04 /* the frames field is the final count */
+#define SISR_CLIP_F_RESERVED 0xF8
+
+/* Channel roles in the channel table (how the branch of an Euler angle is tracked). */
+enum {
+    SISR_ROLE_POSITION = 0, /* no wrap */
+    SISR_ROLE_ANGLE = 1,    /* rotation channel on its own: 360-degree wraps only */
+    SISR_ROLE_TRIPLE_1 = 2, /* first, middle and last angle of a joint's three distinct axes: */
+    SISR_ROLE_TRIPLE_2 = 3, /* the pair (a, b, c) ~ (a+180, 180-b, c+180) is tracked too */
+    SISR_ROLE_TRIPLE_3 = 4
+};
+
+/* Recommended decoder limits (SPEC.md section 8); the decoder enforces them. */
+#define SISR_LIMIT_CHANNELS 65536
+#define SISR_LIMIT_NODES 16384
+#define SISR_LIMIT_BLOCK_FRAMES 65536
+#define SISR_LIMIT_NAME 4096
+#define SISR_LIMIT_SECTION (1u << 31)
+
+int sisr_write_file_header(FILE *out);
+/* SISR_OK, SISR_E_FORMAT (not .sisr), SISR_E_TRUNCATED, SISR_E_CORRUPT (header CRC),
+ * SISR_E_UNSUPPORTED (version or reserved bits). */
+int sisr_read_file_header(FILE *in);
+
+/* Writes one section; adds the bytes written to *pos. */
+int sisr_write_section(FILE *out, unsigned type, unsigned flags, const void *payload, size_t len,
+                       uint64_t *pos);
+
+typedef struct {
+    unsigned type, flags;
+    uint32_t len;
+} sisr_section;
+
+/* Reads the next section into payload (grown; its len is set).  max_len bounds the payload
+ * (memory limit).  Returns SISR_OK, SISR_E_TRUNCATED (end of input, also at a section
+ * boundary: a file must end with END), SISR_E_CORRUPT, SISR_E_UNSUPPORTED, SISR_E_MEMLIMIT,
+ * SISR_E_NOMEM, SISR_E_IO.  *pos is advanced. */
+int sisr_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max_len,
+                      uint64_t *pos);
+
+#endif

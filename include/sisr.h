@@ -1,0 +1,143 @@
+/*
+ * sisr.h - public API of libsisr, the motion-capture (BVH) codec.
+ *
+ * Conventions (one error convention for the whole library):
+ *   - Every function that can fail returns an int: SISR_OK (0) on success, a negative
+ *     sisr_error value on failure.  sisr_error_name() gives a short English name.
+ *   - Contexts are opaque, created by *_create() and released by *_free(), which accepts NULL.
+ *   - The library keeps no global mutable state; everything lives in a context.  The detail of
+ *     the last error ("clip.bvh:12:5: expected OFFSET") is kept in the context and read with
+ *     sisr_cctx_message() / sisr_dctx_message().
+ *   - Input and output are stdio streams.  Compression reads the BVH text once, front to back,
+ *     and writes the .sisr container front to back (no seeking), so pipes work and memory stays
+ *     bounded by one block of frames.
+ */
+#ifndef SISR_H
+#define SISR_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SISR_VERSION_MAJOR 0
+#define SISR_VERSION_MINOR 1
+#define SISR_VERSION_PATCH 0
+#define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
+#define SISR_VERSION_STRING "0.1.0"
+/* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
+#define SISR_FORMAT_VERSION 1
+
+unsigned sisr_version_number(void);
+const char *sisr_version_string(void);
+
+/* Error codes.  Values are pinned: they never change meaning. */
+typedef enum {
+    SISR_OK = 0,
+    SISR_E_GENERIC = -1,      /* internal error (a bug): please report */
+    SISR_E_IO = -2,           /* read or write failed (errno tells more) */
+    SISR_E_NOMEM = -3,        /* out of memory */
+    SISR_E_PARAM = -4,        /* invalid parameter value */
+    SISR_E_BVH_SYNTAX = -5,   /* the BVH text is malformed: message has file:line:col */
+    SISR_E_BVH_VALUE = -6,    /* NaN, inf or an unparseable number in the motion data */
+    SISR_E_FORMAT = -7,       /* not a .sisr file (wrong magic) */
+    SISR_E_UNSUPPORTED = -8,  /* a .sisr file of a newer version, or a critical feature we lack */
+    SISR_E_CORRUPT = -9,      /* checksum mismatch or inconsistent fields: the data is damaged */
+    SISR_E_TRUNCATED = -10,   /* the .sisr file ends early */
+    SISR_E_MEMLIMIT = -11,    /* decoding would need more memory than the limit allows */
+    SISR_E_LIMIT = -12,       /* input exceeds a hard limit (channels, joints, token length...) */
+    SISR_E_INTERRUPTED = -13  /* the progress callback asked to stop */
+} sisr_error;
+
+const char *sisr_error_name(int code);
+
+/* Messages the library wants shown to the user (warnings such as "Frames: says 8 but the file
+ * has 10 frames").  level: 1 = warning, 2 = informational.  Called synchronously. */
+typedef void (*sisr_message_fn)(void *opaque, int level, const char *text);
+/* Progress: bytes of input consumed so far and the input size if known (0 if not).  Return
+ * nonzero to abort the operation with SISR_E_INTERRUPTED. */
+typedef int (*sisr_progress_fn)(void *opaque, uint64_t done, uint64_t total);
+
+/* ------------------------------------------------------------------ compression */
+
+typedef struct sisr_cctx_s sisr_cctx;
+
+typedef enum {
+    SISR_P_LEVEL = 1,          /* 1..9 preset: sets max error bounds (SPEC.md "Presets"); default 5 */
+    SISR_P_MAX_ERROR = 2,      /* max absolute error of rotation channels, degrees (> 0) */
+    SISR_P_MAX_POS_ERROR = 3,  /* max absolute error of position channels, file units (> 0);
+                                  0 = derive from the skeleton size (default) */
+    SISR_P_LOSSLESS = 4,       /* 1 = byte-exact reproduction of the input file */
+    SISR_P_BLOCK_FRAMES = 5,   /* frames per independently decodable block (16..65536) */
+    SISR_P_METHOD = 6,         /* sisr_method */
+    SISR_P_INPUT_SIZE = 7      /* input size in bytes if known, for progress only */
+} sisr_param;
+
+typedef enum {
+    SISR_METHOD_AUTO = 0,       /* per channel and block, the smallest of the coders below */
+    SISR_METHOD_PREDICTIVE = 1  /* error-bounded predictive coder only */
+} sisr_method;
+
+sisr_cctx *sisr_cctx_create(void);
+void sisr_cctx_free(sisr_cctx *cctx);
+int sisr_cctx_set_param(sisr_cctx *cctx, sisr_param param, double value);
+void sisr_cctx_set_callbacks(sisr_cctx *cctx, sisr_message_fn msg, sisr_progress_fn progress,
+                             void *opaque);
+/* Detail of the last error (never NULL; "" when none). */
+const char *sisr_cctx_message(const sisr_cctx *cctx);
+
+/* Compress the BVH text read from `in` (named `in_name` in messages and stored as the original
+ * file name; may be NULL) into a .sisr container written to `out`.  Returns SISR_OK or an
+ * error; on error, what was written to `out` must be discarded by the caller. */
+int sisr_compress_stream(sisr_cctx *cctx, FILE *in, const char *in_name, FILE *out);
+
+/* ------------------------------------------------------------------ decompression */
+
+typedef struct sisr_dctx_s sisr_dctx;
+
+sisr_dctx *sisr_dctx_create(void);
+void sisr_dctx_free(sisr_dctx *dctx);
+/* Upper bound on the memory the decoder may allocate for one file (bytes); default 512 MiB. */
+int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
+void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,
+                             void *opaque);
+const char *sisr_dctx_message(const sisr_dctx *dctx);
+
+/* Decode the .sisr container read from `in` and write the BVH text to `out` (out may be NULL:
+ * decode and verify only, which is what -t does).  Every checksum is verified; a mismatch is
+ * SISR_E_CORRUPT.  On error, what was written to `out` must be discarded by the caller. */
+int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
+
+/* Decode only frames [first, first + count) (count 0 = to the end), seeking through the block
+ * index when `in` is seekable.  The output is a complete BVH file holding those frames. */
+int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
+
+/* What -l shows.  Strings point into the context and live until the next call on it. */
+typedef struct {
+    unsigned format_version;
+    const char *original_name;   /* "" when compressed from stdin */
+    uint64_t frames;
+    unsigned joints;             /* joints with a name (ROOT and JOINT), End Sites excluded */
+    unsigned end_sites;
+    unsigned channels;           /* values per frame */
+    const char *frame_time_text; /* verbatim, as in the input */
+    double frame_time;           /* seconds */
+    uint64_t original_size;      /* bytes of the input BVH file */
+    uint64_t compressed_size;    /* bytes of the .sisr file */
+    int lossless;
+    double max_error;            /* rotation bound, degrees (0 when lossless) */
+    double max_pos_error;        /* position bound, file units (0 when lossless) */
+    unsigned blocks;
+    uint32_t checksum;           /* CRC-32 of the BVH text the decoder writes */
+} sisr_info;
+
+/* Read the header, index and trailer (the whole stream if it cannot seek). */
+int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SISR_H */

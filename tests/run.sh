@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# run.sh - build and run every test, count the results (called by `make test`).
+#
+# 1. tests/unit/test_*.c: each is a standalone program (with main()), compiled against
+#    libsisr.a with the build's flags into build/tests/, then run.
+# 2. tests/cli/*.sh: each is run with bash and the environment
+#      SISRZ UNSISRZ BVHCMP   absolute paths of the programs under test
+#      SISR_TMP               a fresh, empty temporary directory for this script
+#      SISR_CORPUS_DIR        the unpacked ../shared/corpus/*.tar.xz (unset when absent)
+#      SISR_TOP               the repository top (the current directory too)
+#      DECODER_ONLY           build/decoder_only (from make check-decoder), if built
+# Every test prints lines starting with "PASS ", "FAIL " or "SKIP "; they are counted over
+# everything.  A test that exits nonzero (or crashes, or times out) without printing a FAIL
+# line counts as one failure named after it; so does a test that prints no result line at all.
+# FAIL and SKIP lines are echoed (with V=1, all output).  The last line is
+#   N passed, N failed, N skipped
+# and the exit status is nonzero if anything failed.
+#
+# Environment: V=1 verbose; SISR_TEST_TIMEOUT seconds per test program/script (default 240);
+# SISR_CC SISR_CFLAGS SISR_LDLIBS SISR_BUILD are set by make (else taken from `make test-env`).
+set -u
+
+top=$(cd "$(dirname "$0")/.." && pwd)
+cd "$top" || exit 2
+
+if [ -z "${SISR_CFLAGS+x}" ]; then
+    eval "$(make -s test-env)" || { echo "run.sh: make test-env failed" >&2; exit 2; }
+fi
+build=${SISR_BUILD:-build}
+timeout_s=${SISR_TEST_TIMEOUT:-240}
+verbose=${V:-}
+
+passed=0
+failed=0
+skipped=0
+
+tmproot=$(mktemp -d "${TMPDIR:-/tmp}/sisr-test.XXXXXX") || exit 2
+cleanup() { rm -rf "$tmproot"; }
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# Count and echo the result lines of one test's output ($2) and its exit status ($3).
+tally() {
+    local name=$1 log=$2 status=$3 p f s
+    p=$(grep -c '^PASS ' "$log")
+    f=$(grep -c '^FAIL ' "$log")
+    s=$(grep -c '^SKIP ' "$log")
+    if [ -n "$verbose" ]; then
+        cat "$log"
+    else
+        grep -E '^(FAIL|SKIP) ' "$log"
+    fi
+    if [ "$status" -ne 0 ] && [ "$f" -eq 0 ]; then
+        local why="exit status $status"
+        [ "$status" -eq 124 ] && why="timed out after ${timeout_s}s"
+        [ "$status" -gt 128 ] && [ "$status" -ne 124 ] && why="killed by signal $((status - 128))"
+        echo "FAIL $name ($why)"
+        f=1
+    elif [ $((p + f + s)) -eq 0 ]; then
+        echo "FAIL $name (printed no PASS/FAIL/SKIP line)"
+        f=1
+    fi
+    if [ "$f" -gt 0 ] && [ -z "$verbose" ]; then
+        # the end of the output usually says why
+        grep -v -E '^(PASS|FAIL|SKIP) ' "$log" | tail -n 15 | sed "s|^|    $name: |"
+    fi
+    passed=$((passed + p))
+    failed=$((failed + f))
+    skipped=$((skipped + s))
+}
+
+# ---------------------------------------------------------------- corpus
+corpus_src="$top/../shared/corpus"
+unset SISR_CORPUS_DIR
+if [ -d "$corpus_src" ]; then
+    corpus_dir="$tmproot/corpus"
+    mkdir -p "$corpus_dir"
+    ok=1
+    for a in "$corpus_src"/*.tar.xz; do
+        [ -e "$a" ] || continue
+        if ! tar -xJf "$a" -C "$corpus_dir" 2>"$tmproot/tar.err"; then
+            echo "FAIL corpus: cannot unpack $a: $(head -n 3 "$tmproot/tar.err")"
+            failed=$((failed + 1))
+            ok=0
+        fi
+    done
+    [ $ok = 1 ] && export SISR_CORPUS_DIR="$corpus_dir"
+else
+    echo "SKIP corpus: ../shared/corpus not found"
+    skipped=$((skipped + 1))
+fi
+
+export SISR_TOP="$top"
+export SISRZ="$top/sisrz" UNSISRZ="$top/unsisrz" BVHCMP="$top/$build/bvhcmp"
+if [ -n "${SISR_DECODER_ONLY:-}" ] && [ -x "$SISR_DECODER_ONLY" ]; then
+    export DECODER_ONLY="$top/$SISR_DECODER_ONLY"
+fi
+
+# ---------------------------------------------------------------- unit tests
+mkdir -p "$build/tests"
+for src in tests/unit/test_*.c; do
+    [ -e "$src" ] || continue
+    name=$(basename "$src" .c)
+    bin="$build/tests/$name"
+    log="$tmproot/$name.log"
+    # shellcheck disable=SC2086 # the flag strings are meant to be split
+    if ! $SISR_CC $SISR_CFLAGS -o "$bin" "$src" $SISR_LDLIBS >"$log" 2>&1; then
+        head -n 30 "$log" | sed "s|^|    $name: |"
+        echo "FAIL $name (does not compile)"
+        failed=$((failed + 1))
+        continue
+    fi
+    # in a subshell, so that bash's "Aborted"/"Segmentation fault" note lands in the log too
+    (SISR_TMP=$(mktemp -d "$tmproot/$name.XXXXXX") timeout "$timeout_s" "$bin"; exit $?) >"$log" 2>&1
+    tally "$name" "$log" $?
+done
+
+# ---------------------------------------------------------------- command-line tests
+for script in tests/cli/*.sh; do
+    [ -e "$script" ] || continue
+    name=cli/$(basename "$script" .sh)
+    log="$tmproot/$(basename "$script").log"
+    (SISR_TMP=$(mktemp -d "$tmproot/cli.XXXXXX") timeout "$timeout_s" bash "$script"; exit $?) \
+        >"$log" 2>&1
+    tally "$name" "$log" $?
+done
+
+if [ "$skipped" -gt 0 ]; then
+    echo "$passed passed, $failed failed, $skipped skipped"
+else
+    echo "$passed passed, $failed failed"
+fi
+[ "$failed" -eq 0 ]

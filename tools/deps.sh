@@ -1,0 +1,58 @@
+#!/bin/sh
+# deps.sh - make sure the build and test dependencies are installed (Debian/Ubuntu).
+#
+# Usage: tools/deps.sh [STAMP]
+# Checks pkg-config, xz (corpus tests) and the pkg-config modules fftw3 libzstd openblas
+# lapacke.  When something is missing: as root, runs apt-get update and installs the missing
+# packages; otherwise stops with the command to run.  On success, touches STAMP (if given) so
+# that make runs this once per build directory.
+set -eu
+
+# pkg-config module -> Debian package
+MODULES="fftw3:libfftw3-dev libzstd:libzstd-dev openblas:libopenblas-dev lapacke:liblapacke-dev"
+ALL_PKGS="pkg-config libfftw3-dev libzstd-dev libopenblas-dev liblapacke-dev xz-utils"
+
+missing_pkgs() {
+    out=""
+    if command -v pkg-config >/dev/null 2>&1; then
+        for m in $MODULES; do
+            pkg-config --exists "${m%%:*}" || out="$out ${m#*:}"
+        done
+    else
+        # without pkg-config the modules cannot be checked: ask for all of them
+        out=" pkg-config"
+        for m in $MODULES; do out="$out ${m#*:}"; done
+    fi
+    command -v xz >/dev/null 2>&1 || out="$out xz-utils"
+    echo "${out# }"
+}
+
+need=$(missing_pkgs)
+if [ -n "$need" ]; then
+    echo "deps.sh: missing: $need" >&2
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "deps.sh: installing with apt-get" >&2
+        apt-get update
+        # shellcheck disable=SC2086 # word splitting of the package list is wanted
+        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $need
+        need=$(missing_pkgs)
+        if [ -n "$need" ]; then
+            echo "deps.sh: still missing after apt-get install: $need" >&2
+            exit 1
+        fi
+    else
+        cat >&2 <<MSG
+deps.sh: cannot install them (not root, or no apt-get). Run this as root, then make again:
+
+  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $ALL_PKGS
+
+(or with sudo: sudo apt-get update && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $ALL_PKGS)
+MSG
+        exit 1
+    fi
+fi
+
+if [ $# -ge 1 ]; then
+    mkdir -p "$(dirname "$1")"
+    : > "$1"
+fi
