@@ -98,7 +98,8 @@ static void help(void)
         "                       the given directories\n"
         "\n"
         "Compression:\n"
-        "  -1 .. -9             preset: -1 fastest and coarsest, -9 smallest error bound\n"
+        "  -1 .. -9             error-bound preset (default -5): -1 most accurate,\n"
+        "                       -9 smallest file\n"
         "      --fast, --best   same as -1, -9\n"
         "      --max-error=DEG  maximum rotation error in degrees\n"
         "      --max-pos-error=X  maximum position error in file units (0 = automatic)\n"
@@ -265,6 +266,8 @@ typedef struct {
     int decompress, test, list;
 } mode_flags;
 
+static const char *memlimit_text; /* as given, for messages */
+
 static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, const char *spelled)
 {
     uint64_t v;
@@ -321,6 +324,7 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
         break;
     case OPT_MEMLIMIT:
         o->memlimit = parse_size(spelled, arg);
+        memlimit_text = arg;
         o->have_memlimit = 1;
         break;
     case OPT_FRAMES: parse_frames(o, arg); break;
@@ -451,6 +455,17 @@ int main(int argc, char **argv)
             return EXIT_ERROR;
         }
         sisr_cctx_free(cctx);
+    }
+    if (o.have_memlimit) { /* the library may have a floor: ask it before any file */
+        sisr_dctx *dctx = sisr_dctx_create();
+        int rc = dctx ? sisr_dctx_set_memlimit(dctx, o.memlimit) : SISR_E_NOMEM;
+        if (rc != SISR_OK) {
+            const char *text = dctx && *sisr_dctx_message(dctx) ? sisr_dctx_message(dctx) : sisr_error_name(rc);
+            msg_error("invalid value for --memlimit: '%s': %s", memlimit_text, text);
+            sisr_dctx_free(dctx);
+            return EXIT_ERROR;
+        }
+        sisr_dctx_free(dctx);
     }
     if (nfiles == 0) {
         files = stdin_operand;

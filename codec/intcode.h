@@ -12,9 +12,10 @@
 
 #include "rc.h"
 
-#define IC_TREE_BITS 7
+#define IC_TREE_BITS 6
 
 typedef struct {
+    rc_prob zero, sign;
     rc_prob tree[1 << IC_TREE_BITS];
     rc_prob second[64];
 } ic_model;
@@ -36,11 +37,10 @@ static inline int ic_bucket(int64_t r)
 
 static inline int64_t ic_decode(rc_dec *d, ic_model *m)
 {
-    unsigned tok = rc_dec_tree(d, m->tree, IC_TREE_BITS);
-    if (tok == 0) return 0;
-    int nb = (int)((tok + 1) >> 1);
-    int neg = !(tok & 1);
-    if (nb > 63) { d->over = 1; return 0; } /* token 127: never written */
+    if (!rc_dec_bit(d, &m->zero)) return 0;
+    int neg = (int)rc_dec_bit(d, &m->sign);
+    int nb = (int)rc_dec_tree(d, m->tree, IC_TREE_BITS) + 1;
+    if (nb > 63) { d->over = 1; return 0; } /* never written */
     uint64_t mag = 1;
     if (nb >= 2) {
         mag = (mag << 1) | rc_dec_bit(d, &m->second[nb]);

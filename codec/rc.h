@@ -4,6 +4,10 @@
  * on it.  Every coded stream of a block goes through one coder; models are reset per block so
  * that blocks decode independently.
  *
+ * Probabilities are 15-bit and each is the mean of two counters adapting at different rates
+ * (shift 4: learns within a few dozen symbols, as short blocks need; shift 7: settles close to
+ * the true frequency, so a symbol seen 999 times in 1000 costs about 0.002 bit, not 0.01).
+ *
  * The decoder never reads past its buffer: past the end it feeds zero bytes and sets `over`,
  * which the caller turns into SISR_E_CORRUPT.
  */
@@ -13,16 +17,33 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define RC_PROB_BITS 11
+#define RC_PROB_BITS 15
 #define RC_PROB_ONE (1u << RC_PROB_BITS)
-#define RC_ADAPT 4 /* adaptation shift: 4 learns fast enough for short (20-frame) blocks */
+#define RC_FAST 4
+#define RC_SLOW 7
 #define RC_TOP (1u << 24)
 
-typedef uint16_t rc_prob;
+/* Probability that the next bit is 0, as two counters. */
+typedef struct {
+    uint16_t fast, slow;
+} rc_prob;
 
 static inline void rc_probs_init(rc_prob *p, size_t n)
 {
-    for (size_t i = 0; i < n; i++) p[i] = RC_PROB_ONE / 2;
+    for (size_t i = 0; i < n; i++) p[i].fast = p[i].slow = RC_PROB_ONE / 2;
+}
+
+static inline uint32_t rc_p0(const rc_prob *p) { return ((uint32_t)p->fast + p->slow) >> 1; }
+
+static inline void rc_update(rc_prob *p, unsigned bit)
+{
+    if (bit) {
+        p->fast = (uint16_t)(p->fast - (p->fast >> RC_FAST));
+        p->slow = (uint16_t)(p->slow - (p->slow >> RC_SLOW));
+    } else {
+        p->fast = (uint16_t)(p->fast + ((RC_PROB_ONE - p->fast) >> RC_FAST));
+        p->slow = (uint16_t)(p->slow + ((RC_PROB_ONE - p->slow) >> RC_SLOW));
+    }
 }
 
 typedef struct {
@@ -50,18 +71,17 @@ static inline void rc_dec_init(rc_dec *d, const unsigned char *p, size_t n)
 
 static inline unsigned rc_dec_bit(rc_dec *d, rc_prob *prob)
 {
-    uint32_t bound = (d->range >> RC_PROB_BITS) * *prob;
+    uint32_t bound = (d->range >> RC_PROB_BITS) * rc_p0(prob);
     unsigned bit;
     if (d->code < bound) {
         d->range = bound;
-        *prob = (rc_prob)(*prob + ((RC_PROB_ONE - *prob) >> RC_ADAPT));
         bit = 0;
     } else {
         d->code -= bound;
         d->range -= bound;
-        *prob = (rc_prob)(*prob - (*prob >> RC_ADAPT));
         bit = 1;
     }
+    rc_update(prob, bit);
     if (d->range < RC_TOP) {
         d->range <<= 8;
         d->code = (d->code << 8) | rc_dec_byte(d);
@@ -113,7 +133,5 @@ void rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym);
 void rc_enc_finish(rc_enc *e);
 void rc_enc_free(rc_enc *e);
 
-/* Cost in 1/16 bit of coding `bit` with probability *prob (for the encoder's choices). */
-unsigned rc_cost_bit(rc_prob prob, unsigned bit);
 
 #endif

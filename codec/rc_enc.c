@@ -1,7 +1,6 @@
 /* rc_enc.c - range encoder (encoder-only part of rc.h). */
 #include "rc.h"
 
-#include <math.h>
 #include <stdlib.h>
 
 void rc_enc_init(rc_enc *e)
@@ -44,15 +43,14 @@ static void shift_low(rc_enc *e)
 
 void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit)
 {
-    uint32_t bound = (e->range >> RC_PROB_BITS) * *prob;
+    uint32_t bound = (e->range >> RC_PROB_BITS) * rc_p0(prob);
     if (!bit) {
         e->range = bound;
-        *prob = (rc_prob)(*prob + ((RC_PROB_ONE - *prob) >> RC_ADAPT));
     } else {
         e->low += bound;
         e->range -= bound;
-        *prob = (rc_prob)(*prob - (*prob >> RC_ADAPT));
     }
+    rc_update(prob, bit);
     while (e->range < RC_TOP) {
         e->range <<= 8;
         shift_low(e);
@@ -92,9 +90,3 @@ void rc_enc_free(rc_enc *e)
     e->buf = NULL;
 }
 
-unsigned rc_cost_bit(rc_prob prob, unsigned bit)
-{
-    double p = (double)prob / RC_PROB_ONE;
-    if (bit) p = 1.0 - p;
-    return (unsigned)(-log2(p) * 16.0 + 0.5);
-}

@@ -502,7 +502,7 @@ static int read_name(bvh_reader *r, char **out, int *brace)
     while ((c = hpeek(r)) >= 0 && c != '\r' && c != '\n') {
         if (n < BVH_MAX_NAME)
             r->namebuf[n++] = (char)c;
-        else if (cls[c] == 1 && !brace_beyond)
+        else if (cls[c] == 1)
             ;
         else if (c == '{' && !brace_beyond)
             brace_beyond = 1;
@@ -860,7 +860,19 @@ int bvh_read_header(bvh_reader *r, bvh_header *h)
 }
 
 /* Append n bytes to the block text.  Offsets are uint32: refuse blocks over 4 GiB. */
-static int text_append(bvh_reader *r, bvh_block_text *t, const void *src, size_t n)
+static int text_grow(bvh_reader *r, bvh_block_text *t, const void *src, size_t n);
+
+static inline int text_append(bvh_reader *r, bvh_block_text *t, const void *src, size_t n)
+{
+    if (t->text_len + n <= t->text_cap && t->text_len + n <= UINT32_MAX) { /* fast path */
+        memcpy(t->text + t->text_len, src, n);
+        t->text_len += n;
+        return 0;
+    }
+    return text_grow(r, t, src, n);
+}
+
+static int text_grow(bvh_reader *r, bvh_block_text *t, const void *src, size_t n)
 {
     if (t->text_len + n > UINT32_MAX)
         return fail_at(r, SISR_E_LIMIT, r->line, cur_col(r),
@@ -869,6 +881,8 @@ static int text_append(bvh_reader *r, bvh_block_text *t, const void *src, size_t
         size_t nc = t->text_cap ? t->text_cap : 65536;
         while (nc < t->text_len + n)
             nc *= 2;
+        if (nc > (size_t)UINT32_MAX)
+            nc = (size_t)UINT32_MAX;
         char *p = realloc(t->text, nc);
         if (!p)
             return nomem(r);

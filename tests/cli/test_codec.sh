@@ -80,7 +80,8 @@ if have_bvhcmp; then
 fi
 cp f.sisr g.sisr
 run "$UNSISRZ" --frames 10:20 g.sisr
-check "--frames to a file" sh -c "[ $rc = 0 ] && [ \"\$(motion_lines g.bvh 2>/dev/null || awk 'seen&&NF{n++} /Frame Time:/{seen=1} END{print n+0}' g.bvh)\" = 10 ]"
+check "--frames to a file: exit 0" rc_is 0
+check "--frames to a file: 10 frames" test "$(motion_lines g.bvh 2>/dev/null)" = 10
 
 # --- -l
 "$SISRZ" --lossless -c clip.bvh > ll.sisr 2>/dev/null

@@ -13,6 +13,8 @@ check "compress writes clip.sisr" test -s clip.sisr
 check "compress keeps the input" cmp -s clip.bvh orig.bvh
 check "compress is silent" test ! -s "$T/err"
 check "no temporary left after compress" no_temps .
+run "$SISRZ" -v -f clip.bvh
+check "-v: 'clip.bvh: N -> M bytes (R:1), clip.sisr'" grep -qE '^clip\.bvh: [0-9]+ -> [0-9]+ bytes \([0-9]+\.[0-9]{2}:1\), clip\.sisr$' "$T/err"
 rm clip.bvh
 run "$UNSISRZ" clip.sisr
 check "unsisrz exit 0" rc_is 0

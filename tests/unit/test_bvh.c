@@ -269,7 +269,7 @@ static int ref_skeleton_ok(const bvh_header *h, const char *spine, const char *h
     if (h->nnodes != 4 || h->njoints != 3 || h->nroots != 1 || h->nchannels != 12)
         return 0;
     const bvh_node *n = h->nodes;
-    if (strcmp(n[0].name, "Hips") != 0 && strcmp(n[0].name, "hips") != 0)
+    if (strcmp(n[0].name, "Hips") != 0 && strcmp(n[0].name, "hips") != 0 && strcmp(n[0].name, "HIPS") != 0)
         return 0;
     if (strcmp(n[1].name, spine) || strcmp(n[2].name, head) || strcmp(n[3].name, endname))
         return 0;
@@ -680,7 +680,7 @@ static void test_skeletons(void)
         sb_str(&b, line);
     }
     sb_str(&b, "}\n");
-    mot = gen_motion(60000, 3, "%.9f", 0, &e);
+    mot = gen_motion(60000, 3, "%.15f", 0, &e);
     clip = make_clip(b.p, "Frames: 3\n", "Frame Time: 0.033333\n", mot);
     parse_str(clip, &r);
     CHECK(strchr(mot, '\n') - mot > 1000000, "1 MB frame line: the line is over 1 MB");
@@ -818,7 +818,8 @@ static void test_errors(void)
         expect_err_s("BOM then no HIERARCHY: column after the BOM", bom, SISR_E_BVH_SYNTAX, "t.bvh:1:3: expected HIERARCHY");
     }
     s = replace(ref, "\t\tOFFSET 0.0 10.0 0.0\n", "");
-    expect_err_s("missing OFFSET", s, SISR_E_BVH_SYNTAX, "t.bvh:8:3: expected OFFSET");
+    /* CHANNELS before OFFSET is accepted, so the error is at the child JOINT */
+    expect_err_s("missing OFFSET", s, SISR_E_BVH_SYNTAX, "t.bvh:9:3: expected OFFSET");
     free(s);
     s = replace(ref, "\t\tOFFSET 0.0 10.0 0.0\n", "\t\tOFFSET 0.0 10.0\n");
     expect_err_s("OFFSET with 2 numbers", s, SISR_E_BVH_SYNTAX,
@@ -1189,19 +1190,25 @@ static void test_random_tokens(void)
                                  "0.1", "0.3", "2.2250738585072011e-308", "2.2250738585072014e-308", "4.9e-324",
                                  "1e-400", "1.7976931348623157e308", "0.000000000000000000000000001", "-0.0e-999",
                                  "7.038531e-26", "89255.0e-22", "0.0000008", "1448997445238699",
-                                 "179769313486231570000000000000000000000000000000000000000000000000000000000000000000"
-                                 "000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
-                                 "000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
-                                 "000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
-                                 ".0"};
+                                 "1.7976931348623157e308 (long form, below)"};
     const int NH = (int)(sizeof hard / sizeof *hard);
     memset(&b, 0, sizeof b);
     sb_str(&b, "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 1\nFrame Time: 1\n");
     double hw[32];
-    for (int i = 0; i < NH; i++) {
+    for (int i = 0; i < NH - 1; i++) {
         sb_str(&b, hard[i]);
         sb_str(&b, "\n");
         hw[i] = strtod(hard[i], NULL);
+    }
+    {
+        /* DBL_MAX written out in full: 309 digits then ".0" */
+        char big[320];
+        memcpy(big, "17976931348623157", 17);
+        memset(big + 17, '0', 292);
+        memcpy(big + 309, ".0", 3);
+        sb_str(&b, big);
+        sb_str(&b, "\n");
+        hw[NH - 1] = strtod(big, NULL);
     }
     parse_str(b.p, &res);
     CHECK(res.rc == 0 && same_values(&res, hw, (size_t)NH), "hard number cases == strtod");

@@ -15,10 +15,18 @@ TOP=$(cd "$(dirname "$0")/../.." && pwd)
 if [ -z "${BVHCMP:-}" ] && [ -x "$TOP/tests/cli/bvhcmp.sh" ]; then
     BVHCMP=$TOP/tests/cli/bvhcmp.sh
 fi
+# AT_EXIT: shell commands run when the script ends (scripts append to it).
+AT_EXIT=
+OWN_TMP=
 if [ -z "${SISR_TMP:-}" ]; then
     SISR_TMP=$(mktemp -d "${TMPDIR:-/tmp}/sisr-cli.XXXXXX") || exit 1
-    trap 'rm -rf "$SISR_TMP"' EXIT
+    OWN_TMP=$SISR_TMP
 fi
+_on_exit() {
+    eval "$AT_EXIT"
+    if [ -n "$OWN_TMP" ]; then rm -rf "$OWN_TMP"; fi
+}
+trap _on_exit EXIT
 T=$SISR_TMP
 FAILED=0
 
