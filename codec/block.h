@@ -7,8 +7,9 @@
  *      the switches between the two equivalent triples (a, b, c) ~ (a+180, 180-b, c+180)
  *      undone.  Where the file wraps or flips is coded exactly, so the decoder restores the
  *      very triple and range the file had.
- *   2. Lossy: quantisation of the continuous values to a grid of step 2e' (e' = e less the
- *      output rounding margin).  Lossless: each token's exact decimal mantissa and exponent.
+ *   2. Lossy: error-bounded (SZ-style) quantisation of prediction residuals with bin 2e'
+ *      (e' = e less the output rounding margin).  Lossless: each token's exact decimal
+ *      mantissa and exponent, residuals against the prediction rounded to its grid.
  *   3. Per channel the cheapest of: constant, previous value, order-2, multilevel
  *      interpolation with 2^2..2^6 anchors (predict.h); residuals range coded (intcode.h).
  *   4. Lossless only: the spelling of every token and the whitespace between them.
@@ -83,7 +84,7 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
 
 /* Shared helpers (block_common.c). */
 int block_text_reserve(block_text *t, size_t extra);
-void block_render_lossy(const clip_desc *clip, const int64_t *q, const block_branch *br,
+void block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
                         size_t n, block_text *out);
 int branch_units(const clip_desc *clip, int *unit_first, int *unit_size);
 

@@ -67,7 +67,7 @@ int branch_units(const clip_desc *clip, int *unit_first, int *unit_size)
 
 static const double P10D[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
 
-void block_render_lossy(const clip_desc *clip, const int64_t *q, const block_branch *br,
+void block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
                         size_t n, block_text *out)
 {
     int C = clip->nchannels;
@@ -83,8 +83,7 @@ void block_render_lossy(const clip_desc *clip, const int64_t *q, const block_bra
     for (size_t t = 0; t < n; t++) {
         for (int c = 0; c < C; c++) {
             size_t i = t * (size_t)C + (size_t)c;
-            double v = (double)q[i] * clip->ch[c].step;
-            double o = br->sigma[i] * v + 180.0 * br->a[i];
+            double o = br->sigma[i] * vals[i] + 180.0 * br->a[i];
             double s = o * P10D[dec[c]];
             mm[c] = (int64_t)llround(s);
         }

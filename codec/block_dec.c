@@ -34,6 +34,21 @@ static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int l
     }
 }
 
+/* Lossy: decoded value = prediction + r * step (SZ-style, see block_enc.c). */
+static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double step, int cls,
+                         double *v, uint32_t *idx, uint8_t *lvl)
+{
+    pred_order(mode, n, idx, lvl);
+    int bucket = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = idx[k];
+        double p = pred_value(mode, v, n, t, lvl[k]);
+        int64_t r = ic_decode(d, &md->res[cls][lvl[k]][bucket]);
+        bucket = ic_bucket(r);
+        v[t] = p + (double)r * step;
+    }
+}
+
 int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
                  size_t max_frames, uint64_t *first_frame, size_t *n_out, block_text *out)
 {
@@ -55,6 +70,7 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     unsigned *style = malloc((N ? N : 1) * sizeof *style);
     uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
     uint8_t *lvl = malloc(n ? n : 1);
+    double *fv = clip->lossless ? NULL : malloc((N ? N : 1) * sizeof *fv);
     /* lossless: verbatim token bytes and separators, with offsets */
     block_text vb = {0}, sb = {0};
     size_t *voff = NULL, *soff = NULL;
@@ -63,6 +79,7 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
         soff = malloc((N + 1) * 2 * sizeof *soff);
     }
     if (!md || !br.a || !br.sigma || !q || !v || !x || !style || !idx || !lvl ||
+        (!clip->lossless && !fv) ||
         (clip->lossless && (!voff || !soff)))
         goto done;
     block_models_init(md);
@@ -77,14 +94,14 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
         int *xc = x + (size_t)c * n;
         unsigned *sc = style + (size_t)c * n;
         if (!clip->lossless) {
+            double *dv = fv + (size_t)c * n;
             if (mode == PRED_CONST) {
                 int64_t k = ic_decode(&d, &md->konst);
-                for (size_t t = 0; t < n; t++) m[t] = k;
+                for (size_t t = 0; t < n; t++) dv[t] = (double)k * (0.5 * ch->step);
             } else {
                 if (mode >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(mode)) >= n)
                     goto done;
-                decode_values(&d, md, mode, n, 0, ch->step, kind_class(ch), NULL, NULL, m, v,
-                              idx, lvl);
+                decode_lossy(&d, md, mode, n, ch->step, kind_class(ch), dv, idx, lvl);
             }
             continue;
         }
@@ -123,10 +140,10 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     if (d.over) goto done;
     if (!clip->lossless) {
         /* transpose channel-major q into frame-major for the renderer */
-        int64_t *fq = malloc((N ? N : 1) * sizeof *fq);
+        double *fq = malloc((N ? N : 1) * sizeof *fq);
         if (!fq) { rc = SISR_E_NOMEM; goto done; }
         for (int c = 0; c < C; c++)
-            for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = q[(size_t)c * n + t];
+            for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = fv[(size_t)c * n + t];
         size_t before = out->len;
         block_render_lossy(clip, fq, &br, n, out);
         free(fq);
@@ -182,7 +199,7 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     rc = SISR_OK;
 done:
     free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
-    free(idx); free(lvl); free(voff); free(soff);
+    free(idx); free(lvl); free(voff); free(soff); free(fv);
     block_text_free(&vb);
     block_text_free(&sb);
     if (rc == SISR_OK) *first_frame = first, *n_out = n;

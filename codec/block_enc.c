@@ -93,37 +93,83 @@ static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_
     }
 }
 
+/* SZ-style error-bounded quantisation along the coding order of `mode`: each residual is
+ * round((x - p) / step) against the prediction p from already decoded values, so every
+ * decoded value p + r * step lies within step / 2 of x.  Fills v (decoded) and r; returns the
+ * estimated bits. */
+static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, double step,
+                          int64_t *r)
+{
+    pred_order(mode, n, s->idx, s->lvl);
+    uint64_t bits = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = s->idx[k];
+        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
+        int64_t q = pred_round((x[t] - p) / step);
+        s->v[t] = p + (double)q * step;
+        r[k] = q;
+        bits += ic_cost_estimate(q);
+    }
+    return bits;
+}
+
 static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, const double *orig,
                         const double *cont, const block_branch *br, size_t n, scratch *s,
-                        int64_t *q)
+                        double *dec)
 {
     int C = clip->nchannels;
-    for (int c = 0; c < C; c++) {
+    double *x = malloc((n ? n : 1) * sizeof *x);
+    int64_t *r = malloc((n ? n : 1) * sizeof *r);
+    if (!x || !r) { free(x); free(r); return SISR_E_NOMEM; }
+    int rc = SISR_OK;
+    for (int c = 0; c < C && rc == SISR_OK; c++) {
         const clip_channel *ch = &clip->ch[c];
-        int allsame = 1;
+        double lo = INFINITY, hi = -INFINITY;
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
-            double g = cont[i] / ch->step;
-            if (!(fabs(g) < 4.0e15) || !(fabs(orig[i]) < 1e9)) return SISR_E_LIMIT;
-            s->m[t] = (int64_t)llround(g);
-            s->v[t] = (double)s->m[t] * ch->step;
-            q[i] = s->m[t];
-            if (s->m[t] != s->m[0]) allsame = 0;
+            x[t] = cont[i];
+            if (!(fabs(orig[i]) < 1e9) || !(fabs(cont[i]) < 1e9)) { rc = SISR_E_LIMIT; break; }
+            if (x[t] < lo) lo = x[t];
+            if (x[t] > hi) hi = x[t];
+        }
+        if (rc) break;
+        int mode;
+        if (hi - lo <= 0.5 * ch->step) {
+            /* constant within the bound: one value on a grid of step / 2 */
+            mode = PRED_CONST;
+            int64_t k = (int64_t)llround((lo + hi) / ch->step);
+            rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+            ic_encode(e, &md->konst, k);
+            for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
+        } else {
+            uint64_t best_bits = UINT64_MAX;
+            mode = PRED_ORDER2;
+            for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
+                if (m >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(m)) >= n) break;
+                uint64_t b = lossy_run(s, m, x, n, ch->step, r);
+                if (b < best_bits) { best_bits = b; mode = m; }
+            }
+            lossy_run(s, mode, x, n, ch->step, r);
+            rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+            int bucket = 0, cls = kind_class(ch);
+            for (size_t k = 0; k < n; k++) {
+                ic_encode(e, &md->res[cls][s->lvl[k]][bucket], r[k]);
+                bucket = ic_bucket(r[k]);
+            }
         }
         /* Self-check of the guarantee, on exactly what the decoder will write. */
         double scale = pow(10.0, ch->out_dec);
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
+            dec[i] = s->v[t];
             double o = br->sigma[i] * s->v[t] + 180.0 * br->a[i];
             double written = (double)llround(o * scale) / scale;
-            if (!(fabs(written - orig[i]) <= ch->bound)) return SISR_E_GENERIC;
+            if (!(fabs(written - orig[i]) <= ch->bound)) { rc = SISR_E_GENERIC; break; }
         }
-        int mode = allsame ? PRED_CONST : choose_mode(s, n, 0, ch->step, NULL);
-        rc_enc_tree(e, md->mode, 3, (unsigned)mode);
-        if (mode == PRED_CONST) ic_encode(e, &md->konst, s->m[0]);
-        else code_values(e, md, s, mode, n, 0, ch->step, kind_class(ch), NULL);
     }
-    return SISR_OK;
+    free(x);
+    free(r);
+    return rc;
 }
 
 /* Lossless: every token as (m, x, style) on the continuous branch, or verbatim. */
@@ -218,7 +264,7 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
     int C = clip->nchannels;
     size_t N = n * (size_t)C;
     double *cont = malloc((N ? N : 1) * sizeof *cont);
-    int64_t *q = malloc((N ? N : 1) * sizeof *q);
+    double *q = malloc((N ? N : 1) * sizeof *q);
     block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
     block_models *md = malloc(sizeof *md);
     scratch s = {0};

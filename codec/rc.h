@@ -82,7 +82,8 @@ static inline unsigned rc_dec_bit(rc_dec *d, rc_prob *prob)
         bit = 1;
     }
     rc_update(prob, bit);
-    if (d->range < RC_TOP) {
+    /* 15-bit probabilities can shrink the range below 2^16: normalise in a loop. */
+    while (d->range < RC_TOP) {
         d->range <<= 8;
         d->code = (d->code << 8) | rc_dec_byte(d);
     }
