@@ -47,7 +47,8 @@ typedef struct {
 enum { CLS_ROT = 0, CLS_POS = 1, CLS_SCI = 2, CLS_N = 3 };
 
 typedef struct {
-    ic_model res[CLS_N][PRED_CTX_LEVELS][IC_BUCKETS];
+    rc_prob res_zero[CLS_N][PRED_CTX_LEVELS][IC_BUCKETS]; /* residual == 0? */
+    ic_model res[CLS_N][PRED_CTX_LEVELS];                  /* sign and magnitude */
     ic_model konst, brk, xdelta, vlen, seplen;
     rc_prob mode[PRED_MODES];
     rc_prob br_changed[2], br_flip[2];

@@ -9,7 +9,8 @@
 
 void block_models_init(block_models *m)
 {
-    ic_model_init(&m->res[0][0][0], CLS_N * PRED_CTX_LEVELS * IC_BUCKETS);
+    rc_probs_init(&m->res_zero[0][0][0], CLS_N * PRED_CTX_LEVELS * IC_BUCKETS);
+    ic_model_init(&m->res[0][0], CLS_N * PRED_CTX_LEVELS);
     ic_model_init(&m->konst, 1);
     ic_model_init(&m->brk, 1);
     ic_model_init(&m->xdelta, 1);

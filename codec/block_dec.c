@@ -27,7 +27,7 @@ static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int l
         }
         double p = pred_value(mode, v, n, t, lvl[k]);
         int64_t pr = pred_round(lossless ? token_scale(p, x[t]) : p / step);
-        int64_t r = ic_decode(d, &md->res[c][lvl[k]][bucket]);
+        int64_t r = ic_decode2(d, &md->res_zero[c][lvl[k]][bucket], &md->res[c][lvl[k]]);
         bucket = ic_bucket(r);
         if (__builtin_add_overflow(pr, r, &m[t])) { d->over = 1; m[t] = 0; }
         v[t] = lossless ? token_value(m[t], x[t]) : (double)m[t] * step;
@@ -43,7 +43,7 @@ static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double
     for (size_t k = 0; k < n; k++) {
         size_t t = idx[k];
         double p = pred_value(mode, v, n, t, lvl[k]);
-        int64_t r = ic_decode(d, &md->res[cls][lvl[k]][bucket]);
+        int64_t r = ic_decode2(d, &md->res_zero[cls][lvl[k]][bucket], &md->res[cls][lvl[k]]);
         bucket = ic_bucket(r);
         v[t] = p + (double)r * step;
     }

@@ -36,6 +36,39 @@ static int scratch_alloc(scratch *s, size_t n)
     return (s->m && s->v && s->x && s->style && s->idx && s->lvl) ? 0 : -1;
 }
 
+/* Estimated coded size of a channel: the empirical entropy of the residual tokens (zero,
+ * or sign and bit length) per context level, plus the raw mantissa bits.  This tracks what
+ * the adaptive coder will spend far better than a fixed bits-per-magnitude rule, so the
+ * predictor choice follows the real cost. */
+typedef struct {
+    uint32_t cnt[PRED_CTX_LEVELS][128];
+    uint64_t raw;
+} cost_acc;
+
+static void cost_add(cost_acc *a, int lvl, int64_t r)
+{
+    if (r == 0) {
+        a->cnt[lvl][0]++;
+        return;
+    }
+    uint64_t mag = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
+    int nb = ic_bitlen(mag);
+    a->cnt[lvl][2 * nb - 1 + (r < 0)]++;
+    a->raw += (uint64_t)(nb - 1);
+}
+
+static uint64_t cost_bits(const cost_acc *a)
+{
+    double bits = (double)a->raw;
+    for (int l = 0; l < PRED_CTX_LEVELS; l++) {
+        uint64_t n = 0;
+        for (int k = 0; k < 128; k++) n += a->cnt[l][k];
+        for (int k = 0; k < 128; k++)
+            if (a->cnt[l][k]) bits += a->cnt[l][k] * log2((double)n / a->cnt[l][k]);
+    }
+    return (uint64_t)bits;
+}
+
 static int kind_class(const clip_channel *ch) { return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS; }
 
 /* Grid integer of the prediction p for sample t. */
@@ -49,14 +82,15 @@ static uint64_t mode_cost(scratch *s, int mode, size_t n, int lossless, double s
                           const unsigned *style)
 {
     pred_order(mode, n, s->idx, s->lvl);
-    uint64_t bits = 0;
+    cost_acc acc;
+    memset(&acc, 0, sizeof acc);
     for (size_t k = 0; k < n; k++) {
         size_t t = s->idx[k];
         if (style && style[t] == TOKEN_VERBATIM) continue;
         double p = pred_value(mode, s->v, n, t, s->lvl[k]);
-        bits += ic_cost_estimate(s->m[t] - predicted(s, lossless, step, p, t));
+        cost_add(&acc, s->lvl[k], s->m[t] - predicted(s, lossless, step, p, t));
     }
-    return bits;
+    return cost_bits(&acc);
 }
 
 static int choose_mode(scratch *s, size_t n, int lossless, double step, const unsigned *style)
@@ -88,7 +122,7 @@ static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_
         }
         double p = pred_value(mode, s->v, n, t, s->lvl[k]);
         int64_t r = s->m[t] - predicted(s, lossless, step, p, t);
-        ic_encode(e, &md->res[c][s->lvl[k]][bucket], r);
+        ic_encode2(e, &md->res_zero[c][s->lvl[k]][bucket], &md->res[c][s->lvl[k]], r);
         bucket = ic_bucket(r);
     }
 }
@@ -101,16 +135,17 @@ static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, doubl
                           int64_t *r)
 {
     pred_order(mode, n, s->idx, s->lvl);
-    uint64_t bits = 0;
+    cost_acc acc;
+    memset(&acc, 0, sizeof acc);
     for (size_t k = 0; k < n; k++) {
         size_t t = s->idx[k];
         double p = pred_value(mode, s->v, n, t, s->lvl[k]);
         int64_t q = pred_round((x[t] - p) / step);
         s->v[t] = p + (double)q * step;
         r[k] = q;
-        bits += ic_cost_estimate(q);
+        cost_add(&acc, s->lvl[k], q);
     }
-    return bits;
+    return cost_bits(&acc);
 }
 
 static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, const double *orig,
@@ -153,7 +188,7 @@ static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, cons
             rc_enc_tree(e, md->mode, 3, (unsigned)mode);
             int bucket = 0, cls = kind_class(ch);
             for (size_t k = 0; k < n; k++) {
-                ic_encode(e, &md->res[cls][s->lvl[k]][bucket], r[k]);
+                ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
                 bucket = ic_bucket(r[k]);
             }
         }

@@ -35,9 +35,11 @@ static inline int ic_bucket(int64_t r)
 }
 #define IC_BUCKETS 6
 
-static inline int64_t ic_decode(rc_dec *d, ic_model *m)
+/* The zero flag may come from a finer context than the rest of the model: zero is the
+ * decision worth conditioning, and the magnitude models learn faster when shared. */
+static inline int64_t ic_decode2(rc_dec *d, rc_prob *zero, ic_model *m)
 {
-    if (!rc_dec_bit(d, &m->zero)) return 0;
+    if (!rc_dec_bit(d, zero)) return 0;
     int neg = (int)rc_dec_bit(d, &m->sign);
     int nb = (int)rc_dec_tree(d, m->tree, IC_TREE_BITS) + 1;
     if (nb > 63) { d->over = 1; return 0; } /* never written */
@@ -49,12 +51,8 @@ static inline int64_t ic_decode(rc_dec *d, ic_model *m)
     return neg ? -(int64_t)mag : (int64_t)mag;
 }
 
-void ic_encode(rc_enc *e, ic_model *m, int64_t r); /* |r| < 2^63 */
-/* Approximate cost of r in bits, for the encoder's choices (no model state). */
-static inline unsigned ic_cost_estimate(int64_t r)
-{
-    uint64_t a = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
-    return a == 0 ? 1 : (unsigned)(2 * ic_bitlen(a) + 1);
-}
+static inline int64_t ic_decode(rc_dec *d, ic_model *m) { return ic_decode2(d, &m->zero, m); }
 
+void ic_encode2(rc_enc *e, rc_prob *zero, ic_model *m, int64_t r); /* |r| < 2^63 */
+void ic_encode(rc_enc *e, ic_model *m, int64_t r);
 #endif

@@ -1,9 +1,11 @@
 /* intcode_enc.c - encoder side of intcode.h. */
 #include "intcode.h"
 
-void ic_encode(rc_enc *e, ic_model *m, int64_t r)
+void ic_encode(rc_enc *e, ic_model *m, int64_t r) { ic_encode2(e, &m->zero, m, r); }
+
+void ic_encode2(rc_enc *e, rc_prob *zero, ic_model *m, int64_t r)
 {
-    rc_enc_bit(e, &m->zero, r != 0);
+    rc_enc_bit(e, zero, r != 0);
     if (r == 0) return;
     uint64_t mag = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
     int nb = ic_bitlen(mag);
