@@ -32,7 +32,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients
 
 all: libsisr.a sisrz unsisrz
 
@@ -91,6 +91,11 @@ TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS)' \
 
 test: all check-decoder $(BUILD)/bvhcmp
 	@$(TEST_ENV) V='$(V)' bash tests/run.sh
+
+# Decoded files in real readers: Blender's BVH importer and three.js's BVHLoader (installed if
+# missing, as root), against the corpus clips; not part of `make test`.  See tests/clients/README.md.
+test-clients: all
+	@SISR_BUILD='$(BUILD)' V='$(V)' bash tests/clients/run.sh
 
 test-env: | $(DEPS_STAMP)
 	@echo "export $(TEST_ENV)"

@@ -50,7 +50,7 @@ typedef struct {
     rc_prob res_zero[CLS_N][PRED_CTX_LEVELS][IC_BUCKETS]; /* residual == 0? */
     ic_model res[CLS_N][PRED_CTX_LEVELS];                  /* sign and magnitude */
     ic_model konst, brk, xdelta, vlen, seplen;
-    rc_prob mode[PRED_MODES];
+    rc_prob mode[1 << PRED_MODE_BITS];
     rc_prob br_changed[2], br_flip[2];
     rc_prob style_same[2], style_tree[1 << TOKEN_STYLE_BITS];
     rc_prob vbyte[256], sepbyte[256];

@@ -16,7 +16,7 @@ void block_models_init(block_models *m)
     ic_model_init(&m->xdelta, 1);
     ic_model_init(&m->vlen, 1);
     ic_model_init(&m->seplen, 1);
-    rc_probs_init(m->mode, PRED_MODES);
+    rc_probs_init(m->mode, 1 << PRED_MODE_BITS);
     rc_probs_init(m->br_changed, 2);
     rc_probs_init(m->br_flip, 2);
     rc_probs_init(m->style_same, 2);

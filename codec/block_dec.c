@@ -89,7 +89,8 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     rc = SISR_E_CORRUPT;
     for (int c = 0; c < C && !d.over; c++) {
         const clip_channel *ch = &clip->ch[c];
-        int mode = (int)rc_dec_tree(&d, md->mode, 3);
+        int mode = (int)rc_dec_tree(&d, md->mode, PRED_MODE_BITS);
+        if (mode >= PRED_MODES) goto done;
         int64_t *m = q + (size_t)c * n; /* channel-major scratch, transposed at render */
         int *xc = x + (size_t)c * n;
         unsigned *sc = style + (size_t)c * n;

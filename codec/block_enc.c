@@ -173,7 +173,7 @@ static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, cons
             /* constant within the bound: one value on a grid of step / 2 */
             mode = PRED_CONST;
             int64_t k = (int64_t)llround((lo + hi) / ch->step);
-            rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+            rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
             ic_encode(e, &md->konst, k);
             for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
         } else {
@@ -185,7 +185,7 @@ static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, cons
                 if (b < best_bits) { best_bits = b; mode = m; }
             }
             lossy_run(s, mode, x, n, ch->step, r);
-            rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+            rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
             int bucket = 0, cls = kind_class(ch);
             for (size_t k = 0; k < n; k++) {
                 ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
@@ -247,7 +247,7 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
             }
         }
         int mode = choose_mode(s, n, 1, 1.0, s->style);
-        rc_enc_tree(e, md->mode, 3, (unsigned)mode);
+        rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
         int xref = 0;
         for (size_t t = 0; t < n; t++) {
             if (t > 0) {

@@ -10,7 +10,7 @@ void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
     if (mode < PRED_INTERP2) {
         for (size_t t = 0; t < n; t++) {
             idx[k] = (uint32_t)t;
-            lvl[k++] = 6;
+            lvl[k++] = PRED_LVL_TIME;
         }
         return;
     }
@@ -18,7 +18,7 @@ void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
     size_t S = (size_t)1 << L;
     for (size_t t = 0; t < n; t += S) {
         idx[k] = (uint32_t)t;
-        lvl[k++] = 7;
+        lvl[k++] = PRED_LVL_ANCHOR;
     }
     for (int l = L - 1; l >= 0; l--) {
         size_t h = (size_t)1 << l;
@@ -31,12 +31,12 @@ void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
 
 double pred_value(int mode, const double *v, size_t n, size_t t, int lvl)
 {
-    if (lvl == 6) {
+    if (lvl == PRED_LVL_TIME) {
         if (t == 0) return 0.0;
         if (mode == PRED_PREV || t == 1) return v[t - 1];
         return 2.0 * v[t - 1] - v[t - 2];
     }
-    if (lvl == 7) {
+    if (lvl == PRED_LVL_ANCHOR) {
         size_t S = (size_t)1 << PRED_INTERP_LEVELS(mode);
         if (t == 0) return 0.0;
         if (t == S) return v[0];

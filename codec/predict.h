@@ -22,10 +22,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-enum { PRED_CONST = 0, PRED_ORDER2 = 1, PRED_PREV = 2, PRED_INTERP2 = 3 /* .. 7 = L 2..6 */ };
-#define PRED_MODES 8
+enum { PRED_CONST = 0, PRED_ORDER2 = 1, PRED_PREV = 2, PRED_INTERP2 = 3 /* .. 10 = L 2..9 */ };
+#define PRED_MODES 11
+#define PRED_MODE_BITS 4 /* the mode is a 4-level bit tree: values above PRED_MODES-1 are corrupt */
 #define PRED_INTERP_LEVELS(mode) ((mode) - PRED_INTERP2 + 2)
-#define PRED_CTX_LEVELS 8 /* context levels: 0..5 interp levels, 6 time-order, 7 anchors */
+#define PRED_LVL_TIME 9    /* context level of the time-order predictors */
+#define PRED_LVL_ANCHOR 10 /* context level of the interpolation anchors */
+#define PRED_CTX_LEVELS 11 /* context levels: 0..8 interpolation levels, time order, anchors */
 
 /* Fills idx[0..n) with the coding order of `mode` and lvl[] with each sample's context level. */
 void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
