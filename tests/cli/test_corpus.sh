@@ -11,6 +11,11 @@
 
 fresh corpus
 
+# common.sh falls back to tests/cli/bvhcmp.sh (the checker's own test, which ignores its
+# arguments) when BVHCMP is unset: use the checker binary instead.
+case ${BVHCMP:-} in
+'' | *.sh) BVHCMP=$TOP/${SISR_BUILD:-build}/bvhcmp ;;
+esac
 have_bvhcmp=0
 if [ -n "${BVHCMP:-}" ] && [ -x "$BVHCMP" ]; then have_bvhcmp=1; fi
 
@@ -24,13 +29,15 @@ clip() {
     # --- lossless, byte-exact
     "$SISRZ" --lossless -c "$f" > l1.sisr 2> err1
     rc1=$?
-    "$UNSISRZ" -c l1.sisr 2> err2 | cmp -s - "$f"
+    "$UNSISRZ" -c l1.sisr > l1.bvh 2> err2
+    rc2=$?
+    cmp l1.bvh "$f" > cmp.out 2>&1
     rcc=$?
-    if [ $rc1 = 0 ] && [ $rcc = 0 ] && [ ! -s err2 ]; then
+    if [ $rc1 = 0 ] && [ $rc2 = 0 ] && [ $rcc = 0 ]; then
         pass "$name: lossless round trip byte-exact"
     else
         fail "$name: lossless round trip byte-exact" \
-            "sisrz rc=$rc1 cmp rc=$rcc stderr: $(cat err1 err2 | tr '\n' '|' | cut -c1-300)"
+            "sisrz rc=$rc1 unsisrz rc=$rc2 cmp: $(oneline cmp.out) stderr: $(cat err1 err2 | tr '\n' '|' | cut -c1-300)"
     fi
 
     # --- three lossy bounds

@@ -442,11 +442,11 @@ static void test_token(void)
     static const char *good[] = {"-0.00125238", ".0083333", "1.11442e-15", "5.1072e-06",
                                  "-4.0020632E-7", "+3.", "1.", "-0", "-0.0", "0.0", "24.3892",
                                  "9.3722", "123456789012345678", "0", "-.5", "1e5", "1E+05",
-                                 "-1.5e+300" /* |x| > 40: rejected below, not here */};
+                                 "2.5e-039", "1.e5"};
     char why[256];
     int ok = 1;
     char first[256] = "";
-    for (size_t i = 0; i + 1 < sizeof good / sizeof good[0]; i++)
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++)
         if (!token_roundtrip(good[i], why, sizeof why) && ok) {
             ok = 0;
             snprintf(first, sizeof first, "%s", why);
@@ -495,7 +495,7 @@ static void test_token(void)
 
     /* 100000 random printf tokens */
     size_t n = 100000, fails = 0, vfails = 0;
-    char firstbad[160] = "";
+    char firstbad[300] = "";
     for (size_t i = 0; i < n; i++) {
         char s[128];
         int sci = (int)(i & 1);
@@ -532,6 +532,15 @@ static void test_token(void)
 }
 
 /* ------------------------------------------------------------------ predict */
+
+/* The context levels of the time-order predictors and of the anchors (named in predict.h
+ * since the interpolation gained levels; 6 and 7 before). */
+#ifndef PRED_LVL_TIME
+#define PRED_LVL_TIME 6
+#endif
+#ifndef PRED_LVL_ANCHOR
+#define PRED_LVL_ANCHOR 7
+#endif
 
 static void test_predict(void)
 {
@@ -592,13 +601,13 @@ static void test_predict(void)
                 double pc = pred_value(mode, cub, n, t, L);
                 int expect_line;
                 if (mode == PRED_CONST) continue; /* not a time predictor */
-                if (L == 6) {
+                if (L == PRED_LVL_TIME) {
                     if (mode == PRED_PREV) {
                         if (t > 0 && pl != line[t - 1]) prev_ok = 0;
                         continue;
                     }
                     expect_line = t >= 2;
-                } else if (L == 7) {
+                } else if (L == PRED_LVL_ANCHOR) {
                     size_t S = (size_t)1 << PRED_INTERP_LEVELS(mode);
                     expect_line = t >= 2 * S;
                 } else {
@@ -1247,8 +1256,10 @@ static void test_api(void)
                "api: info lossless: flag 1, bounds 0, 40 frames, 15 channels (rc %d)", rc);
         if (rc == SISR_OK)
             CHECKF(info.checksum == sisr_crc32(0, text, len),
-                   "api: info checksum %08x is the CRC-32 of the decoded BVH (%08x)", info.checksum,
-                   sisr_crc32(0, text, len));
+                   "api: sisr_info.checksum %08x is the CRC-32 of the BVH text the decoder writes "
+                   "(sisr.h; that is %08x, the CRC of the text after the header is %08x)",
+                   info.checksum, sisr_crc32(0, text, len),
+                   sisr_crc32(0, text + orig.h.prefix_len, len - orig.h.prefix_len));
         sisr_dctx_free(d);
         rc = decompress(lz, ln, 1, 2, 3, 0, &part, &pn);
         parsed pr = {0};
