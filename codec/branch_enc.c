@@ -7,6 +7,8 @@
 #include "container.h"
 #include "sisr.h"
 
+#define FLIP_MARGIN_DEG 90.0
+
 static int triple_pos(int role) { return role - SISR_ROLE_TRIPLE_1; } /* 0, 1, 2 */
 
 int branch_choose(const clip_desc *clip, const double *values, size_t n, block_branch *br,
@@ -40,8 +42,10 @@ int branch_choose(const clip_desc *clip, const double *values, size_t n, block_b
                 long long k[3];
                 for (int j = 0; j < us[u]; j++) {
                     size_t i = t * (size_t)C + (size_t)ch[j];
+                    /* The previous continuous value, not an extrapolation: at a jump of
+                     * the motion (the T-pose frame of the cgspeed files, a spin at 30 fps)
+                     * an extrapolated reference overshoots and picks the wrong branch. */
                     double ref = cont[i - (size_t)C];
-                    if (t >= 2) ref = 2.0 * ref - cont[i - 2 * (size_t)C];
                     int sg = (us[u] == 3 && f && triple_pos(clip->ch[ch[j]].role) == 1) ? -1 : 1;
                     double o = values[i];
                     double kk = floor((o - 180.0 * f - sg * ref) / 360.0 + 0.5);
@@ -50,8 +54,12 @@ int branch_choose(const clip_desc *clip, const double *values, size_t n, block_b
                     double c = sg * (o - 180.0 * f - 360.0 * kk);
                     cost += fabs(c - ref);
                 }
-                /* Prefer staying on the current flip state unless the other is clearly better. */
-                if (f != prev_f) cost += 1e-6;
+                /* Switch triples only on a real jump of the file's data.  Near gimbal lock
+                 * (middle angle close to +-90) both triples are close to the prediction and
+                 * a bare comparison would switch back and forth on noise, each switch
+                 * costing an event; the file's own switches move the outer angles by about
+                 * 180 degrees, far above this margin. */
+                if (f != prev_f) cost += FLIP_MARGIN_DEG;
                 if (cost < best_cost) {
                     best_cost = cost;
                     best_f = f;

@@ -2,8 +2,8 @@
 # test_corrupt.sh - damaged .sisr files are always rejected, cleanly.
 #
 # Three small files of one inline clip (40 frames, 9 channels, --block-frames 16, so 3 blocks
-# and a block index): lossy, lossless, and lossy from a pipe (stdin: the frame count in the
-# CLIP section is not patched afterwards).  For every byte position p of each:
+# and a block index): lossy, lossless, and lossy through pipes (stdin and stdout: the
+# encoder cannot seek back, so the frame count in the CLIP section is not patched).  For every byte position p of each:
 #   - flip: byte p xor 0x55;  trunc: only the first p bytes (p = 0..size-1);
 #   - `unsisrz -c damaged > out` must exit 1 (not 0, not a signal, not a 10 s hang) and say
 #     "corrupt", "truncated", "unsupported" or "not in .sisr format" on stderr (truncations:
@@ -53,7 +53,7 @@ BVH
 
 "$SISRZ" --block-frames 16 -c clip.bvh > lossy.sisr 2> "$T/err" &&
     "$SISRZ" --block-frames 16 --lossless -c clip.bvh > lossless.sisr 2>> "$T/err" &&
-    "$SISRZ" --block-frames 16 < clip.bvh > pipe.sisr 2>> "$T/err"
+    cat clip.bvh | "$SISRZ" --block-frames 16 2>> "$T/err" | cat > pipe.sisr
 rc=$?
 check "make lossy.sisr, lossless.sisr, pipe.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }
@@ -67,6 +67,7 @@ check "lossless.sisr undamaged is byte-exact" cmp -s "$T/out" clip.bvh
 nfail=0 # FAIL lines printed for single positions (at most 20)
 # sweep MODE FILE LABEL
 sweep() {
+    _file=$2 _label=$3
     _size=$(size_of "$2")
     _dense=
     _note=
@@ -80,20 +81,21 @@ sweep() {
     # shellcheck disable=SC2086
     "$FLIP" sweep "$1" "$2" "$T/sw" "$UNSISRZ" $_dense 8 2 > "$T/sweep" 2> "$T/err"
     _rc=$?
-    set -- $(head -n 1 "$T/sweep") "$@"
-    # now: tried N tofile M bad K MODE FILE LABEL
-    _label=$9
-    if [ $_rc != 0 ] || [ "${1:-}" != tried ]; then
-        fail "$_label" "flipbyte sweep failed (rc=$_rc): $(tr '\n' '|' < "$T/err" | cut -c1-300)"
+    # shellcheck disable=SC2046
+    set -- $(head -n 1 "$T/sweep")
+    # now: tried N tofile M bad K
+    if [ $_rc != 0 ] || [ "${1:-}" != tried ] || [ $# != 6 ]; then
+        fail "$_label of $_file" "flipbyte sweep failed (rc=$_rc): $(tr '\n' '|' < "$T/err" | cut -c1-300)"
         return
     fi
     if [ "$6" = 0 ]; then
-        pass "$_label of $8 ($_size bytes): $2 tried$_note, $4 of them also to a file, all rejected"
+        pass "$_label of $_file ($_size bytes): $2 tried$_note, $4 of them also to a file, all rejected"
         return
     fi
-    fail "$_label of $8 ($_size bytes)" "$6 of $2 damaged files$_note (+$4 to a file) not rejected properly"
+    fail "$_label of $_file ($_size bytes)" \
+        "$6 of $(($2 + $4)) runs not rejected properly ($2 damaged files$_note, $4 also decoded to a file)"
     tail -n +2 "$T/sweep" | while read -r line; do
-        if [ $nfail -lt 20 ]; then echo "FAIL $_label of $8: $line"; fi
+        if [ $nfail -lt 20 ]; then echo "FAIL $_label of $_file: $line"; fi
         nfail=$((nfail + 1))
     done
     nfail=$((nfail + $6))

@@ -103,11 +103,11 @@ static job jobs[MAX_JOBS];
 static size_t nbad;
 static char **bad; /* lines, reported at the end */
 
-static void report(size_t pos, int tofile, const char *fmt, const char *a, const char *b)
+static void report(size_t pos, int tofile, const char *what, const char *detail)
 {
-    char line[1024];
-    int k = snprintf(line, sizeof line, "pos=%zu %s: ", pos, tofile ? "unsisrz FILE" : "unsisrz -c");
-    snprintf(line + k, sizeof line - (size_t)k, fmt, a, b);
+    char line[1200];
+    snprintf(line, sizeof line, "pos=%zu %s: %s%s", pos, tofile ? "unsisrz FILE" : "unsisrz -c",
+             what, detail);
     bad = realloc(bad, (nbad + 1) * sizeof *bad);
     if (!bad) die("realloc");
     bad[nbad++] = strdup(line);
@@ -179,16 +179,16 @@ static int finish(job *j, int status)
     char st[64];
     if (WIFSIGNALED(status)) {
         int s = WTERMSIG(status);
-        snprintf(st, sizeof st, "%s (signal %d)", s == SIGALRM ? "hung: killed after 10 s" : "crashed", s);
-        report(j->pos, j->tofile, "%s; stderr: %s", st, msg);
+        snprintf(st, sizeof st, "%s (signal %d); stderr: ", s == SIGALRM ? "hung: killed after 10 s" : "crashed", s);
+        report(j->pos, j->tofile, st, msg);
     } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 1) {
-        snprintf(st, sizeof st, "exit status %d (want 1)", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-        report(j->pos, j->tofile, "%s; stderr: %s", st, msg);
+        snprintf(st, sizeof st, "exit status %d (want 1); stderr: ", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+        report(j->pos, j->tofile, st, msg);
     } else {
         int ok = has(msg, "truncated") || has(msg, "not in .sisr format") || has(msg, "corrupt") ||
                  (!mode_trunc && has(msg, "unsupported"));
         if (!ok)
-            report(j->pos, j->tofile, "%s%s", "exit 1 but stderr does not say corrupt/truncated/"
+            report(j->pos, j->tofile, "exit 1 but stderr does not say corrupt/truncated/"
                    "unsupported/not in .sisr format: ", msg);
     }
     if (j->tofile) {
@@ -198,7 +198,7 @@ static int finish(job *j, int status)
         while ((de = readdir(d)) != NULL) {
             const char *n = de->d_name;
             if (!strcmp(n, ".") || !strcmp(n, "..") || !strcmp(n, "damaged.sisr")) continue;
-            report(j->pos, 1, "left a file behind: %s%s", n, "");
+            report(j->pos, 1, "left a file behind: ", n);
             char p[8300];
             snprintf(p, sizeof p, "%s/%s", j->slot, n);
             unlink(p);

@@ -15,11 +15,11 @@
  *                                and reserved-flag rules, an unknown section spliced into a
  *                                real file.
  *   public API (include/sisr.h)  compress/decompress within the bounds, sisr_get_info,
- *                                sisr_decompress_range, error names, NULL-safe frees, every
- *                                byte flip and truncation of small files rejected in-process.
+ *                                sisr_decompress_range, error names, NULL-safe frees, streams
+ *                                that cannot seek (fopencookie, as pipes), every byte flip and
+ *                                truncation of small files rejected in-process.
  */
-#define _POSIX_C_SOURCE 200809L
-#define _DEFAULT_SOURCE /* MAP_ANONYMOUS */
+#define _GNU_SOURCE /* MAP_ANONYMOUS, fopencookie (streams that cannot seek, like pipes) */
 
 #include <math.h>
 #include <stdint.h>
@@ -120,6 +120,70 @@ static FILE *stream_of(const void *p, size_t n)
     rewind(f);
     return f;
 }
+
+/* Streams that cannot seek (as pipes): a reader over a memory buffer and a writer into a
+ * growable one, both without a seek function, so fseeko/ftello fail on them. */
+typedef struct {
+    const unsigned char *p;
+    size_t n, pos;
+} seq_rd;
+
+static ssize_t seq_read(void *c, char *buf, size_t size)
+{
+    seq_rd *r = c;
+    size_t k = r->n - r->pos < size ? r->n - r->pos : size;
+    memcpy(buf, r->p + r->pos, k);
+    r->pos += k;
+    return (ssize_t)k;
+}
+
+static int seq_rd_close(void *c)
+{
+    free(c);
+    return 0;
+}
+
+static FILE *seq_reader(const unsigned char *p, size_t n)
+{
+    seq_rd *r = xmalloc(sizeof *r);
+    r->p = p;
+    r->n = n;
+    r->pos = 0;
+    cookie_io_functions_t io = {seq_read, NULL, NULL, seq_rd_close};
+    FILE *f = fopencookie(r, "r", io);
+    if (!f) exit(2);
+    return f;
+}
+
+typedef struct {
+    unsigned char *p;
+    size_t n, cap;
+} seq_wr;
+
+static ssize_t seq_write(void *c, const char *buf, size_t size)
+{
+    seq_wr *w = c;
+    if (w->n + size > w->cap) {
+        w->cap = (w->n + size) * 2 + 4096;
+        w->p = realloc(w->p, w->cap);
+        if (!w->p) exit(2);
+    }
+    memcpy(w->p + w->n, buf, size);
+    w->n += size;
+    return (ssize_t)size;
+}
+
+static FILE *seq_writer(seq_wr *w)
+{
+    memset(w, 0, sizeof *w);
+    cookie_io_functions_t io = {NULL, seq_write, NULL, NULL};
+    FILE *f = fopencookie(w, "w", io);
+    if (!f) exit(2);
+    return f;
+}
+
+/* When set, compress() writes and decompress() reads through those streams. */
+static int seq_out, seq_in;
 
 /* ------------------------------------------------------------------ range coder */
 
@@ -1018,12 +1082,21 @@ static unsigned char *compress(const char *text, size_t len, int lossless, doubl
     if (!rc && maxe > 0) rc = sisr_cctx_set_param(c, SISR_P_MAX_ERROR, maxe);
     if (!rc && maxp > 0) rc = sisr_cctx_set_param(c, SISR_P_MAX_POS_ERROR, maxp);
     if (!rc && block) rc = sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, block);
-    FILE *in = stream_of(text, len), *out = tmpfile();
+    seq_wr w;
+    FILE *in = stream_of(text, len), *out = seq_out ? seq_writer(&w) : tmpfile();
     if (!rc) rc = sisr_compress_stream(c, in, "small.bvh", out);
     if (rc) fprintf(stderr, "compress: %s: %s\n", sisr_error_name(rc), sisr_cctx_message(c));
-    unsigned char *p = rc ? NULL : slurp_stream(out, out_len);
+    unsigned char *p = NULL;
+    if (seq_out) {
+        fclose(out);
+        p = w.p;
+        *out_len = w.n;
+        if (rc) free(p), p = NULL;
+    } else {
+        p = rc ? NULL : slurp_stream(out, out_len);
+        fclose(out);
+    }
     fclose(in);
-    fclose(out);
     sisr_cctx_free(c);
     *rc_out = rc;
     return p;
@@ -1036,7 +1109,7 @@ static int decompress(const unsigned char *p, size_t n, int range, uint64_t firs
 {
     sisr_dctx *d = sisr_dctx_create();
     if (!d) return SISR_E_NOMEM;
-    FILE *in = stream_of(p, n);
+    FILE *in = seq_in ? seq_reader(p, n) : stream_of(p, n);
     FILE *out = discard ? NULL : tmpfile();
     int rc = range ? sisr_decompress_range(d, in, first, count, out)
                    : sisr_decompress_stream(d, in, out);
@@ -1097,14 +1170,15 @@ static void damage_sweep(const char *name, const unsigned char *p, size_t n)
         memcpy(q, p, n);
         q[i] ^= 0x55;
         sisr_dctx *d = sisr_dctx_create();
-        FILE *in = stream_of(q, n);
+        FILE *in = seq_in ? seq_reader(q, n) : stream_of(q, n);
         sisr_info info;
         int rc = sisr_get_info(d, in, &info);
         if (rc != SISR_OK && !is_damage_code(rc)) odd++;
         fclose(in);
         sisr_dctx_free(d);
         rc = decompress(q, n, 1, 1, 20, 0, NULL, NULL);
-        if (rc != SISR_OK && !is_damage_code(rc)) odd++;
+        /* (a range needs a seekable input: PARAM when reading sequentially) */
+        if (rc != SISR_OK && !is_damage_code(rc) && !(seq_in && rc == SISR_E_PARAM)) odd++;
     }
     CHECKF(odd == 0, "sisr_get_info / sisr_decompress_range on every byte flip of %s: no crash, "
            "damage codes only (%zu other codes)", name, odd);
@@ -1306,6 +1380,43 @@ static void test_api(void)
     /* --- every byte flip and truncation, in-process */
     damage_sweep("the lossy file", z, zn);
     if (lz) damage_sweep("the lossless file", lz, ln);
+
+    /* --- streams that cannot seek: output (no frame count patched) and input (no index) */
+    seq_out = 1;
+    size_t qn;
+    unsigned char *qz = compress(text, len, 0, E, P, 16, &qn, &rc);
+    seq_out = 0;
+    CHECKF(qz != NULL, "api: lossy compression to a stream that cannot seek returns OK (%d)", rc);
+    if (qz && z) {
+        static const char *how[4] = {"seekable file from seekable input", "seekable file from sequential input",
+                                     "sequential file from seekable input", "sequential file from sequential input"};
+        for (int k = 0; k < 4; k++) {
+            seq_in = k & 1;
+            unsigned char *qd = NULL;
+            size_t qdn = 0;
+            rc = k < 2 ? decompress(z, zn, 0, 0, 0, 0, &qd, &qdn) : decompress(qz, qn, 0, 0, 0, 0, &qd, &qdn);
+            seq_in = 0;
+            CHECKF(rc == SISR_OK && qdn == dn && !memcmp(qd, dec, dn),
+                   "api: decoding the %s gives the same text (rc %d)", how[k], rc);
+            if (rc == SISR_OK) free(qd);
+        }
+        seq_in = 1;
+        rc = decompress(qz, qn, 1, 2, 3, 0, NULL, NULL);
+        CHECKF(rc == SISR_E_PARAM, "api: sisr_decompress_range on a stream that cannot seek is SISR_E_PARAM (%d)", rc);
+        d = sisr_dctx_create();
+        FILE *sq = seq_reader(qz, qn);
+        rc = sisr_get_info(d, sq, &info);
+        fclose(sq);
+        CHECKF(rc == SISR_OK && info.frames == API_FRAMES && info.blocks == 3 && info.compressed_size == qn,
+               "api: sisr_get_info on a stream that cannot seek reads it through (rc %d, %llu frames, %llu bytes)",
+               rc, (unsigned long long)info.frames, (unsigned long long)info.compressed_size);
+        sisr_dctx_free(d);
+        damage_sweep("the sequential lossy file, read sequentially", qz, qn);
+        if (lz) damage_sweep("the lossless file, read sequentially", lz, ln);
+        seq_in = 0;
+        damage_sweep("the sequential lossy file", qz, qn);
+    }
+    free(qz);
 
     /* --- parameters, error names, NULL safety */
     sisr_cctx *c = sisr_cctx_create();
