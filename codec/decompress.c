@@ -416,6 +416,18 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
             goto done;
         }
     }
+    /* The CRC of the whole decoded file, from those of its header and motion text. */
+    uint64_t header_len = ci.prefix_len;
+    if (!ci.desc.lossless) {
+        block_text ht = {0};
+        rc = clip_lossy_header(&ci, ce.frames, &ht);
+        header_len = ht.len;
+        block_text_free(&ht);
+        if (rc) goto done;
+    }
+    if (ce.output_size < header_len) { rc = SISR_E_CORRUPT; goto done; }
+    info->checksum = sisr_crc32_combine(ce.header_crc, ce.motion_crc, ce.output_size - header_len);
+    info->output_size = ce.output_size;
     free(d->info_name);
     free(d->info_ftt);
     d->info_name = ci.name;
@@ -435,7 +447,6 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     info->max_error = ci.max_error;
     info->max_pos_error = ci.max_pos_error;
     info->blocks = (unsigned)ce.nblocks;
-    info->checksum = ce.motion_crc;
 done:
     if (rc && !d->message[0]) fail_code(d, rc, where);
     sisr_buf_free(&buf);

@@ -163,3 +163,27 @@ uint32_t sisr_crc32(uint32_t crc, const void *data, size_t n)
     while (n--) crc = T[0][(crc ^ *p++) & 0xFF] ^ (crc >> 8);
     return ~crc;
 }
+
+/* Product of two polynomials modulo the CRC polynomial, in the reflected bit order of the
+ * CRC (bit 31 is the coefficient of x^0). */
+static uint32_t gf2_mul(uint32_t a, uint32_t b)
+{
+    uint32_t p = 0;
+    for (uint32_t m = 0x80000000u; m; m >>= 1) {
+        if (a & m) p ^= b;
+        b = (b & 1) ? (b >> 1) ^ 0xEDB88320u : b >> 1; /* b *= x */
+    }
+    return p;
+}
+
+uint32_t sisr_crc32_combine(uint32_t crc_a, uint32_t crc_b, uint64_t len_b)
+{
+    /* crc(A B) = crc(A) * x^(8 len_b) + crc(B) (mod P): the pre- and post-inversions of the
+     * two CRCs cancel, as for zlib's crc32_combine. */
+    uint32_t r = 0x80000000u, base = 0x00800000u; /* x^0 and x^8 */
+    for (; len_b; len_b >>= 1) {
+        if (len_b & 1) r = gf2_mul(r, base);
+        base = gf2_mul(base, base);
+    }
+    return gf2_mul(crc_a, r) ^ crc_b;
+}

@@ -131,7 +131,8 @@ typedef struct {
     double max_error;            /* rotation bound, degrees (0 when lossless) */
     double max_pos_error;        /* position bound, file units (0 when lossless) */
     unsigned blocks;
-    uint32_t checksum;           /* CRC-32 of the BVH text the decoder writes */
+    uint32_t checksum;           /* CRC-32 of the whole BVH file the decoder writes */
+    uint64_t output_size;        /* bytes of that file */
 } sisr_info;
 
 /* Read the header, index and trailer (the whole stream if it cannot seek). */

@@ -12,8 +12,8 @@
 TOP=$(cd "$(dirname "$0")/../.." && pwd)
 : "${SISRZ:=$TOP/sisrz}"
 : "${UNSISRZ:=$TOP/unsisrz}"
-if [ -z "${BVHCMP:-}" ] && [ -x "$TOP/tests/cli/bvhcmp.sh" ]; then
-    BVHCMP=$TOP/tests/cli/bvhcmp.sh
+if [ -z "${BVHCMP:-}" ] && [ -x "$TOP/build/bvhcmp" ]; then
+    BVHCMP=$TOP/build/bvhcmp
 fi
 # AT_EXIT: shell commands run when the script ends (scripts append to it).
 AT_EXIT=
