@@ -87,6 +87,6 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
 int block_text_reserve(block_text *t, size_t extra);
 void block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
                         size_t n, block_text *out);
-int branch_units(const clip_desc *clip, int *unit_first, int *unit_size);
+int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
 
 #endif

@@ -49,19 +49,24 @@ int block_text_reserve(block_text *t, size_t extra)
     return 0;
 }
 
-/* Units of branch tracking: a triple (3 channels) or a lone rotation channel. unit_first[u]
- * is the first channel, unit_size[u] 3 or 1; the other channels of a triple are found by
- * their `triple` field.  Returns the number of units. */
-int branch_units(const clip_desc *clip, int *unit_first, int *unit_size)
+/* Units of branch tracking: a triple or a lone rotation channel, in channel order.  Fills
+ * unit_ch[3 u + j] with the unit's channels (first, middle, last of a triple) and
+ * unit_size[u] with 3 or 1; returns the number of units.  Arrays: 3 C and C entries. */
+int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
 {
     int n = 0;
     for (int c = 0; c < clip->nchannels; c++) {
         int role = clip->ch[c].role;
-        if (role == SISR_ROLE_ANGLE || role == SISR_ROLE_TRIPLE_1) {
-            unit_first[n] = c;
-            unit_size[n] = role == SISR_ROLE_ANGLE ? 1 : 3;
-            n++;
-        }
+        if (role != SISR_ROLE_ANGLE && role != SISR_ROLE_TRIPLE_1) continue;
+        int *ch = unit_ch + 3 * n;
+        ch[0] = c;
+        ch[1] = ch[2] = c;
+        unit_size[n] = role == SISR_ROLE_ANGLE ? 1 : 3;
+        if (role == SISR_ROLE_TRIPLE_1)
+            for (int k = 0; k < clip->nchannels; k++)
+                if (clip->ch[k].triple == c && k != c)
+                    ch[clip->ch[k].role == SISR_ROLE_TRIPLE_2 ? 1 : 2] = k;
+        n++;
     }
     return n;
 }

@@ -13,18 +13,9 @@ void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_bran
         br->a[i] = 0;
         br->sigma[i] = 1;
     }
-    int *uf = malloc(sizeof(int) * (size_t)(C + 1)), *us = malloc(sizeof(int) * (size_t)(C + 1));
-    int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3));
-    if (!uf || !us || !chs) { d->over = 1; free(uf); free(us); free(chs); return; }
-    int nu = branch_units(clip, uf, us);
-    for (int u = 0; u < nu; u++) {
-        int *ch = chs + 3 * u;
-        ch[0] = uf[u];
-        if (us[u] == 3)
-            for (int c = 0; c < C; c++)
-                if (clip->ch[c].triple == uf[u] && c != uf[u])
-                    ch[clip->ch[c].role == SISR_ROLE_TRIPLE_2 ? 1 : 2] = c;
-    }
+    int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
+    if (!chs || !us) { d->over = 1; free(chs); free(us); return; }
+    int nu = branch_units(clip, chs, us);
     for (size_t t = 0; t < n && !d->over; t++) {
         for (int u = 0; u < nu; u++) {
             int *ch = chs + 3 * u;
@@ -55,7 +46,6 @@ void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_bran
             }
         }
     }
-    free(uf);
     free(us);
     free(chs);
 }

@@ -15,23 +15,16 @@ int branch_choose(const clip_desc *clip, const double *values, size_t n, block_b
                   double *cont)
 {
     int C = clip->nchannels;
-    int *uf = malloc(sizeof(int) * (size_t)(C + 1)), *us = malloc(sizeof(int) * (size_t)(C + 1));
-    if (!uf || !us) { free(uf); free(us); return SISR_E_NOMEM; }
-    int nu = branch_units(clip, uf, us);
+    int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
+    if (!chs || !us) { free(chs); free(us); return SISR_E_NOMEM; }
+    int nu = branch_units(clip, chs, us);
     for (size_t i = 0; i < n * (size_t)C; i++) {
         br->a[i] = 0;
         br->sigma[i] = 1;
         cont[i] = values[i];
     }
     for (int u = 0; u < nu; u++) {
-        int ch[3] = {uf[u], -1, -1};
-        if (us[u] == 3) {
-            for (int c = 0; c < C; c++)
-                if (clip->ch[c].triple == uf[u] && c != uf[u]) {
-                    if (clip->ch[c].role == SISR_ROLE_TRIPLE_2) ch[1] = c;
-                    else ch[2] = c;
-                }
-        }
+        const int *ch = chs + 3 * u;
         int prev_f = 0;
         for (size_t t = 1; t < n; t++) {
             int best_f = prev_f;
@@ -76,7 +69,7 @@ int branch_choose(const clip_desc *clip, const double *values, size_t n, block_b
             }
         }
     }
-    free(uf);
+    free(chs);
     free(us);
     return SISR_OK;
 }
@@ -92,18 +85,9 @@ void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const bloc
                    size_t n)
 {
     int C = clip->nchannels;
-    int *uf = malloc(sizeof(int) * (size_t)(C + 1)), *us = malloc(sizeof(int) * (size_t)(C + 1));
-    int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3));
-    if (!uf || !us || !chs) { e->oom = 1; free(uf); free(us); free(chs); return; }
-    int nu = branch_units(clip, uf, us);
-    for (int u = 0; u < nu; u++) {
-        int *ch = chs + 3 * u;
-        ch[0] = uf[u];
-        if (us[u] == 3)
-            for (int c = 0; c < C; c++)
-                if (clip->ch[c].triple == uf[u] && c != uf[u])
-                    ch[clip->ch[c].role == SISR_ROLE_TRIPLE_2 ? 1 : 2] = c;
-    }
+    int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
+    if (!chs || !us) { e->oom = 1; free(chs); free(us); return; }
+    int nu = branch_units(clip, chs, us);
     for (size_t t = 0; t < n; t++) {
         for (int u = 0; u < nu; u++) {
             int *ch = chs + 3 * u;
@@ -140,7 +124,6 @@ void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const bloc
             }
         }
     }
-    free(uf);
     free(us);
     free(chs);
 }
