@@ -25,18 +25,23 @@ void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_bran
                 if (us[u] == 3) f = (int)rc_dec_bit(d, &m->br_flip[0]);
                 for (int j = 0; j < us[u]; j++) k[j] = ic_decode(d, &m->brk);
             } else {
-                size_t p0 = (t - 1) * (size_t)C + (size_t)ch[0];
-                int pf = (int)(br->a[p0] & 1);
                 int changed = (int)rc_dec_bit(d, &m->br_changed[us[u] == 3]);
+                if (!changed) { /* the common case: the previous frame's state */
+                    for (int j = 0; j < us[u]; j++) {
+                        size_t i = t * (size_t)C + (size_t)ch[j];
+                        br->a[i] = br->a[i - (size_t)C];
+                        br->sigma[i] = br->sigma[i - (size_t)C];
+                    }
+                    continue;
+                }
+                size_t p0 = (t - 1) * (size_t)C + (size_t)ch[0];
+                f = (int)(br->a[p0] & 1);
                 for (int j = 0; j < us[u]; j++) {
                     int32_t pa = br->a[(t - 1) * (size_t)C + (size_t)ch[j]];
                     k[j] = ((int64_t)pa - (pa & 1)) / 2;
                 }
-                f = pf;
-                if (changed) {
-                    if (us[u] == 3) f ^= (int)rc_dec_bit(d, &m->br_flip[1]);
-                    for (int j = 0; j < us[u]; j++) k[j] += ic_decode(d, &m->brk);
-                }
+                if (us[u] == 3) f ^= (int)rc_dec_bit(d, &m->br_flip[1]);
+                for (int j = 0; j < us[u]; j++) k[j] += ic_decode(d, &m->brk);
             }
             for (int j = 0; j < us[u]; j++) {
                 size_t i = t * (size_t)C + (size_t)ch[j];

@@ -272,7 +272,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         }
         if (rc) goto oom;
         uint32_t tcrc = sisr_crc32(0, out_text.text, out_text.len);
-        ce.motion_crc = sisr_crc32(ce.motion_crc, out_text.text, out_text.len);
+        ce.motion_crc = sisr_crc32_combine(ce.motion_crc, tcrc, out_text.len);
         ce.output_size += out_text.len;
         rc = clip_end_add(&ce, frames, (uint64_t)got, pos, tcrc);
         if (rc) goto oom;

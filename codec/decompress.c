@@ -221,7 +221,7 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
                 rc = SISR_E_CORRUPT;
                 goto done;
             }
-            motion_crc = sisr_crc32(motion_crc, text.text, text.len);
+            motion_crc = sisr_crc32_combine(motion_crc, tcrc, text.len); /* one pass over the text */
             out_size += text.len;
             rc = write_out(mout, text.text, text.len);
             if (rc) goto done;
