@@ -189,6 +189,29 @@ done:
 
 /* ------------------------------------------------------------------ operations */
 
+/* After the library call of compress_one or decompress_one: on failure report it (a write
+ * error of the output first: it is the cause) and discard the output, returning -1; else
+ * measure the input and output sizes for -v. */
+static int finish_run(sisrz_out *out, const sisrz_in *in, int rc, const char *libmsg,
+                      int saved_errno, int64_t start, int has_final, int64_t *in_bytes,
+                      int64_t *out_bytes)
+{
+    if (rc != SISR_OK || out_failed(out)) {
+        if (out_failed(out))
+            out_report_write_error(out, saved_errno);
+        else
+            msg_lib_error(in->name, rc, libmsg, saved_errno);
+        out_abort(out);
+        return -1;
+    }
+    *in_bytes = is_regular_file(in) ? (int64_t)in->st.st_size : (int64_t)progress_done();
+    if (fflush(out->fp) == 0 && (*out_bytes = stream_pos(out->fp)) >= 0 && start >= 0)
+        *out_bytes -= start;
+    else if (!has_final)
+        *out_bytes = -1;
+    return 0;
+}
+
 static void compress_one(const cli_options *opt, sisrz_in *in)
 {
     sisrz_out out;
@@ -222,19 +245,9 @@ static void compress_one(const cli_options *opt, sisrz_in *in)
     rc = sisr_compress_stream(cctx, in->fp, in->name, out.fp);
     saved_errno = errno;
     progress_end();
-    if (rc != SISR_OK || out_failed(&out)) {
-        if (out_failed(&out))
-            out_report_write_error(&out, saved_errno);
-        else
-            msg_lib_error(in->name, rc, sisr_cctx_message(cctx), saved_errno);
-        out_abort(&out);
+    if (finish_run(&out, in, rc, sisr_cctx_message(cctx), saved_errno, start, final != NULL,
+                   &in_bytes, &out_bytes) != 0)
         goto done;
-    }
-    in_bytes = is_regular_file(in) ? (int64_t)in->st.st_size : (int64_t)progress_done();
-    if (fflush(out.fp) == 0 && (out_bytes = stream_pos(out.fp)) >= 0 && start >= 0)
-        out_bytes -= start;
-    else if (!final)
-        out_bytes = -1;
 
     verify = opt->rm && final && in->path;
     if (out_close(&out, is_regular_file(in) ? &in->st : NULL, verify) != 0)
@@ -297,19 +310,9 @@ static void decompress_one(const cli_options *opt, sisrz_in *in)
         rc = sisr_decompress_stream(dctx, in->fp, out.fp);
     saved_errno = errno;
     progress_end();
-    if (rc != SISR_OK || out_failed(&out)) {
-        if (out_failed(&out))
-            out_report_write_error(&out, saved_errno);
-        else
-            msg_lib_error(in->name, rc, sisr_dctx_message(dctx), saved_errno);
-        out_abort(&out);
+    if (finish_run(&out, in, rc, sisr_dctx_message(dctx), saved_errno, start, final != NULL,
+                   &in_bytes, &out_bytes) != 0)
         goto done;
-    }
-    in_bytes = is_regular_file(in) ? (int64_t)in->st.st_size : (int64_t)progress_done();
-    if (fflush(out.fp) == 0 && (out_bytes = stream_pos(out.fp)) >= 0 && start >= 0)
-        out_bytes -= start;
-    else if (!final)
-        out_bytes = -1;
     if (out_close(&out, is_regular_file(in) ? &in->st : NULL, 0) != 0)
         goto done;
     if (out_commit(&out, opt->force) != 0)

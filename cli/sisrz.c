@@ -120,16 +120,22 @@ static void help(void)
         "Exit status: 0 success, 1 error, 2 warning.\n");
 }
 
+/* "sisrz: MESSAGE" on stderr. */
+static void vcomplain(const char *fmt, va_list ap)
+{
+    fprintf(stderr, "%s: ", msg_progname());
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+}
+
 static _Noreturn void usage_error(const char *fmt, ...) SISRZ_PRINTF(1, 2);
 static _Noreturn void usage_error(const char *fmt, ...)
 {
     va_list ap;
 
     va_start(ap, fmt);
-    fprintf(stderr, "%s: ", msg_progname());
-    vfprintf(stderr, fmt, ap);
+    vcomplain(fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
     usage_line(stderr);
     fprintf(stderr, "Try '%s --help' for more information.\n", msg_progname());
     exit(EXIT_ERROR);
@@ -142,10 +148,8 @@ static _Noreturn void die(const char *fmt, ...)
     va_list ap;
 
     va_start(ap, fmt);
-    fprintf(stderr, "%s: ", msg_progname());
-    vfprintf(stderr, fmt, ap);
+    vcomplain(fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
     exit(EXIT_ERROR);
 }
 
