@@ -19,6 +19,11 @@ void clip_info_free(clip_info *ci)
     memset(ci, 0, sizeof *ci);
 }
 
+static int same_class(const clip_channel *a, const clip_channel *b)
+{
+    return a->out_dec == b->out_dec && a->bound == b->bound && a->step == b->step;
+}
+
 int clip_info_write(const clip_info *ci, sisr_buf *b)
 {
     sisr_buf_le64(b, ci->frames);
@@ -31,16 +36,31 @@ int clip_info_write(const clip_info *ci, sisr_buf *b)
     sisr_buf_varint(b, ci->nend_sites);
     sisr_buf_f64(b, ci->max_error);
     sisr_buf_f64(b, ci->max_pos_error);
-    sisr_buf_varint(b, (uint64_t)ci->desc.nchannels);
-    for (int c = 0; c < ci->desc.nchannels; c++) {
+    /* Channel table: the distinct (decimals, bound, step) of the channels as a table of at
+     * most 4 classes, then one byte per channel: kind | role << 3 | class << 6. */
+    int C = ci->desc.nchannels, ncls = 0, cls_of[4] = {0, 0, 0, 0};
+    unsigned char *rec = malloc((size_t)(C ? C : 1));
+    if (!rec) return SISR_E_NOMEM;
+    for (int c = 0; c < C; c++) {
         const clip_channel *ch = &ci->desc.ch[c];
-        sisr_buf_u8(b, ch->kind);
-        sisr_buf_u8(b, ch->role);
-        sisr_buf_varint(b, (uint64_t)ch->triple);
+        int k = 0;
+        while (k < ncls && !same_class(&ci->desc.ch[cls_of[k]], ch)) k++;
+        if (k == ncls) {
+            if (ncls == 4) { free(rec); return SISR_E_GENERIC; }
+            cls_of[ncls++] = c;
+        }
+        rec[c] = (unsigned char)(ch->kind | ch->role << 3 | k << 6);
+    }
+    sisr_buf_varint(b, (uint64_t)C);
+    sisr_buf_u8(b, (unsigned)ncls);
+    for (int k = 0; k < ncls; k++) {
+        const clip_channel *ch = &ci->desc.ch[cls_of[k]];
         sisr_buf_u8(b, ch->out_dec);
         sisr_buf_f64(b, ch->bound);
         sisr_buf_f64(b, ch->step);
     }
+    sisr_buf_put(b, rec, (size_t)C);
+    free(rec);
     sisr_buf_varint(b, ci->prefix_len);
     sisr_buf_varint(b, ci->skeleton_off);
     sisr_buf_varint(b, ci->skeleton_len);
@@ -64,32 +84,24 @@ static char *dup_bytes(const unsigned char *p, size_t n)
     return s;
 }
 
-/* The branch units must be well formed: every TRIPLE_1 has exactly one TRIPLE_2 and one
- * TRIPLE_3 naming it, and triples only hold rotation channels. */
-static int check_roles(const clip_desc *d)
+/* Roles must form well-made units: a lone angle or a position channel anywhere; a triple as
+ * first (2), middle (3), last (4) in this order, each on a rotation kind, with no other
+ * triple opened in between.  The middle and last name the open triple's first channel. */
+static int derive_triples(clip_desc *d)
 {
-    int C = d->nchannels;
-    int *cnt = calloc((size_t)C * 2 + 2, sizeof(int));
-    if (!cnt) return SISR_E_NOMEM;
-    int ok = 1;
-    for (int c = 0; c < C && ok; c++) {
-        const clip_channel *ch = &d->ch[c];
-        if (ch->role == SISR_ROLE_POSITION || ch->role == SISR_ROLE_ANGLE) {
-            if (ch->triple != c) ok = 0;
-            if (ch->role == SISR_ROLE_ANGLE && !BVH_IS_ROT(ch->kind)) ok = 0;
-            continue;
-        }
-        if (!BVH_IS_ROT(ch->kind)) { ok = 0; break; }
-        int t = ch->triple;
-        if (t < 0 || t >= C || d->ch[t].role != SISR_ROLE_TRIPLE_1) { ok = 0; break; }
-        if (ch->role == SISR_ROLE_TRIPLE_1 && t != c) ok = 0;
-        if (ch->role == SISR_ROLE_TRIPLE_2) cnt[2 * t]++;
-        if (ch->role == SISR_ROLE_TRIPLE_3) cnt[2 * t + 1]++;
+    int open = -1, next = SISR_ROLE_TRIPLE_1;
+    for (int c = 0; c < d->nchannels; c++) {
+        clip_channel *ch = &d->ch[c];
+        ch->triple = c;
+        if (ch->role == SISR_ROLE_POSITION) continue;
+        if (!BVH_IS_ROT(ch->kind)) return SISR_E_CORRUPT;
+        if (ch->role == SISR_ROLE_ANGLE) continue;
+        if (ch->role != next) return SISR_E_CORRUPT;
+        if (ch->role == SISR_ROLE_TRIPLE_1) open = c;
+        ch->triple = open;
+        next = ch->role == SISR_ROLE_TRIPLE_3 ? SISR_ROLE_TRIPLE_1 : ch->role + 1;
     }
-    for (int c = 0; c < C && ok; c++)
-        if (d->ch[c].role == SISR_ROLE_TRIPLE_1 && (cnt[2 * c] != 1 || cnt[2 * c + 1] != 1)) ok = 0;
-    free(cnt);
-    return ok ? SISR_OK : SISR_E_CORRUPT;
+    return next == SISR_ROLE_TRIPLE_1 ? SISR_OK : SISR_E_CORRUPT; /* no triple left open */
 }
 
 int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
@@ -110,13 +122,26 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     ci->max_error = sisr_rd_f64(&r);
     ci->max_pos_error = sisr_rd_f64(&r);
     uint64_t C = sisr_rd_varint(&r);
+    unsigned ncls = sisr_rd_u8(&r);
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
     if (ci->method > SISR_METHOD_PREDICTIVE) return SISR_E_UNSUPPORTED;
     if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
-        nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || C * 22 > sisr_rd_left(&r))
+        nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || ncls > 4 ||
+        C + 17 * ncls > sisr_rd_left(&r))
         return SISR_E_CORRUPT;
+    clip_channel cls[4];
+    memset(cls, 0, sizeof cls);
+    for (unsigned k = 0; k < ncls; k++) {
+        cls[k].out_dec = (unsigned char)sisr_rd_u8(&r);
+        cls[k].bound = sisr_rd_f64(&r);
+        cls[k].step = sisr_rd_f64(&r);
+        if (cls[k].out_dec > 9) return SISR_E_CORRUPT;
+        if (!(ci->flags & SISR_CLIP_F_LOSSLESS) &&
+            !(cls[k].step > 0 && cls[k].step < 1e9 && cls[k].bound > 0 && isfinite(cls[k].bound)))
+            return SISR_E_CORRUPT;
+    }
     ci->block_frames = (uint32_t)bf;
     ci->njoints = (unsigned)nj;
     ci->nend_sites = (unsigned)ne;
@@ -126,21 +151,14 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
     if (!ci->desc.ch) return SISR_E_NOMEM;
     for (uint64_t c = 0; c < C; c++) {
-        clip_channel *ch = &ci->desc.ch[c];
-        ch->kind = (unsigned char)sisr_rd_u8(&r);
-        ch->role = (unsigned char)sisr_rd_u8(&r);
-        uint64_t t = sisr_rd_varint(&r);
-        ch->out_dec = (unsigned char)sisr_rd_u8(&r);
-        ch->bound = sisr_rd_f64(&r);
-        ch->step = sisr_rd_f64(&r);
-        if (r.err || ch->kind > BVH_ZROT || ch->role > SISR_ROLE_TRIPLE_3 || t >= C ||
-            ch->out_dec > 9)
-            return SISR_E_CORRUPT;
-        if (!ci->desc.lossless && !(ch->step > 0 && ch->step < 1e9 && ch->bound > 0 && isfinite(ch->bound)))
-            return SISR_E_CORRUPT;
-        ch->triple = (int)t;
+        unsigned v = sisr_rd_u8(&r);
+        unsigned kind = v & 7, role = (v >> 3) & 7, k = v >> 6;
+        if (kind > BVH_ZROT || role > SISR_ROLE_TRIPLE_3 || k >= ncls) return SISR_E_CORRUPT;
+        ci->desc.ch[c] = cls[k];
+        ci->desc.ch[c].kind = (unsigned char)kind;
+        ci->desc.ch[c].role = (unsigned char)role;
     }
-    int rc = check_roles(&ci->desc);
+    int rc = derive_triples(&ci->desc);
     if (rc) return rc;
     uint64_t plen = sisr_rd_varint(&r), soff = sisr_rd_varint(&r), slen = sisr_rd_varint(&r);
     const unsigned char *z = sisr_rd_bytes(&r, &n, len);
