@@ -53,7 +53,7 @@
 typedef struct {
     double smooth_hz;      /* pre-smoothing cut-off before the jerk, Hz (default 6) */
     int smooth_order;      /* 2 or 4 (default 4) */
-    double env_hz;         /* envelope low-pass cut-off, Hz (default 2.5) */
+    double env_hz;         /* envelope low-pass cut-off, Hz (default 4) */
     int env_order;         /* 2 or 4 (default 2) */
     double epsilon;        /* alignment threshold on the average pairwise distance of a
                               cluster's extrema times, seconds (default 0.1) */
@@ -74,6 +74,14 @@ typedef struct {
     int len;               /* end - start */
 } seg_segment;
 
+/* A cluster of aligned extrema (step 5), kept for inspection and tuning. */
+typedef struct {
+    double t;              /* mean extremum time, frames */
+    double apd;            /* average pairwise distance of its extrema times, frames */
+    int support;           /* joints in it */
+    int accepted;          /* 1 if it became a cut */
+} seg_cluster;
+
 typedef struct {
     int *cuts;             /* ncuts frame indices, increasing, each in (0, n) */
     int ncuts;
@@ -84,15 +92,18 @@ typedef struct {
     int nseries;           /* series analysed (joints with rotation channels) */
     int nactive;           /* of them, active (step 4) */
     int nextrema;          /* extrema of the active series */
+    seg_cluster *clusters; /* the clusters of at least two joints, by time */
+    int nclusters;
 } seg_result;
 
 void seg_result_free(seg_result *r); /* frees the members; accepts a zeroed struct */
 
 /* The generic entry point: nseries vector series of dimension dim (1..8) over n frames,
  * x[(s * n + t) * dim + c] for series s, frame t, component c, sampled every frame_time
- * seconds.  p may be NULL (defaults).  *r is overwritten (free it with seg_result_free, also
- * after an error).  Returns SISR_OK, SISR_E_PARAM (bad sizes or parameters) or
- * SISR_E_NOMEM. */
+ * seconds.  p may be NULL (defaults).  A clip of fewer than 8 frames (no room for the jerk
+ * stencil and a cut) is one segment.  *r is overwritten (free it with seg_result_free, also
+ * after an error).  Returns SISR_OK, SISR_E_PARAM (bad sizes or parameters), SISR_E_LIMIT
+ * (nseries * n / 2 above 2^31: the extrema would not fit an int) or SISR_E_NOMEM. */
 int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double frame_time,
                        const seg_params *p, seg_result *r);
 
@@ -117,6 +128,8 @@ int seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int nod
 typedef struct {
     int nsec;              /* order / 2 */
     double b[2][3], a[2][3]; /* a[.][0] = 1 */
+    double period;         /* fs / fc: the cut-off's period in samples (sets filtfilt's
+                              reflection length) */
 } seg_butter;
 
 /* order 2 or 4; cut-off fc and sampling rate fs in the same unit, 0 < fc < fs / 2.
@@ -126,7 +139,7 @@ int seg_butter_design(seg_butter *f, int order, double fc, double fs);
  * had been the input forever): gain |H(f)|, -3.01 dB at fc. */
 void seg_butter_filter(const seg_butter *f, double *x, size_t n);
 /* Zero phase: forward then backward over x extended at both ends by an odd reflection
- * (2 x[0] - x[k], as MATLAB's filtfilt) of up to 3 time constants (clamped to n - 1).  The
+ * (2 x[0] - x[k], as MATLAB's filtfilt) of ceil(3 * period) samples (clamped to n - 1).  The
  * gain is |H(f)|^2: 1 at DC, -6.02 dB at fc (-3.01 dB per pass).  Returns SISR_OK or
  * SISR_E_NOMEM. */
 int seg_butter_filtfilt(const seg_butter *f, double *x, size_t n);
