@@ -56,7 +56,8 @@ typedef struct {
 } sparse_learn_params;
 
 /* The paper's values (N 15, K 4, L 100, mu1 = mu2 = 0.5, lambda 1000, 12 alternations) and
- * this implementation's choices for the rest (P = 0, 100 Bregman iterations, tol 1e-7). */
+ * this implementation's choices for the rest (P = 0, 100 Bregman iterations, tol 1e-7; no
+ * activation budget or target: the data's scale decides those). */
 void sparse_learn_defaults(sparse_learn_params *p);
 
 /* The terms of Eq. 4 (total = fidelity + mu1 * l1_a + mu2 * l1_fb). */
@@ -88,7 +89,10 @@ int sparse_atb(int n, int len, const sparse_group *g, size_t ng,
  *
  *   u-step (Eq. 13, exact):  (A^T A + lambda/2 I) u = A^T s + lambda/2 F^H (d - p)
  *       [the minimiser of |s - A u|^2 + lambda/2 |d - F u - p|^2, using F^H F = I; A^T A +
- *        lambda/2 I is factored once by Cholesky and reused by every iteration]
+ *        lambda/2 I is factored once by Cholesky and reused by every iteration.  lambda/2,
+ *        not lambda: with the squared fidelity and the paper's lambda/2 penalty, lambda in
+ *        the matrix together with the threshold mu2/lambda would converge to the minimum
+ *        of |s - A u|^2 / 2 + mu2 |F u|_1, i.e. mu2 doubled]
  *   d-step (Eq. 14):         d = shrink(F u + p, mu2 / lambda), complex: the magnitude
  *                            shrinks, the phase stays
  *   p += F u - d
@@ -139,7 +143,15 @@ typedef int (*sparse_learn_report_fn)(void *ctx, const sparse_learn_report *r);
  * dict_out->b is malloc'ed (caller frees).  If atoms_out is not NULL, atoms_out[j] and
  * natoms_out[j] (arrays of the total number of signals) receive the final activations,
  * consistent with the final (normalised) dictionary; each atoms_out[j] malloc'ed.
- * Deterministic for given inputs and solver. */
+ * Deterministic for given inputs and solver.  Set max_atoms or target_rms: with neither, OMP
+ * fits every signal down to nothing.
+ *
+ * Eq. 4 is NOT guaranteed to be non-increasing over the alternations, although the paper
+ * says so: that needs every step to minimise its subproblem.  The basis update does, but
+ * greedy OMP does not minimise Eq. 9 (it ignores mu1 |a|_1: reaching a target RMS it can
+ * pick near-cancelling atoms with huge weights; under a budget it can fit worse than the
+ * previous activations did), and the unit-norm normalisation keeps the fidelity but changes
+ * mu1 |a|_1 + mu2 |F b|_1 (either way).  The report shows each stage. */
 int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out);
