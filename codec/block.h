@@ -54,7 +54,7 @@ typedef struct {
     rc_prob br_changed[2], br_flip[2];
     rc_prob style_same[2], style_tree[1 << TOKEN_STYLE_BITS];
     rc_prob vbyte[256], sepbyte[256];
-    rc_prob sep_same[2], negzero[2];
+    rc_prob sep_same[2];
 } block_models;
 
 void block_models_init(block_models *m);
@@ -85,8 +85,9 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
 
 /* Shared helpers (block_common.c). */
 int block_text_reserve(block_text *t, size_t extra);
-void block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
-                        size_t n, block_text *out);
+/* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */
+int block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
+                       size_t n, block_text *out);
 int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
 
 #endif

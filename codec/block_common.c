@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "container.h"
+#include "sisr.h"
 
 void block_models_init(block_models *m)
 {
@@ -24,7 +25,6 @@ void block_models_init(block_models *m)
     rc_probs_init(m->vbyte, 256);
     rc_probs_init(m->sepbyte, 256);
     rc_probs_init(m->sep_same, 2);
-    rc_probs_init(m->negzero, 2);
 }
 
 void block_text_free(block_text *t)
@@ -73,8 +73,8 @@ int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
 
 static const double P10D[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
 
-void block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
-                        size_t n, block_text *out)
+int block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
+                       size_t n, block_text *out)
 {
     int C = clip->nchannels;
     int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
@@ -82,8 +82,7 @@ void block_render_lossy(const clip_desc *clip, const double *vals, const block_b
     if (!mm || !dec || block_text_reserve(out, n * bvh_frame_bound(C))) {
         free(mm);
         free(dec);
-        out->len = SIZE_MAX; /* signals out of memory to the caller */
-        return;
+        return SISR_E_NOMEM;
     }
     for (int c = 0; c < C; c++) dec[c] = clip->ch[c].out_dec;
     for (size_t t = 0; t < n; t++) {
@@ -97,4 +96,5 @@ void block_render_lossy(const clip_desc *clip, const double *vals, const block_b
     }
     free(mm);
     free(dec);
+    return SISR_OK;
 }

@@ -145,11 +145,8 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
         if (!fq) { rc = SISR_E_NOMEM; goto done; }
         for (int c = 0; c < C; c++)
             for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = fv[(size_t)c * n + t];
-        size_t before = out->len;
-        block_render_lossy(clip, fq, &br, n, out);
+        rc = block_render_lossy(clip, fq, &br, n, out);
         free(fq);
-        if (out->len == SIZE_MAX) { out->len = before; rc = SISR_E_NOMEM; goto done; }
-        rc = SISR_OK;
         goto done;
     }
     /* Separators, text order. */

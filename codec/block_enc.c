@@ -321,11 +321,7 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
         } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
     } else {
         rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, q);
-        if (rc == SISR_OK) {
-            size_t before = out->len;
-            block_render_lossy(clip, q, &br, n, out);
-            if (out->len == SIZE_MAX) { out->len = before; rc = SISR_E_NOMEM; }
-        }
+        if (rc == SISR_OK) rc = block_render_lossy(clip, q, &br, n, out);
     }
     if (rc) goto done;
     rc_enc_finish(&e);

@@ -262,7 +262,6 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
             if (ferror(spool)) { rc = SISR_E_IO; goto done; }
         }
     }
-    if (!ci.desc.lossless) out_size += text.len ? 0 : 0;
     if (ce.motion_crc != motion_crc || ce.header_crc != header_crc) {
         where = "motion data";
         rc = SISR_E_CORRUPT;
