@@ -44,7 +44,8 @@ typedef struct {
     int n_basis;        /* N, number of bases (paper: 15) */
     int len;            /* L, samples per basis (paper: 100) */
     int K;              /* bases per activation, for the activation solver (paper: 4) */
-    double mu1, mu2;    /* weights of |a|_1 and |F b|_1 in Eq. 4 (paper: 1/2 and 1/2) */
+    double mu1, mu2;    /* weights of |a|_1 and |F b|_1 in Eq. 4 (paper: 1/2 and 1/2); mu1 is
+                         * also the activation solver's mu1 (sparse_omp_params) */
     double lambda;      /* Split Bregman penalty (Eq. 12; paper: 1000) */
     int pad;            /* P, DFT length of the regulariser; 0 = next power of two >= len */
     int bregman_iters;  /* maximum Split Bregman iterations per basis update */
@@ -116,9 +117,29 @@ int sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_
 
 /* Every basis to unit L2 norm, the weights of its activations multiplied by its old norm:
  * the reconstruction is unchanged (up to rounding).  A zero basis becomes the constant
- * 1/sqrt(len) and its weights 0 (it contributed nothing and still does not).  nsig signals. */
+ * 1/sqrt(len) and its weights 0 (it contributed nothing and still does not).  nsig signals.
+ * This is the dictionary's scale convention at the end of sparse_learn (the codec's). */
 void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
                       size_t nsig);
+
+/* The amplitude normalisation of the alternation, which never increases Eq. 4 (up to
+ * rounding).  Basis i -> r_i b_i and its weights -> w / r_i keep the reconstruction; of Eq. 4
+ * only mu1 W_i / r + mu2 Phi_i r changes (W_i: the sum of basis i's weights over all
+ * activations, Phi_i = |F b_i|_1 at scale 1), so per basis:
+ *   - mu1 W_i > 0 and mu2 Phi_i > 0: r_i = sqrt(mu1 W_i / (mu2 Phi_i)), the minimiser (it
+ *     balances mu1 W_i = mu2 Phi_i; AM-GM: 2 sqrt(mu1 W_i mu2 Phi_i) <= mu1 W_i + mu2 Phi_i).
+ *     This pins each basis's amplitude to a finite, positive value, which is what the
+ *     paper's "normalize the basis function in amplitude" is for (no trivial solution with b
+ *     growing and a shrinking, or the reverse);
+ *   - otherwise (unused basis, mu1 = 0 or mu2 = 0: Eq. 4 does not fix the scale, or pushes
+ *     it to 0 or infinity) unit L2 norm if that does not increase the two terms, else the
+ *     basis is left as it is;
+ *   - a zero basis stays zero and its weights become 0 (which only lowers mu1 |a|_1); it
+ *     is no longer used by OMP (the final sparse_normalise makes it the constant).
+ * The bases are then NOT unit norm.  nsig signals (all of the groups, as in sparse_learn);
+ * pad as in the params.  Returns SISR_OK, SISR_E_PARAM or SISR_E_NOMEM. */
+int sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+                   size_t nsig, double mu1, double mu2, int pad);
 
 /* The activation solver of the alternation, with the signature of sparse_omp_batch (pass
  * sparse_omp_batch, or use sparse_learn_omp below). */
@@ -127,31 +148,56 @@ typedef int (*sparse_activation_fn)(const sparse_dict *d, const double *S, size_
                                     size_t *natoms, double *residual);
 
 /* Per alternation: Eq. 4 after the activations, after the basis update, after the
- * normalisation (the paper claims it non-increasing: the report lets a caller check). */
+ * normalisation (non-increasing: see sparse_learn; the report lets a caller check). */
 typedef struct {
     int iter; /* 0-based */
     sparse_objective_terms after_activations, after_basis, after_normalise;
     int bregman_iters;
+    /* Eq. 4 with the activations the solver proposed (every group), before the choice
+     * against the previous activations; equal to after_activations at iteration 0 */
+    sparse_objective_terms proposed;
+    size_t groups_kept;  /* groups whose previous activations were kept (better Eq. 4) */
+    int basis_rejected;  /* 1: the basis update raised Eq. 4 and was undone */
+    /* in the last alternation's report only (last = 1): Eq. 4 of what sparse_learn returns,
+     * after the final unit-norm normalisation (outside the monotonicity claim) */
+    int last;
+    sparse_objective_terms final_unit;
 } sparse_learn_report;
 
 /* Return nonzero to stop (sparse_learn then returns SISR_E_INTERRUPTED). */
 typedef int (*sparse_learn_report_fn)(void *ctx, const sparse_learn_report *r);
 
 /* Dictionary learning: random initialisation (xorshift64* from p->seed, unit-norm bases),
- * then p->iterations alternations of: activations of every group by `solve`, basis update,
- * normalisation; the objective reported after each through `report` (may be NULL).
+ * then p->iterations alternations of
+ *   1. activations: `solve` proposes new activations for every group (with mu1 = p->mu1 in
+ *      its params, so that sparse_omp_batch charges for the weights); each group then keeps
+ *      the better, by Eq. 4 under the current bases, of the proposal and its previous
+ *      activations (the groups' terms of Eq. 4 are separate, so the choice is per group).
+ *      The first alternation has no previous activations and takes the proposal;
+ *   2. basis update (sparse_basis_update); undone if it raised Eq. 4 (a truncated Split
+ *      Bregman run is not guaranteed to descend, though in the tests it always does);
+ *   3. amplitude normalisation by sparse_balance;
+ * the objective reported after each through `report` (may be NULL).
+ *
+ * Monotonicity: every stage is a descent step of Eq. 4 by construction (the activation
+ * step cannot end above the previous activations, which are feasible; the basis update is
+ * kept only if it descends; the balanced rescale minimises Eq. 4 over the bases' scales,
+ * all else fixed), so the alternation is a true block coordinate descent: Eq. 4 after each
+ * stage is non-increasing from the first after_activations on, up to rounding (the
+ * rescale keeps the reconstruction only to rounding, ~1e-16 relative).  The greedy solver
+ * need not minimise its subproblem for this: it only has to propose.
+ *
+ * Scale: during learning the bases have the scales chosen by sparse_balance (not unit
+ * norm).  After the last alternation, outside the monotonicity claim, the dictionary is
+ * normalised to unit L2 norm per basis (sparse_normalise, weights rescaled: the
+ * reconstruction is unchanged, mu1 |a|_1 + mu2 |F b|_1 is not); that is the convention
+ * of the returned dictionary, and its Eq. 4 is in the last report's final_unit.
+ *
  * dict_out->b is malloc'ed (caller frees).  If atoms_out is not NULL, atoms_out[j] and
  * natoms_out[j] (arrays of the total number of signals) receive the final activations,
- * consistent with the final (normalised) dictionary; each atoms_out[j] malloc'ed.
- * Deterministic for given inputs and solver.  Set max_atoms or target_rms: with neither, OMP
- * fits every signal down to nothing.
- *
- * Eq. 4 is NOT guaranteed to be non-increasing over the alternations, although the paper
- * says so: that needs every step to minimise its subproblem.  The basis update does, but
- * greedy OMP does not minimise Eq. 9 (it ignores mu1 |a|_1: reaching a target RMS it can
- * pick near-cancelling atoms with huge weights; under a budget it can fit worse than the
- * previous activations did), and the unit-norm normalisation keeps the fidelity but changes
- * mu1 |a|_1 + mu2 |F b|_1 (either way).  The report shows each stage. */
+ * consistent with the final (unit-norm) dictionary; each atoms_out[j] malloc'ed.
+ * Deterministic for given inputs and solver.  Set max_atoms, target_rms or mu1 > 0: with
+ * none, OMP fits every signal down to nothing. */
 int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out);

@@ -584,6 +584,67 @@ void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *n
     }
 }
 
+/* The Eq. 4-optimal amplitude of every basis (sparse_learn.h). */
+int sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+                   size_t nsig, double mu1, double mu2, int pad)
+{
+    if (!d || !d->b || d->n <= 0 || d->len <= 0 || (nsig && (!atoms || !natoms)) ||
+        !(mu1 >= 0.0) || !(mu2 >= 0.0))
+        return SISR_E_PARAM;
+    for (size_t j = 0; j < nsig; j++)
+        if (natoms[j] && !atoms[j]) return SISR_E_PARAM;
+    dft f;
+    int rc = dft_init(&f, d->len, pad);
+    if (rc) return rc;
+    double *W = calloc((size_t)d->n, sizeof *W);
+    fftw_complex *z = fftw_alloc_complex((size_t)f.H);
+    if (!W || !z) {
+        free(W);
+        fftw_free(z);
+        dft_free(&f);
+        return SISR_E_NOMEM;
+    }
+    for (size_t j = 0; j < nsig; j++)
+        for (size_t a = 0; a < natoms[j]; a++)
+            for (int q = 0; q < atoms[j][a].nb && q < SPARSE_MAX_K; q++)
+                if (atoms[j][a].basis[q] < d->n) W[atoms[j][a].basis[q]] += fabs(atoms[j][a].w[q]);
+    for (int i = 0; i < d->n; i++) {
+        double *b = d->b + (size_t)i * (size_t)d->len;
+        double nn = 0.0;
+        for (int t = 0; t < d->len; t++) nn += b[t] * b[t];
+        double nrm = sqrt(nn);
+        double r = 1.0;
+        int zero = !(nrm > 0.0);
+        if (!zero) {
+            dft_forward(&f, b, z);
+            double phi = spectrum_l1(&f, z);
+            double A = mu1 * W[i], B = mu2 * phi; /* the terms at scale r: A / r + B r */
+            if (A > 0.0 && B > 0.0) {
+                r = sqrt(A / B);
+            } else {
+                /* the scale is free or pushed to 0 / infinity by Eq. 4: unit norm, if
+                 * that costs nothing */
+                double ru = 1.0 / nrm;
+                double cu = (A > 0.0 ? A / ru : 0.0) + B * ru, c1 = A + B;
+                if (cu <= c1) r = ru;
+            }
+        }
+        if (r != 1.0)
+            for (int t = 0; t < d->len; t++) b[t] *= r;
+        if (r == 1.0 && !zero) continue;
+        for (size_t j = 0; j < nsig; j++)
+            for (size_t a = 0; a < natoms[j]; a++) {
+                sparse_atom *x = &atoms[j][a];
+                for (int q = 0; q < x->nb && q < SPARSE_MAX_K; q++)
+                    if (x->basis[q] == i) x->w[q] = zero ? 0.0 : x->w[q] / r;
+            }
+    }
+    free(W);
+    fftw_free(z);
+    dft_free(&f);
+    return SISR_OK;
+}
+
 /* ------------------------------------------------------------------ alternation */
 
 /* xorshift64* (Vigna): small, fast, good enough for an initial guess; the state lives in
@@ -607,6 +668,17 @@ static void free_atoms(sparse_atom **atoms, size_t *natoms, size_t nsig)
     }
 }
 
+/* Eq. 4's terms of one group that depend on its activations: fidelity + mu1 |a|_1 (buf: the
+ * group's signal length). */
+static double group_cost(const sparse_dict *d, const sparse_group *g,
+                         const sparse_atom *const *atoms, const size_t *natoms, double mu1,
+                         double *buf)
+{
+    double fid, l1a;
+    fidelity_terms(d, g, 1, atoms, natoms, buf, &fid, &l1a);
+    return fid + mu1 * l1a;
+}
+
 int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out)
@@ -617,13 +689,18 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
     dict_out->n = 0;
     dict_out->len = 0;
     dict_out->b = NULL;
-    size_t nsig = total_signals(g, ng);
+    size_t nsig = total_signals(g, ng), nmax = longest_signal(g, ng);
     size_t nl = (size_t)p->n_basis * (size_t)p->len;
     sparse_dict d = {p->n_basis, p->len, malloc(nl * sizeof(double))};
+    double *bsave = malloc(nl * sizeof(double));
+    double *buf = malloc((nmax ? nmax : 1) * sizeof(double));
+    /* atoms: the current activations; cand: the solver's proposal */
     sparse_atom **atoms = calloc(nsig ? nsig : 1, sizeof *atoms);
+    sparse_atom **cand = calloc(nsig ? nsig : 1, sizeof *cand);
     size_t *natoms = calloc(nsig ? nsig : 1, sizeof *natoms);
+    size_t *ncand = calloc(nsig ? nsig : 1, sizeof *ncand);
     int rc = SISR_OK;
-    if (!d.b || !atoms || !natoms) {
+    if (!d.b || !bsave || !buf || !atoms || !cand || !natoms || !ncand) {
         rc = SISR_E_NOMEM;
         goto out;
     }
@@ -637,35 +714,83 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
         d.b[i] = (double)(xorshift64s(&st) >> 11) * (2.0 / 9007199254740992.0) - 1.0;
     sparse_normalise(&d, atoms, natoms, nsig);
 
-    sparse_omp_params op = {.K = p->K, .max_atoms = p->max_atoms, .target_rms = p->target_rms};
+    /* the solver charges mu1 per unit of weight, as Eq. 4 does */
+    sparse_omp_params op = {.K = p->K, .max_atoms = p->max_atoms, .target_rms = p->target_rms,
+                            .mu1 = p->mu1};
     const sparse_atom *const *catoms = (const sparse_atom *const *)atoms;
+    const sparse_atom *const *ccand = (const sparse_atom *const *)cand;
     for (int it = 0; it < p->iterations; it++) {
         sparse_learn_report r;
         memset(&r, 0, sizeof r);
         r.iter = it;
-        free_atoms(atoms, natoms, nsig);
+        /* 1. activations: the proposal, then per group the better of it and the previous
+         * activations (which are consistent with the current, rescaled bases).  Keeping the
+         * better makes this step a descent step whatever the solver does; the groups'
+         * activation terms of Eq. 4 are separate, so choosing per group is at least as good
+         * as choosing globally.  Iteration 0 has nothing to compare with. */
         size_t off = 0;
         for (size_t k = 0; k < ng; off += g[k].m, k++) {
             if (!g[k].m) continue;
-            rc = solve(&d, g[k].s, g[k].m, g[k].n, &op, atoms + off, natoms + off, NULL);
+            rc = solve(&d, g[k].s, g[k].m, g[k].n, &op, cand + off, ncand + off, NULL);
             if (rc) goto out;
+        }
+        rc = sparse_objective(&d, g, ng, ccand, ncand, p->mu1, p->mu2, p->pad, &r.proposed);
+        if (rc) goto out;
+        off = 0;
+        for (size_t k = 0; k < ng; off += g[k].m, k++) {
+            if (!g[k].m) continue;
+            int keep_prev = 0;
+            if (it > 0) {
+                double cn = group_cost(&d, &g[k], ccand + off, ncand + off, p->mu1, buf);
+                double cp = group_cost(&d, &g[k], catoms + off, natoms + off, p->mu1, buf);
+                keep_prev = cp < cn;
+            }
+            sparse_atom **lose = keep_prev ? cand : atoms;
+            size_t *nlose = keep_prev ? ncand : natoms;
+            free_atoms(lose + off, nlose + off, g[k].m);
+            if (!keep_prev)
+                for (size_t j = off; j < off + g[k].m; j++) {
+                    atoms[j] = cand[j];
+                    natoms[j] = ncand[j];
+                    cand[j] = NULL;
+                    ncand[j] = 0;
+                }
+            r.groups_kept += (size_t)keep_prev;
         }
         rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
                               &r.after_activations);
         if (rc) goto out;
+        /* 2. basis update, kept only if it does not raise Eq. 4 */
+        memcpy(bsave, d.b, nl * sizeof *bsave);
         rc = sparse_basis_update(&d, g, ng, catoms, natoms, p, NULL, &r.bregman_iters);
         if (rc) goto out;
         rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad, &r.after_basis);
         if (rc) goto out;
-        sparse_normalise(&d, atoms, natoms, nsig);
+        if (r.after_basis.total > r.after_activations.total) {
+            memcpy(d.b, bsave, nl * sizeof *bsave);
+            r.after_basis = r.after_activations;
+            r.basis_rejected = 1;
+        }
+        /* 3. amplitude normalisation that minimises Eq. 4 over the bases' scales */
+        rc = sparse_balance(&d, atoms, natoms, nsig, p->mu1, p->mu2, p->pad);
+        if (rc) goto out;
         rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
                               &r.after_normalise);
         if (rc) goto out;
+        if (it == p->iterations - 1) {
+            /* the returned scale convention: unit norm, after the descent */
+            sparse_normalise(&d, atoms, natoms, nsig);
+            rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
+                                  &r.final_unit);
+            if (rc) goto out;
+            r.last = 1;
+        }
         if (report && report(ctx, &r)) {
             rc = SISR_E_INTERRUPTED;
             goto out;
         }
     }
+    if (p->iterations == 0) sparse_normalise(&d, atoms, natoms, nsig); /* already unit norm */
 
     *dict_out = d;
     d.b = NULL;
@@ -679,8 +804,13 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
     }
 out:
     if (atoms && natoms) free_atoms(atoms, natoms, nsig);
+    if (cand && ncand) free_atoms(cand, ncand, nsig);
     free(atoms);
     free(natoms);
+    free(cand);
+    free(ncand);
     free(d.b);
+    free(bsave);
+    free(buf);
     return rc;
 }

@@ -19,10 +19,10 @@
  *
  * Stopping: group RMS <= target_rms, or max_atoms live activations (group times: one
  * activation shared by the m signals counts once), or no atom removes more than REL_TOL of
- * the signal energy.  Output: a signal gets an atom only at the group times where it has a
- * basis with positive weight, so each atoms[j] lists a subset of the group's times (all of
- * them in the usual case); bases that NNLS drives to zero are removed, so every output
- * weight is > 0.
+ * the signal energy (with mu1 > 0: reduces |r|^2 + mu1 |a|_1 by more than that).  Output:
+ * a signal gets an atom only at the group times where it has a basis with positive weight,
+ * so each atoms[j] lists a subset of the group's times (all of them in the usual case);
+ * bases that NNLS drives to zero are removed, so every output weight is > 0.
  *
  * Cost.  The correlations of the residual with every basis at every shift are computed once
  * by FFT (O(m N T log T)).  A refit changes the residual on the span of the refitted atoms
@@ -36,6 +36,35 @@
  * the new one (the atoms beyond stay fixed and are part of the target).  That is still a
  * descent step (the residual never grows) and exactly the full refit whenever the chain is
  * shorter.  Together: about linear in n.
+ *
+ * The L1 cost (p->mu1 > 0; sparse_omp.h).  Everything above greedily reduces the squared
+ * residual only, which is what Eq. 9 of the paper is without its mu1 |a|_1 term, and that
+ * has two failure modes when the solver is used inside the alternation of Eq. 4: it may
+ * accept an atom whose (small) fidelity gain is paid for by a large weight, and with a
+ * residual target and no budget it can fit the last bits of the residual with near-
+ * cancelling atoms (in learning: weights ~1e6 with K = 1), because nothing charges for
+ * the weight.  With mu1 > 0 three things change, all of them from the same objective
+ * J = |s - recon|^2 + mu1 sum w of the group:
+ *   - the score of an atom is the J-reduction of the best single non-negative atom,
+ *     max(c - mu1/2, 0)^2 / e (the minimiser of |r - w b|^2 + mu1 w over w >= 0 is
+ *     w = (c - mu1/2) / e), instead of max(c, 0)^2 / e;
+ *   - the refit minimises J over the chain's weights: a non-negative lasso, which is the
+ *     same NNLS with h = A'y replaced by h - mu1/2 (|y - A w|^2 + mu1 1'w =
+ *     |y|^2 - 2 (h - mu1/2)'w + w'G w), so its optimum never trades L1 for fidelity at a
+ *     loss;
+ *   - a tentative basis is kept only if J drops by more than the tolerance: its reduction
+ *     of the squared residual must exceed mu1 times the increase of the chain's total
+ *     weight that its refit causes.  This is the guard against the near-cancelling
+ *     large-weight solutions: such a refit adds a huge |a|_1 for a small fidelity gain and
+ *     is rejected (undone), whatever the conditioning of the local Gram matrix.  (A cap on
+ *     the condition number of the Gram matrix was the alternative; it would need a
+ *     threshold with no meaning in terms of Eq. 4, while this test is exactly "Eq. 4
+ *     decreases".)
+ * So with mu1 > 0 every accepted step decreases J: the solver is a descent method for the
+ * activation subproblem of Eq. 4 (from a = 0; it does not see earlier activations, which is
+ * why sparse_learn also compares with them).  With mu1 = 0 none of this is active and the
+ * results are bit-identical to the solver without mu1 (the score subtracts 0.0, which is
+ * exact; the other two changes are skipped).
  *
  * Determinism: no threads, no global state of ours; FFTW plans are made per call with
  * FFTW_ESTIMATE (no wisdom, no timing), so the same input gives the same bits.  BLAS/LAPACK
@@ -86,6 +115,7 @@ typedef struct {
     uint8_t *abas;    /* cap * m * SPARSE_MAX_K */
     double *aw;       /* cap * m * SPARSE_MAX_K */
     double E, tol;    /* current group residual energy; absolute energy tolerance */
+    double mu1, hmu1; /* L1 cost of the weights, and mu1 / 2 (0 for the plain greedy) */
     /* refit scratch */
     double *y, *rsave;           /* span buffers */
     size_t spanmax;
@@ -142,14 +172,17 @@ static double corr_direct(const omp_ctx *c, size_t j, int i, long t)
     return s0 + s1;
 }
 
-/* Energy that adding basis i at t alone (best non-negative weight) removes from signal j,
- * given the correlation cc.  Bases whose inside part is negligible are never useful. */
+/* Reduction of |r_j|^2 + mu1 |a|_1 by adding basis i at t alone (best non-negative weight
+ * (cc - mu1/2) / e) to signal j, given the correlation cc: (cc - mu1/2)^2 / e, which is the
+ * residual energy removed, cc^2 / e, when mu1 = 0 (cc - 0.0 is exactly cc).  Bases whose
+ * inside part is negligible are never useful. */
 static double gain(const omp_ctx *c, int i, long t, double cc)
 {
-    if (!(cc > 0)) return 0;
+    double cm = cc - c->hmu1;
+    if (!(cm > 0)) return 0;
     double e = benergy(c, i, t);
     if (!(e > REL_TOL * c->norm2[i])) return 0;
-    return cc * cc / e;
+    return cm * cm / e;
 }
 
 static double score_at(const omp_ctx *c, long s)
@@ -482,10 +515,13 @@ static double gram_entry(const omp_ctx *c, int ba, long ta, int bb, long tb)
 }
 
 /* NNLS refit of signal j on the chain of its atoms around activation id (which must already
- * hold the new basis, with weight 0).  On return *a0, *a1 is the sample span whose residual
- * was recomputed and *dE the change of its energy (<= 0 unless a solve failed).  The
- * previous state is saved so that refit_undo() can restore it. */
-static int refit(omp_ctx *c, size_t j, long id, long *a0, long *a1, double *dE, int *ncl)
+ * hold the new basis, with weight 0); with mu1 > 0 the non-negative lasso (header comment).
+ * On return *a0, *a1 is the sample span whose residual was recomputed, *dE the change of its
+ * energy (<= 0 unless a solve failed, for mu1 = 0) and *dW the change of the chain's total
+ * weight (so that dE + mu1 dW is the change of the group's J).  The previous state is saved
+ * so that refit_undo() can restore it. */
+static int refit(omp_ctx *c, size_t j, long id, long *a0, long *a1, double *dE, double *dW,
+                 int *ncl)
 {
     const long L = c->L;
     long t0 = c->at[id];
@@ -578,7 +614,15 @@ static int refit(omp_ctx *c, size_t j, long id, long *a0, long *a1, double *dE, 
         }
     }
     for (int k = 0; k < p; k++) gtol[k] = 1e-12 * sqrt(c->G[k * p + k] * yy);
+    double wold = 0;
+    for (int k = 0; k < p; k++) wold += c->w[k];
+    /* the lasso's linear term (only with mu1 > 0: mu1 = 0 leaves h untouched) */
+    if (c->mu1 > 0)
+        for (int k = 0; k < p; k++) c->h[k] -= c->hmu1;
     if (nnls_gram(c, p, c->w, gtol) != 0) return SISR_E_GENERIC;
+    double wnew = 0;
+    for (int k = 0; k < p; k++) wnew += c->w[k] > 0 ? c->w[k] : 0;
+    *dW = wnew - wold;
 
     /* write back, dropping the bases NNLS set to zero */
     p = 0;
@@ -620,7 +664,12 @@ static void refit_undo(omp_ctx *c, size_t j, long a0, long a1, int ncl)
 
 /* ---------------------------------------------------------------- one greedy step */
 
-/* Returns 1 if an activation was added, 0 if nothing reduces the residual, < 0 on error. */
+/* Returns 1 if an activation was added, 0 if nothing reduces the residual, < 0 on error.
+ * With mu1 > 0 also 1 if a refit lowered J without keeping the new activation: the lasso
+ * refit can re-optimise the older atoms of the chain (which the window cut had left off
+ * their optimum) and drop the new basis; that is progress, and stopping there would end
+ * the pursuit early while atoms that pay for themselves remain.  Each such step lowers J by
+ * more than the tolerance, and the step budget bounds them. */
 static int step(omp_ctx *c)
 {
     const long L = c->L;
@@ -630,7 +679,7 @@ static int step(omp_ctx *c)
     int id = act_new(c, t);
     if (id < 0) return SISR_E_NOMEM;
     long lo = s, hi = s; /* shifts to re-score */
-    int any = 0;
+    int any = 0, progress = 0;
     for (size_t j = 0; j < c->m; j++) {
         long b0 = (long)c->n, b1 = 0; /* span changed for this signal */
         /* the first basis: the best gain at t from the (current) correlations */
@@ -651,11 +700,15 @@ static int step(omp_ctx *c)
             w_of(c, id, j)[q0] = 0;
             (*nb)++;
             long a0, a1;
-            double dE;
+            double dE, dW;
             int ncl;
-            int rc = refit(c, j, id, &a0, &a1, &dE, &ncl);
+            int rc = refit(c, j, id, &a0, &a1, &dE, &dW, &ncl);
             if (rc < 0) return rc;
-            if (!(dE < -c->tol)) {
+            /* the change of J: the residual energy, plus with mu1 > 0 the L1 cost of the
+             * weight the refit added (an atom must remove more energy than mu1 times the
+             * weight it costs; this rejects near-cancelling large-weight refits) */
+            double dJ = c->mu1 > 0 ? dE + c->mu1 * dW : dE;
+            if (!(dJ < -c->tol)) {
                 /* no real reduction: undo (which restores the state with the tentative
                  * basis at weight 0), drop the tentative basis and stop adding */
                 refit_undo(c, j, a0, a1, ncl);
@@ -665,6 +718,7 @@ static int step(omp_ctx *c)
                 break;
             }
             c->E += dE;
+            progress = 1;
             if (a0 < b0) b0 = a0;
             if (a1 > b1) b1 = a1;
             if (*nb_of(c, id, j) >= c->K) break;
@@ -705,6 +759,7 @@ static int step(omp_ctx *c)
         }
     }
     rescore(c, lo, hi);
+    if (c->mu1 > 0) return any || progress ? 1 : 0;
     return any ? 1 : 0;
 }
 
@@ -741,6 +796,7 @@ int sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
     }
     if (!d || !S || !p || !d->b || m == 0 || n == 0 || d->n < 1 || d->len < 1) return SISR_E_PARAM;
     if (p->K < 1 || p->K > SPARSE_MAX_K || !(p->target_rms >= 0)) return SISR_E_PARAM;
+    if (!(p->mu1 >= 0) || !isfinite(p->mu1)) return SISR_E_PARAM;
     if (d->n > 256) return SISR_E_LIMIT; /* sparse_atom stores a basis index in a byte */
     if (n > (size_t)(INT32_MAX / 2) || (size_t)d->len > (size_t)(INT32_MAX / 2) ||
         m > SIZE_MAX / 8 / n)
@@ -759,6 +815,8 @@ int sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
     c->N = d->n;
     c->L = d->len;
     c->K = p->K;
+    c->mu1 = p->mu1;
+    c->hmu1 = 0.5 * p->mu1;
     c->T = (long)n + c->L - 1;
     const size_t N = (size_t)c->N, L = (size_t)c->L, T = (size_t)c->T;
     for (c->P = 1; c->P < c->T; c->P *= 2) {}

@@ -22,10 +22,14 @@
  *   learn       the alternation with a small matching-pursuit solver of this file:
  *               reports, interruption, returned activations consistent with the returned
  *               dictionary, determinism
- *   omp         (g) 10 alternations with sparse_omp_batch: the basis update never raises
- *               Eq. 4, normalisation keeps the fidelity; whether Eq. 4 is non-increasing over
- *               the alternations is PASS if so, else SKIP with the size of the rise (greedy
- *               OMP does not minimise Eq. 9: see the comment in test_omp_alternation)
+ *   balance     the Eq. 4-optimal amplitude normalisation: reconstruction kept, Eq. 4 not
+ *               raised, every scale a minimum, mu1 = 0 and zero bases
+ *   omp         (g) 12 alternations with sparse_omp_batch (mu1 passed) on 6 signals x 600
+ *               samples from a random dictionary (N 6, L 24, K 2, noise), with a tight
+ *               activation budget and with none: Eq. 4 is non-increasing over every stage
+ *               (relative slack 1e-12), the objective per iteration is printed from the
+ *               report callback, and (no budget) the returned unit-norm dictionary
+ *               reconstructs the signals with an RMS residual < 10 % of theirs
  *   timing      one basis update at N = 15, L = 100, 10 signals x 2000 samples (printed)
  */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
@@ -471,76 +475,204 @@ static int keep_report(void *ctx, const sparse_learn_report *r)
     return 0;
 }
 
+/* Relative rise of Eq. 4 from `from` to `to` (> 0: it went up). */
+static double rise(double from, double to) { return (to - from) / from; }
+
+/* The alternation with sparse_omp_batch (passing mu1) is a descent method of Eq. 4 by
+ * construction (sparse_learn.h): every stage of every alternation is checked, with a
+ * relative slack of 1e-12 for rounding, and the objective of each printed from the report
+ * callback.  Returns the final Eq. 4 after the last balanced normalisation (0 on failure). */
+static double check_alternation(const problem *pb, const sparse_learn_params *p,
+                                const char *what, sparse_dict *d, sparse_atom **got,
+                                size_t *ngot, double *final_unit)
+{
+    report_keep k = {0};
+    double t0 = now();
+    int rc = sparse_learn_omp(pb->g, pb->ng, p, keep_report, &k, d, got, ngot);
+    double el = now() - t0;
+    if (!CHECKF(rc == SISR_OK && k.n == p->iterations,
+                "omp (%s): %d alternations with sparse_omp_batch (rc %d, %.3f s)", what,
+                p->iterations, rc, el))
+        return 0.0;
+    double worst = -1.0, worst_stage[3] = {-1.0, -1.0, -1.0}, fidchg = 0.0;
+    int at = -1, kept = 0, rejected = 0;
+    for (int i = 0; i < k.n; i++) {
+        const sparse_learn_report *r = &k.r[i];
+        printf("    omp (%s) iter %2d: Eq.4 proposed %.10g, activations %.10g (fid %.6g "
+               "|a|_1 %.6g, %zu groups kept), basis %.10g%s, normalise %.10g (|a|_1 %.6g "
+               "|Fb|_1 %.6g)\n",
+               what, i, r->proposed.total, r->after_activations.total,
+               r->after_activations.fidelity, r->after_activations.l1_a, r->groups_kept,
+               r->after_basis.total, r->basis_rejected ? " (rejected)" : "",
+               r->after_normalise.total, r->after_normalise.l1_a, r->after_normalise.l1_fb);
+        double u0 = i ? rise(k.r[i - 1].after_normalise.total, r->after_activations.total) : -1;
+        double u1 = rise(r->after_activations.total, r->after_basis.total);
+        double u2 = rise(r->after_basis.total, r->after_normalise.total);
+        double stage[3] = {u0, u1, u2};
+        for (int q = 0; q < 3; q++) {
+            if (stage[q] > worst_stage[q]) worst_stage[q] = stage[q];
+            if (stage[q] > worst) {
+                worst = stage[q];
+                at = i;
+            }
+        }
+        double fc = fabs(r->after_normalise.fidelity - r->after_basis.fidelity) /
+                    r->after_basis.fidelity;
+        if (fc > fidchg) fidchg = fc;
+        kept += r->groups_kept > 0;
+        rejected += r->basis_rejected;
+    }
+    const sparse_learn_report *last = &k.r[k.n - 1];
+    printf("    omp (%s): largest relative change by stage (> 0 = rise): activation step %.3g, "
+           "basis update %.3g, normalisation %.3g; %d alternations kept the previous "
+           "activations of some group, %d basis updates rejected; Eq.4 of the returned "
+           "unit-norm dictionary %.10g; %.3f s\n",
+           what, worst_stage[0], worst_stage[1], worst_stage[2], kept, rejected,
+           last->final_unit.total, el);
+    CHECKF(worst <= 1e-12,
+           "omp (%s): Eq. 4 non-increasing over every stage of %d alternations (%.8g -> "
+           "%.8g; largest relative change %.3g, alternation %d)",
+           what, p->iterations, k.r[0].after_activations.total, last->after_normalise.total,
+           worst, at);
+    CHECKF(last->after_normalise.total < 0.5 * k.r[0].after_activations.total,
+           "omp (%s): and it decreases substantially (%.6g -> %.6g)", what,
+           k.r[0].after_activations.total, last->after_normalise.total);
+    CHECKF(fidchg < 1e-9, "omp (%s): the normalisation leaves the fidelity unchanged (%.2e)",
+           what, fidchg);
+    CHECKF(last->last && !k.r[0].last, "omp (%s): only the last report carries the final terms",
+           what);
+    *final_unit = last->final_unit.total;
+    return last->after_normalise.total;
+}
+
 static void test_omp_alternation(void)
 {
     uint64_t s = 111;
-    const int N = 4, L = 24;
+    const int N = 6, L = 24;
     sparse_dict truth, d;
     make_dict(&truth, N, L, &s);
     problem pb;
-    make_problem_shared(&pb, &truth, 2, 3, 400, 2, 30, 2.0, 8.0, 0.05, 1, &s);
+    /* 2 groups x 3 signals x 600 samples, shared times within a group, K = 2, weights 2..8,
+     * uniform noise of amplitude 0.05; about 21 activations per signal */
+    make_problem_shared(&pb, &truth, 2, 3, 600, 2, 30, 2.0, 8.0, 0.05, 1, &s);
     sparse_learn_params p;
     sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.K = 2;
-    p.iterations = 10;
-    p.max_atoms = 16;
-    report_keep k = {0};
-    int rc = sparse_learn_omp(pb.g, pb.ng, &p, keep_report, &k, &d, NULL, NULL);
-    if (!CHECKF(rc == SISR_OK && k.n == 10, "omp: 10 alternations with sparse_omp_batch (rc %d)",
-                rc)) {
-        free(truth.b);
-        free_problem(&pb);
-        return;
+    p.iterations = 12;
+    sparse_atom *got[6];
+    size_t ngot[6];
+    double fu = 0.0;
+    /* 1. under a tight budget (40 activations per group): the case where fresh greedy
+     * activations are often worse than the previous ones (they are then kept) */
+    p.max_atoms = 40;
+    if (check_alternation(&pb, &p, "budget 40", &d, got, ngot, &fu) > 0.0) {
+        for (size_t j = 0; j < pb.nsig; j++) free(got[j]);
+        free(d.b);
     }
-    double worst = 0.0, worst_stage[3] = {0.0, 0.0, 0.0}, fidchg = 0.0;
-    int at = -1;
-    for (int i = 0; i < k.n; i++) {
-        const sparse_learn_report *r = &k.r[i];
-        printf("    omp iter %d: Eq.4 after activations %.8g (fid %.6g |a|_1 %.6g |Fb|_1 %.6g), "
-               "basis %.8g, normalise %.8g (|a|_1 %.6g |Fb|_1 %.6g)\n",
-               i, r->after_activations.total, r->after_activations.fidelity,
-               r->after_activations.l1_a, r->after_activations.l1_fb, r->after_basis.total,
-               r->after_normalise.total, r->after_normalise.l1_a, r->after_normalise.l1_fb);
-        double prev = i ? k.r[i - 1].after_normalise.total : r->after_activations.total;
-        double up = (r->after_normalise.total - prev) / prev;
-        if (up > worst) {
-            worst = up;
-            at = i;
+    /* 2. no budget and no target: the number of atoms is what Eq. 4 (mu1) pays for */
+    p.max_atoms = 0;
+    double last = check_alternation(&pb, &p, "mu1 only", &d, got, ngot, &fu);
+    if (last > 0.0) {
+        /* the returned (unit-norm) dictionary fits the training signals */
+        sparse_objective_terms o;
+        int rc = sparse_objective(&d, pb.g, pb.ng, (const sparse_atom *const *)got, ngot, p.mu1,
+                                  p.mu2, p.pad, &o);
+        double sig = 0.0, unorm = 0.0;
+        size_t cnt = 0, na = 0;
+        for (size_t g = 0; g < pb.ng; g++)
+            for (size_t i = 0; i < pb.g[g].m * pb.g[g].n; i++, cnt++)
+                sig += pb.g[g].s[i] * pb.g[g].s[i];
+        for (size_t j = 0; j < pb.nsig; j++) na += ngot[j];
+        double sig_rms = sqrt(sig / (double)cnt), res_rms = sqrt(o.fidelity / (double)cnt);
+        for (int i = 0; i < N; i++) unorm = fmax(unorm, fabs(norm2(d.b + i * L, (size_t)L) - 1.0));
+        CHECKF(rc == SISR_OK && fabs(o.total - fu) <= 1e-12 * o.total,
+               "omp: returned activations match the returned dictionary (Eq. 4 %.8g)", o.total);
+        CHECKF(unorm < 1e-12, "omp: returned bases have unit norm (%.2e)", unorm);
+        CHECKF(res_rms < 0.1 * sig_rms,
+               "omp: learned dictionary reconstructs the training signals: RMS residual %.4g, "
+               "%.2f%% of the signals' RMS %.4g (noise RMS %.4g; %zu atoms for %zu signals)",
+               res_rms, 100.0 * res_rms / sig_rms, sig_rms, 0.05 / sqrt(3.0), na, pb.nsig);
+        for (size_t j = 0; j < pb.nsig; j++) free(got[j]);
+        free(d.b);
+    }
+    free(truth.b);
+    free_problem(&pb);
+}
+
+/* sparse_balance: reconstruction kept, Eq. 4 not raised, each basis at the minimising scale
+ * (a small change of any one scale does not lower Eq. 4), the degenerate cases. */
+static void test_balance(void)
+{
+    uint64_t s = 56;
+    const int N = 5, L = 30;
+    sparse_dict truth, d;
+    make_dict(&truth, N, L, &s);
+    problem pb;
+    make_problem(&pb, &truth, 1, 4, 500, 3, 25, 0.5, 3.0, 0.2, &s);
+    perturbed_dict(&d, &truth, 0.3, &s);
+    for (int i = 0; i < N; i++) /* very different scales */
+        for (int t = 0; t < L; t++) d.b[i * L + t] *= pow(10.0, i - 2);
+    const double mu1 = 0.7, mu2 = 1.3;
+    size_t n = pb.g[0].n;
+    double *before = xmalloc(pb.nsig * n * sizeof *before);
+    double *after = xmalloc(pb.nsig * n * sizeof *after);
+    for (size_t j = 0; j < pb.nsig; j++)
+        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], before + j * n, n);
+    sparse_objective_terms o0, o1, o2;
+    int rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o0);
+    if (!rc) rc = sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, mu1, mu2, 0);
+    if (!rc) rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o1);
+    for (size_t j = 0; j < pb.nsig; j++)
+        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], after + j * n, n);
+    double e = max_abs_diff(before, after, pb.nsig * n) / max_abs(before, pb.nsig * n);
+    CHECKF(rc == SISR_OK && e < 1e-12, "balance: reconstruction unchanged (rel %.2e)", e);
+    CHECKF(o1.total <= o0.total && fabs(mu1 * o1.l1_a - mu2 * o1.l1_fb) < 1e-12 * o1.total,
+           "balance: Eq. 4 %.8g -> %.8g, mu1 |a|_1 = mu2 |Fb|_1 at the balanced scales", o0.total,
+           o1.total);
+    int minimal = 1;
+    for (int i = 0; i < N; i++)
+        for (int sg = -1; sg <= 1; sg += 2) {
+            double f = 1.0 + sg * 1e-3;
+            sparse_dict d2;
+            copy_dict(&d2, &d);
+            for (int t = 0; t < L; t++) d2.b[i * L + t] *= f;
+            for (size_t j = 0; j < pb.nsig; j++)
+                for (size_t a = 0; a < pb.natoms[j]; a++)
+                    for (int q = 0; q < pb.atoms[j][a].nb; q++)
+                        if (pb.atoms[j][a].basis[q] == i) pb.atoms[j][a].w[q] /= f;
+            rc = sparse_objective(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o2);
+            minimal &= rc == SISR_OK && o2.total >= o1.total * (1 - 1e-12);
+            for (size_t j = 0; j < pb.nsig; j++)
+                for (size_t a = 0; a < pb.natoms[j]; a++)
+                    for (int q = 0; q < pb.atoms[j][a].nb; q++)
+                        if (pb.atoms[j][a].basis[q] == i) pb.atoms[j][a].w[q] *= f;
+            free(d2.b);
         }
-        if (i) {
-            double u = (r->after_activations.total - prev) / prev;
-            if (u > worst_stage[0]) worst_stage[0] = u;
-        }
-        double u1 = (r->after_basis.total - r->after_activations.total) /
-                    r->after_activations.total;
-        double u2 = (r->after_normalise.total - r->after_basis.total) / r->after_basis.total;
-        if (u1 > worst_stage[1]) worst_stage[1] = u1;
-        if (u2 > worst_stage[2]) worst_stage[2] = u2;
-        double fc = fabs(r->after_normalise.fidelity - r->after_basis.fidelity) /
-                    r->after_basis.fidelity;
-        if (fc > fidchg) fidchg = fc;
-    }
-    printf("    omp: largest relative rises: by the activation step %.3g, by the basis update "
-           "%.3g, by the normalisation %.3g\n", worst_stage[0], worst_stage[1], worst_stage[2]);
-    /* The paper's "non-increasing" needs each step to minimise its subproblem.  The basis
-     * update does (tested); greedy OMP does not minimise Eq. 9 (it ignores mu1 |a|_1 and,
-     * with a budget, can fit worse than the previous activations did), and the unit-norm
-     * normalisation keeps the fidelity but moves mu1 |a|_1 + mu2 |F b|_1.  So a rise is
-     * reported (SKIP, visible in `make test`) rather than failed or hidden. */
-    CHECKF(worst_stage[1] <= 0.0, "omp: the basis update never raises Eq. 4 (%.3g)",
-           worst_stage[1]);
-    CHECKF(fidchg < 1e-9, "omp: the normalisation leaves the fidelity unchanged (%.2e)", fidchg);
-    if (worst <= 1e-9)
-        CHECK(1, "omp: Eq. 4 after each of the 10 alternations non-increasing");
-    else {
-        char why[200];
-        snprintf(why, sizeof why, "not monotone with greedy OMP: rise %.3g at alternation %d "
-                 "(activation step %.3g, normalisation %.3g at worst)", worst, at,
-                 worst_stage[0], worst_stage[2]);
-        SKIP("omp: Eq. 4 non-increasing over 10 alternations", why);
-    }
+    CHECK(minimal, "balance: rescaling any basis by 1 +- 1e-3 does not lower Eq. 4");
+    /* degenerate: mu1 = 0 (the scale would go to 0): unit norm only where it is not dearer;
+     * a zero basis stays zero and loses its weights */
+    for (int t = 0; t < L; t++) d.b[2 * L + t] = 0.0;
+    for (int t = 0; t < L; t++) d.b[4 * L + t] *= 50.0; /* norm > 1 */
+    double n0 = norm2(d.b + 0 * L, (size_t)L), n4;
+    rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o0);
+    if (!rc) rc = sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, 0.0, mu2, 0);
+    if (!rc) rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o1);
+    n4 = norm2(d.b + 4 * L, (size_t)L);
+    int zero_ok = norm2(d.b + 2 * L, (size_t)L) == 0.0, wz = 1;
+    for (size_t j = 0; j < pb.nsig; j++)
+        for (size_t a = 0; a < pb.natoms[j]; a++)
+            for (int q = 0; q < pb.atoms[j][a].nb; q++)
+                if (pb.atoms[j][a].basis[q] == 2) wz &= pb.atoms[j][a].w[q] == 0.0;
+    CHECKF(rc == SISR_OK && o1.total <= o0.total && fabs(n4 - 1.0) < 1e-12 &&
+               (n0 >= 1.0 || fabs(norm2(d.b, (size_t)L) - n0) < 1e-15 * n0) && zero_ok && wz,
+           "balance: mu1 = 0: norms > 1 become 1, smaller ones stay (%.3g), a zero basis stays "
+           "zero with weights 0, Eq. 4 %.6g -> %.6g", n0, o0.total, o1.total);
+    CHECK(sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, -1.0, mu2, 0) == SISR_E_PARAM,
+          "balance: negative mu1 rejected");
+    free(before);
+    free(after);
     free(d.b);
     free(truth.b);
     free_problem(&pb);
@@ -872,7 +1004,7 @@ static int toy_solver(const sparse_dict *d, const double *S, size_t m, size_t n,
 
 typedef struct {
     int calls, stop_at;
-    double first, last;
+    double first, last, final; /* final: Eq. 4 of the returned (unit-norm) dictionary */
 } report_log;
 
 static int log_report(void *ctx, const sparse_learn_report *r)
@@ -880,6 +1012,7 @@ static int log_report(void *ctx, const sparse_learn_report *r)
     report_log *lg = ctx;
     if (lg->calls == 0) lg->first = r->after_activations.total;
     lg->last = r->after_normalise.total;
+    if (r->last) lg->final = r->final_unit.total;
     printf("    iter %d: Eq.4 after activations %.6g, basis %.6g, normalise %.6g "
            "(fidelity %.6g, %d Bregman iterations)\n",
            r->iter, r->after_activations.total, r->after_basis.total, r->after_normalise.total,
@@ -906,19 +1039,23 @@ static void test_learn(void)
     sparse_dict d1, d2;
     sparse_atom *a1[4], *a2[4];
     size_t n1[4], n2[4];
-    report_log lg = {0, 0, 0.0, 0.0};
+    report_log lg = {0, 0, 0.0, 0.0, 0.0};
     int rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &lg, &d1, a1, n1);
     CHECKF(rc == SISR_OK && lg.calls == p.iterations && d1.n == N && d1.len == L,
            "learn: %d alternations reported (rc %d)", lg.calls, rc);
     if (rc) return;
     CHECKF(lg.last < lg.first, "learn: Eq. 4 decreased over the alternations (%.6g -> %.6g)",
            lg.first, lg.last);
-    /* the returned activations belong to the returned dictionary */
+    /* the returned activations belong to the returned dictionary (after the final unit-norm
+     * normalisation, whose Eq. 4 the last report carries in final_unit) */
     sparse_objective_terms o;
     rc = sparse_objective(&d1, pb.g, pb.ng, (const sparse_atom *const *)a1, n1, p.mu1, p.mu2,
                           p.pad, &o);
-    CHECKF(rc == SISR_OK && fabs(o.total - lg.last) <= 1e-12 * lg.last,
+    CHECKF(rc == SISR_OK && fabs(o.total - lg.final) <= 1e-12 * lg.final,
            "learn: returned dictionary and activations give the last reported objective");
+    double unorm = 0.0;
+    for (int i = 0; i < N; i++) unorm = fmax(unorm, fabs(norm2(d1.b + i * L, (size_t)L) - 1.0));
+    CHECKF(unorm < 1e-12, "learn: the returned dictionary has unit-norm bases (%.2e)", unorm);
     rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, NULL, NULL, &d2, a2, n2);
     int same = rc == SISR_OK && !memcmp(d1.b, d2.b, (size_t)N * L * sizeof *d1.b);
     for (size_t j = 0; j < pb.nsig && same; j++)
@@ -930,7 +1067,7 @@ static void test_learn(void)
     }
     free(d1.b);
     if (rc == SISR_OK) free(d2.b);
-    report_log stop = {0, 2, 0.0, 0.0};
+    report_log stop = {0, 2, 0.0, 0.0, 0.0};
     rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &stop, &d2, NULL, NULL);
     CHECK(rc == SISR_E_INTERRUPTED && stop.calls == 2 && d2.b == NULL,
           "learn: a nonzero report stops with SISR_E_INTERRUPTED");
@@ -981,6 +1118,7 @@ int main(void)
     test_monotone();
     test_normalise();
     test_learn();
+    test_balance();
     test_omp_alternation();
     test_determinism_and_timing();
     return check_done();

@@ -14,6 +14,13 @@
  *                     pick of a slow full recomputation, and the local refits leave the whole
  *                     support at the NNLS optimum (KKT conditions)
  *   parameters        invalid arguments are rejected
+ *   L1 cost (mu1)     with mu1 > 0, J = |S - recon|^2 + mu1 |a|_1 is non-increasing as the
+ *                     budget grows and below |S|^2 (so |a|_1 <= |S|^2 / mu1); the output
+ *                     satisfies the lasso KKT conditions on its support (short chains); a
+ *                     huge mu1 gives no atoms; a negative or non-finite mu1 is rejected; and
+ *                     on a case where the plain greedy (mu1 = 0) runs to weights ~1e4 with
+ *                     near-cancelling atoms, mu1 > 0 gives a lower J and smaller weights.
+ *                     (mu1 = 0 is the plain greedy: every test above runs with it, unchanged.)
  *
  * `test_sparse_omp --bench` prints timings for n = 1000, 4000, 16000 (m = 3, N = 15,
  * L = 32 and 100) instead of testing.
@@ -158,7 +165,7 @@ static void test_exact(void)
         sparse_atom *truth[MAXM], *got[MAXM];
         size_t ng[MAXM];
         size_t na = make_sparse(&d, m, n, 7, 8, 30, 3, &s, truth, S);
-        sparse_omp_params p = {4, 0, 1e-9};
+        sparse_omp_params p = {4, 0, 1e-9, 0};
         int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
         ok_all &= rc == SISR_OK;
         double rms = rc == SISR_OK ? sqrt(energy(R, m * n) / (double)(m * n)) : 1;
@@ -205,7 +212,7 @@ static void test_overhang(void)
     sparse_reconstruct(&d, truth, 3, S, n);
     sparse_atom *got[1];
     size_t ng[1];
-    sparse_omp_params p = {4, 0, 1e-9};
+    sparse_omp_params p = {4, 0, 1e-9, 0};
     int rc = sparse_omp_batch(&d, S, 1, n, &p, got, ng, R);
     int same = rc == SISR_OK && ng[0] == 3;
     for (size_t k = 0; same && k < 3; k++) {
@@ -232,7 +239,7 @@ static void test_properties(void)
     for (int K = 1; K <= SPARSE_MAX_K; K++) {
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
-        sparse_omp_params p = {K, 60, 0};
+        sparse_omp_params p = {K, 60, 0, 0};
         int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
         if (rc != SISR_OK) {
             ok = 0;
@@ -297,7 +304,7 @@ static void test_monotone(void)
     for (size_t a = 1; a <= 128; a *= 2) {
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
-        sparse_omp_params p = {4, a, 0};
+        sparse_omp_params p = {4, a, 0, 0};
         if (sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
             ok = 0;
             break;
@@ -339,7 +346,7 @@ static void test_batch(void)
     }
     sparse_atom *got[MAXM];
     size_t ng[MAXM];
-    sparse_omp_params p = {4, 1, 0};
+    sparse_omp_params p = {4, 1, 0, 0};
     int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, NULL);
     int one = rc == SISR_OK;
     for (size_t j = 0; one && j < m; j++) one &= ng[j] == 1 && got[j][0].t == 157;
@@ -359,7 +366,7 @@ static void test_determinism(void)
     make_smooth(S, m, n, &s);
     sparse_atom *g1[MAXM], *g2[MAXM];
     size_t n1[MAXM], n2[MAXM];
-    sparse_omp_params p = {4, 80, 0};
+    sparse_omp_params p = {4, 80, 0, 0};
     int rc1 = sparse_omp_batch(&d, S, m, n, &p, g1, n1, R1);
     int rc2 = sparse_omp_batch(&d, S, m, n, &p, g2, n2, R2);
     int same = rc1 == SISR_OK && rc2 == SISR_OK && memcmp(n1, n2, sizeof(size_t) * m) == 0 &&
@@ -418,7 +425,7 @@ static void test_brute_force(void)
         for (long sh = 0; sh < T; sh++)
             if (score[sh] > smax) smax = score[sh];
 
-        sparse_omp_params p = {3, k + 1, 0};
+        sparse_omp_params p = {3, k + 1, 0, 0};
         if (sparse_omp_batch(&d, S, m, n, &p, cur, ncur, R) != SISR_OK) {
             ok = 0;
             break;
@@ -495,7 +502,7 @@ static void test_short(void)
     for (int k = 0; k < 20; k++) S[k] = rnd(&s) - 0.3;
     sparse_atom *got[2];
     size_t ng[2];
-    sparse_omp_params p = {2, 3, 0};
+    sparse_omp_params p = {2, 3, 0, 0};
     int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
     int ok = rc == SISR_OK && ng[0] + ng[1] > 0 && energy(R, 20) < energy(S, 20);
     for (size_t j = 0; ok && j < m; j++) {
@@ -515,7 +522,7 @@ static void test_params(void)
     double S[50] = {1.0};
     sparse_atom *got[1];
     size_t ng[1];
-    sparse_omp_params p = {0, 0, 0};
+    sparse_omp_params p = {0, 0, 0, 0};
     CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K = 0 rejected");
     p.K = SPARSE_MAX_K + 1;
     CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K > SPARSE_MAX_K rejected");
@@ -532,6 +539,129 @@ static void test_params(void)
     CHECK(rc == SISR_OK && ng[0] == 0, "params: a zero signal gives no atoms");
     if (rc == SISR_OK) free(got[0]);
     free(d.b);
+}
+
+/* J = |S - recon|^2 + mu1 sum w, from the residual R; *l1 and *wmax of the atoms. */
+static double l1_objective(sparse_atom **got, const size_t *ng, size_t m, const double *R,
+                           size_t n, double mu1, double *l1, double *wmax)
+{
+    double a1 = 0, wm = 0;
+    for (size_t j = 0; j < m; j++)
+        for (size_t k = 0; k < ng[j]; k++)
+            for (int q = 0; q < got[j][k].nb; q++) {
+                a1 += got[j][k].w[q];
+                if (got[j][k].w[q] > wm) wm = got[j][k].w[q];
+            }
+    if (l1) *l1 = a1;
+    if (wmax) *wmax = wm;
+    return energy(R, m * n) + mu1 * a1;
+}
+
+static void test_l1(void)
+{
+    /* budgets: J non-increasing, below |S|^2; KKT of the lasso on short chains */
+    uint64_t s = 2024;
+    sparse_dict d = make_dict(6, 12, &s);
+    size_t m = 2, n = 150;
+    double *S = malloc(sizeof(double) * m * n), *R = malloc(sizeof(double) * m * n);
+    make_smooth(S, m, n, &s);
+    const double mu1 = 2.0, E0 = energy(S, m * n);
+    double prev = E0, kkt_worst = 0;
+    int ok = 1, mono = 1, bound = 1, pos = 1, strict = 0;
+    for (size_t k = 1; k <= 64; k *= 2) {
+        sparse_atom *got[MAXM];
+        size_t ng[MAXM];
+        sparse_omp_params p = {.K = 3, .max_atoms = k, .mu1 = mu1};
+        if (sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
+            ok = 0;
+            break;
+        }
+        double l1, J = l1_objective(got, ng, m, R, n, mu1, &l1, NULL);
+        mono &= J <= prev * (1 + 1e-12);
+        strict += J < prev;
+        bound &= J <= E0 && l1 <= E0 / mu1;
+        prev = J;
+        for (size_t j = 0; j < m; j++)
+            for (size_t a = 0; a < ng[j]; a++)
+                for (int q = 0; q < got[j][a].nb; q++) {
+                    pos &= got[j][a].w[q] > 0;
+                    if (k > 8) continue;
+                    /* d/dw (|r|^2 + mu1 w) = -2 c + mu1 = 0 for a weight > 0 */
+                    double c, e;
+                    corr_energy(&d, got[j][a].basis[q], got[j][a].t, R + j * n, n, &c, &e);
+                    double g = fabs(2 * c - mu1) / sqrt(energy(S + j * n, n));
+                    if (g > kkt_worst) kkt_worst = g;
+                }
+        free_atoms(got, m);
+    }
+    CHECK(ok, "L1: runs with mu1 = 2 succeed");
+    CHECKF(mono && strict >= 5, "L1: |S - recon|^2 + mu1 |a|_1 non-increasing for max_atoms 1, "
+           "2, 4, ..., 64 (%d strict decreases, last %.6g of %.6g)", strict, prev, E0);
+    CHECK(bound, "L1: J <= |S|^2, hence |a|_1 <= |S|^2 / mu1");
+    CHECK(pos, "L1: every weight positive");
+    CHECKF(kkt_worst < 1e-9, "L1: the refits reach the lasso optimum on the support "
+           "(KKT 2c = mu1, worst %.2g)", kkt_worst);
+    /* a huge mu1: no atom pays for its weight */
+    {
+        sparse_atom *got[MAXM];
+        size_t ng[MAXM];
+        sparse_omp_params p = {.K = 2, .mu1 = 1e9};
+        int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+        CHECK(rc == SISR_OK && ng[0] == 0 && ng[1] == 0 && energy(R, m * n) == E0,
+              "L1: mu1 = 1e9 gives no atoms");
+        if (rc == SISR_OK) free_atoms(got, m);
+        sparse_atom *g2[1];
+        size_t n2[1];
+        p.mu1 = -1;
+        CHECK(sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
+              "L1: negative mu1 rejected");
+        p.mu1 = INFINITY;
+        CHECK(sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
+              "L1: infinite mu1 rejected");
+    }
+    free(S);
+    free(R);
+    free(d.b);
+
+    /* Smooth Hann-windowed bases, K = 1, a tiny residual target and no budget: the plain
+     * greedy fits the last of the residual with near-cancelling atoms of huge weight. */
+    s = 12345u * 4;
+    const int N = 6, L = 24;
+    sparse_dict h = {N, L, malloc(sizeof(double) * N * L)};
+    for (int i = 0; i < N; i++) {
+        double e = 0, f = 0.5 + 3 * rnd(&s), ph = 6.28 * rnd(&s);
+        for (int u = 0; u < L; u++) {
+            double w = 0.5 - 0.5 * cos(6.283 * (u + 0.5) / L);
+            h.b[i * L + u] = w * sin(6.283 * f * u / L + ph);
+            e += h.b[i * L + u] * h.b[i * L + u];
+        }
+        for (int u = 0; u < L; u++) h.b[i * L + u] /= sqrt(e);
+    }
+    n = 400;
+    S = malloc(sizeof(double) * n);
+    R = malloc(sizeof(double) * n);
+    make_smooth(S, 1, n, &s);
+    double Es = energy(S, n);
+    sparse_atom *g0[1], *g1[1];
+    size_t n0[1], n1[1];
+    sparse_omp_params p0 = {.K = 1, .target_rms = 1e-3 * sqrt(Es / (double)n)};
+    sparse_omp_params p1 = p0;
+    p1.mu1 = 0.5;
+    int rc0 = sparse_omp_batch(&h, S, 1, n, &p0, g0, n0, R);
+    double l1a, w0, J0 = rc0 == SISR_OK ? l1_objective(g0, n0, 1, R, n, 0.5, &l1a, &w0) : 0;
+    int rc1 = sparse_omp_batch(&h, S, 1, n, &p1, g1, n1, R);
+    double l1b, w1, J1 = rc1 == SISR_OK ? l1_objective(g1, n1, 1, R, n, 0.5, &l1b, &w1) : 0;
+    printf("    L1: smooth case, signal RMS %.3g: mu1 = 0: %zu atoms, |a|_1 %.4g, max weight %.3g,"
+           " J(0.5) %.6g; mu1 = 0.5: %zu atoms, |a|_1 %.4g, max weight %.3g, J(0.5) %.6g\n",
+           sqrt(Es / (double)n), n0[0], l1a, w0, J0, n1[0], l1b, w1, J1);
+    CHECKF(rc0 == SISR_OK && rc1 == SISR_OK && J1 < J0 && w1 < 0.1 * w0,
+           "L1: with mu1 = 0.5 J is lower (%.6g < %.6g) and the largest weight far smaller "
+           "(%.3g vs %.3g) than with the plain greedy", J1, J0, w1, w0);
+    if (rc0 == SISR_OK) free_atoms(g0, 1);
+    if (rc1 == SISR_OK) free_atoms(g1, 1);
+    free(S);
+    free(R);
+    free(h.b);
 }
 
 /* ---------------------------------------------------------------- benchmark */
@@ -561,7 +691,7 @@ static int bench(void)
             size_t ng[MAXM];
             size_t na = make_sparse(&d, m, n, 0, -Ls[li] / 2, Ls[li] / 2, 3, &s, truth, S);
             for (size_t k = 0; k < m * n; k++) S[k] += 0.01 * (rnd(&s) - 0.5) * 3.4641;
-            sparse_omp_params p = {4, 0, 0.02};
+            sparse_omp_params p = {4, 0, 0.02, 0};
             double best = 1e30;
             for (int rep = 0; rep < 3; rep++) {
                 double t0 = now();
@@ -598,5 +728,6 @@ int main(int argc, char **argv)
     test_brute_force();
     test_short();
     test_params();
+    test_l1();
     return check_done();
 }
