@@ -95,6 +95,32 @@ static int write_out(FILE *out, const void *p, size_t n)
     return fwrite(p, 1, n, out) == n ? SISR_OK : SISR_E_IO;
 }
 
+/* The 12 header bytes of an END section, its header CRC included. */
+static int is_end_header(const unsigned char *h)
+{
+    return h[0] == SISR_SEC_END && h[1] == 0 && h[2] == 0 && h[3] == 0 &&
+           sisr_le32(h + 4) == SISR_END_PAYLOAD_LEN && sisr_le32(h + 8) == sisr_crc32(0, h, 8);
+}
+
+/* Whether an END section header stands in the last 4 KiB before the final 32 bytes. */
+static int end_header_before(sisr_dctx *d, FILE *in, off_t size)
+{
+    unsigned char win[4096 + SISR_END_SECTION_LEN];
+    off_t start = size - (off_t)sizeof win;
+    if (start < SISR_FILE_HEADER_LEN) start = SISR_FILE_HEADER_LEN;
+    size_t len = (size_t)(size - start);
+    if (fseeko(in, start, SEEK_SET) != 0 || fread(win, 1, len, in) != len) return 0;
+    for (size_t i = len - SISR_END_SECTION_LEN; i-- > 0;)
+        if (is_end_header(win + i)) {
+            unsigned long long extra = (unsigned long long)(len - i - SISR_END_SECTION_LEN);
+            snprintf(d->message, sizeof d->message,
+                     "corrupt data: %llu byte%s after the end of the .sisr stream", extra,
+                     extra == 1 ? "" : "s");
+            return 1;
+        }
+    return 0;
+}
+
 /* Reads the END section and the CLIP_END it points to; leaves the stream position anywhere. */
 static int read_index(sisr_dctx *d, FILE *in, clip_end *ce, sisr_buf *buf)
 {
@@ -102,12 +128,17 @@ static int read_index(sisr_dctx *d, FILE *in, clip_end *ce, sisr_buf *buf)
     off_t size = ftello(in);
     if (size < (off_t)(SISR_FILE_HEADER_LEN + SISR_END_SECTION_LEN)) return SISR_E_TRUNCATED;
     if (fseeko(in, size - SISR_END_SECTION_LEN, SEEK_SET) != 0) return SISR_E_IO;
+    unsigned char tail[SISR_END_SECTION_LEN];
+    if (fread(tail, 1, sizeof tail, in) != sizeof tail) return SISR_E_IO;
+    if (!is_end_header(tail)) {
+        /* The file does not end with an END section: cut short, unless an END section
+         * stands a little earlier (bytes were appended after it). */
+        return end_header_before(d, in, size) ? SISR_E_CORRUPT : SISR_E_TRUNCATED;
+    }
+    if (fseeko(in, size - SISR_END_SECTION_LEN, SEEK_SET) != 0) return SISR_E_IO;
     sisr_section s;
     int rc = sisr_read_section(in, &s, buf, SISR_END_PAYLOAD_LEN, NULL);
-    if (rc == SISR_E_MEMLIMIT || (rc == SISR_OK && (s.type != SISR_SEC_END || s.len != SISR_END_PAYLOAD_LEN)))
-        rc = SISR_E_TRUNCATED; /* the last bytes are not an END section: the file was cut */
-    if (rc == SISR_E_CORRUPT) rc = SISR_E_TRUNCATED;
-    if (rc) return rc;
+    if (rc) return rc == SISR_E_TRUNCATED ? SISR_E_IO : rc; /* the header was intact: damage */
     uint64_t off = sisr_le64(buf->data), nclips = sisr_le64(buf->data + 8);
     if (nclips != 1 || off < SISR_FILE_HEADER_LEN || off >= (uint64_t)size) return SISR_E_CORRUPT;
     if (fseeko(in, (off_t)off, SEEK_SET) != 0) return SISR_E_IO;

@@ -75,6 +75,10 @@ check "truncated .sisr: exit 1" rc_is 1
 check "truncated .sisr: message says truncated" err_has "truncated"
 check "truncated .sisr: no output file left" test ! -e short.bvh
 check "truncated .sisr: no temporary left" no_temps .
+{ cat clip.sisr; printf 'x'; } > long.sisr
+run "$UNSISRZ" -c long.sisr
+check "byte appended after the END section: exit 1" rc_is 1
+check "byte appended after the END section: says corrupt, trailing" err_has "1 byte after the end"
 run "$SISRZ" -t short.sisr
 check "-t truncated .sisr: exit 1" rc_is 1
 printf 'GARBAGE GARBAGE GARBAGE GARBAGE\n' > notsisr.sisr
