@@ -49,6 +49,10 @@ int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint
 int clip_end_write(const clip_end *ce, sisr_buf *out);
 int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit);
 
+/* Encoder (compress_enc.c): out_dec, bound and step of a lossy channel whose max error is e
+ * (SPEC.md section 10). */
+void clip_channel_set_bound(clip_channel *ch, double e);
+
 /* The lossy header text: skeleton, MOTION, Frames: N, Frame Time: as the input spelt it. */
 int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out);
 

@@ -127,7 +127,7 @@ static double skeleton_size(const bvh_header *h)
 
 /* Output decimals and quantiser step for a bound: the text rounding (half a unit of the last
  * decimal) plus the grid rounding (step / 2) stay within the bound with a margin. */
-static void set_bound(clip_channel *ch, double e)
+void clip_channel_set_bound(clip_channel *ch, double e)
 {
     int d = (int)ceil(-log10(e)) + 2;
     if (d < 1) d = 1;
@@ -188,7 +188,7 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
                 axes |= 1 << BVH_AXIS(nd->ch[k]);
                 ci->desc.ch[ch].role = SISR_ROLE_ANGLE;
             } else ci->desc.ch[ch].role = SISR_ROLE_POSITION;
-            if (!c->lossless) set_bound(&ci->desc.ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
+            if (!c->lossless) clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
         }
         if (nrot == 3 && axes == 7) /* three distinct axes: a Tait-Bryan triple */
             for (int k = 0; k < 3; k++) {

@@ -58,6 +58,7 @@
 #include <zstd.h>
 
 #include "block.h"
+#include "clip.h"
 #include "bvh.h"
 #include "container.h"
 #include "resample.h"
@@ -235,16 +236,6 @@ static double *model_signals(const clip *c, double factor, size_t *m_out)
 
 /* ------------------------------------------------------------------ predictive coder */
 
-static void set_bound(clip_channel *ch, double e)
-{
-    int d = (int)ceil(-log10(e)) + 2;
-    if (d < 1) d = 1;
-    if (d > 9) d = 9;
-    double margin = pow(10.0, -d);
-    ch->out_dec = (unsigned char)d;
-    ch->bound = e;
-    ch->step = 2.0 * (e - margin);
-}
 
 /* The codec's clip description (compress_enc.c build_clip) for bound e.  resid[ch] != 0
  * marks a channel that carries a model residual: role POSITION (no branch tracking). */
@@ -268,7 +259,7 @@ static void build_desc(const clip *c, double e, const unsigned char *resid, clip
                 axes |= 1 << BVH_AXIS(nd->ch[k]);
                 d->ch[ch].role = SISR_ROLE_ANGLE;
             } else d->ch[ch].role = SISR_ROLE_POSITION;
-            set_bound(&d->ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
+            clip_channel_set_bound(&d->ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
         }
         if (nrot == 3 && axes == 7)
             for (int k = 0; k < 3; k++) {
