@@ -46,6 +46,11 @@ typedef struct {
 /* Residual context classes. */
 enum { CLS_ROT = 0, CLS_POS = 1, CLS_SCI = 2, CLS_N = 3 };
 
+static inline int kind_class(const clip_channel *ch)
+{
+    return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS;
+}
+
 typedef struct {
     rc_prob res_zero[CLS_N][PRED_CTX_LEVELS][IC_BUCKETS]; /* residual == 0? */
     ic_model res[CLS_N][PRED_CTX_LEVELS];                  /* sign and magnitude */

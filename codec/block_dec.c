@@ -9,8 +9,6 @@
 #include "container.h"
 #include "sisr.h"
 
-static int kind_class(const clip_channel *ch) { return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS; }
-
 /* Decodes the values of one channel in the order of `mode` into m[] and v[]. */
 static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int lossless,
                           double step, int cls, const int *x, const unsigned *style, int64_t *m,
@@ -100,15 +98,12 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
                 int64_t k = ic_decode(&d, &md->konst);
                 for (size_t t = 0; t < n; t++) dv[t] = (double)k * (0.5 * ch->step);
             } else {
-                if (mode >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(mode)) >= n)
-                    goto done;
+                if (!pred_mode_fits(mode, n)) goto done;
                 decode_lossy(&d, md, mode, n, ch->step, kind_class(ch), dv, idx, lvl);
             }
             continue;
         }
-        if (mode == PRED_CONST ||
-            (mode >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(mode)) >= n))
-            goto done;
+        if (mode == PRED_CONST || !pred_mode_fits(mode, n)) goto done;
         int xref = 0;
         for (size_t t = 0; t < n && !d.over; t++) {
             size_t i = (size_t)c * n + t;

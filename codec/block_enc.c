@@ -69,8 +69,6 @@ static uint64_t cost_bits(const cost_acc *a)
     return (uint64_t)bits;
 }
 
-static int kind_class(const clip_channel *ch) { return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS; }
-
 /* Grid integer of the prediction p for sample t. */
 static int64_t predicted(const scratch *s, int lossless, double step, double p, size_t t)
 {
@@ -98,7 +96,7 @@ static int choose_mode(scratch *s, size_t n, int lossless, double step, const un
     int best = PRED_ORDER2;
     uint64_t best_bits = UINT64_MAX;
     for (int mode = PRED_ORDER2; mode < PRED_MODES; mode++) {
-        if (mode >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(mode)) >= n) break;
+        if (!pred_mode_fits(mode, n)) break;
         uint64_t b = mode_cost(s, mode, n, lossless, step, style);
         if (b < best_bits) {
             best_bits = b;
@@ -180,7 +178,7 @@ static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, cons
             uint64_t best_bits = UINT64_MAX;
             mode = PRED_ORDER2;
             for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-                if (m >= PRED_INTERP2 && ((size_t)1 << PRED_INTERP_LEVELS(m)) >= n) break;
+                if (!pred_mode_fits(m, n)) break;
                 uint64_t b = lossy_run(s, m, x, n, ch->step, r);
                 if (b < best_bits) { best_bits = b; mode = m; }
             }
@@ -299,14 +297,14 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
     int C = clip->nchannels;
     size_t N = n * (size_t)C;
     double *cont = malloc((N ? N : 1) * sizeof *cont);
-    double *q = malloc((N ? N : 1) * sizeof *q);
+    double *dec = malloc((N ? N : 1) * sizeof *dec); /* decoded continuous values */
     block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
     block_models *md = malloc(sizeof *md);
     scratch s = {0};
     rc_enc e;
     rc_enc_init(&e);
     int rc = SISR_E_NOMEM;
-    if (!cont || !q || !br.a || !br.sigma || !md || scratch_alloc(&s, n)) goto done;
+    if (!cont || !dec || !br.a || !br.sigma || !md || scratch_alloc(&s, n)) goto done;
     rc = branch_choose(clip, values, n, &br, cont);
     if (rc) goto done;
     block_models_init(md);
@@ -320,8 +318,8 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
             out->len += txt->text_len;
         } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
     } else {
-        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, q);
-        if (rc == SISR_OK) rc = block_render_lossy(clip, q, &br, n, out);
+        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, dec);
+        if (rc == SISR_OK) rc = block_render_lossy(clip, dec, &br, n, out);
     }
     if (rc) goto done;
     rc_enc_finish(&e);
@@ -333,7 +331,7 @@ done:
     scratch_free(&s);
     free(md);
     free(cont);
-    free(q);
+    free(dec);
     free(br.a);
     free(br.sigma);
     return rc;

@@ -37,8 +37,13 @@ void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
  * coded positions are valid. */
 double pred_value(int mode, const double *v, size_t n, size_t t, int lvl);
 
-/* round(p / grid) clamped to +-2^60, with grid given as a multiplier inv = 1/grid applied
- * exactly as encoder and decoder both do. */
+/* Whether `mode` can code a channel of n samples: interpolation needs more than 2^L of them. */
+static inline int pred_mode_fits(int mode, size_t n)
+{
+    return mode < PRED_INTERP2 || ((size_t)1 << PRED_INTERP_LEVELS(mode)) < n;
+}
+
+/* floor(scaled + 0.5) clamped to +-2^60 (NaN to -2^60): the prediction on the grid. */
 int64_t pred_round(double scaled);
 
 #endif
