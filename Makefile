@@ -32,7 +32,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict
 
 all: libsisr.a sisrz unsisrz
 
@@ -54,6 +54,14 @@ sisrz: $(CLI_OBJ) libsisr.a
 # One binary: it picks its behaviour from argv[0].
 unsisrz: sisrz
 	ln -sf sisrz $@
+
+# ---------------------------------------------------------------- the built-in dictionary
+# Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
+# new dictionary has a new ID: files made with the old built-in one then need it as -D.
+SHARED_CORPUS ?= ../shared/corpus
+builtin-dict: sisrz
+	sh tools/builtin_dict.sh ./sisrz $(SHARED_CORPUS) codec/dict_builtin.c
+	$(MAKE) all
 
 # ---------------------------------------------------------------- decoder without encoder
 

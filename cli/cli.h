@@ -8,7 +8,7 @@
 
 #include "sisr.h"
 
-typedef enum { MODE_COMPRESS, MODE_DECOMPRESS, MODE_TEST, MODE_LIST } cli_mode;
+typedef enum { MODE_COMPRESS, MODE_DECOMPRESS, MODE_TEST, MODE_LIST, MODE_TRAIN } cli_mode;
 
 typedef struct {
     cli_mode mode;
@@ -30,6 +30,13 @@ typedef struct {
     int lossless;
     int block_frames;          /* 0 = library default */
     int method;                /* -1 = library default */
+    int train;                 /* --train: learn a .sisd dictionary from the operands */
+    const char *explain_dir;   /* --explain DIR: write the model of each input as CSV/SVG */
+
+    /* -D FILE: the .sisd dictionary, read once at start, for both directions */
+    const char *dict_path;
+    unsigned char *dict_data;
+    size_t dict_len;
 
     /* decompression */
     int have_memlimit;
@@ -41,6 +48,17 @@ typedef struct {
 /* Set the compression parameters of OPT on CCTX.  Returns SISR_OK, or the library error with
  * *which set to the option's name. */
 int cli_apply_cparams(sisr_cctx *cctx, const cli_options *opt, const char **which);
+
+/* Give the -D dictionary to a context (no-op without -D); SISR_OK or the library error, the
+ * message printed. */
+int cli_apply_cdict(sisr_cctx *cctx, const cli_options *opt);
+int cli_apply_ddict(sisr_dctx *dctx, const cli_options *opt);
+
+/* --train: learn from the operands, write opt->output (train.c).  Exit status as usual. */
+void train_run(const cli_options *opt, char **files, int nfiles);
+
+/* --explain: the model of one BVH file as CSV and SVG in opt->explain_dir (explain.c). */
+void explain_one(const cli_options *opt, const char *path);
 
 /* Process one command-line operand ("-" = stdin) or, from -r, a file found in a tree. */
 void process_operand(const cli_options *opt, const char *path);

@@ -154,6 +154,8 @@ static int verify_output(const cli_options *opt, const sisrz_out *out, sisrz_in 
         msg_error("%s: %s", out->name, sisr_error_name(SISR_E_NOMEM));
         goto done;
     }
+    if (cli_apply_ddict(dctx, opt) != SISR_OK)
+        goto done;
 #if defined(__GLIBC__)
     if (opt->lossless && fseeko(in->fp, 0, SEEK_SET) == 0)
         cmp = fopencookie(&ck, "w", io);
@@ -281,6 +283,10 @@ static sisr_dctx *make_dctx(const cli_options *opt, const sisrz_in *in)
         sisr_dctx_free(dctx);
         return NULL;
     }
+    if (cli_apply_ddict(dctx, opt) != SISR_OK) {
+        sisr_dctx_free(dctx);
+        return NULL;
+    }
     sisr_dctx_set_callbacks(dctx, msg_lib_callback, progress_callback, (void *)in->name);
     return dctx;
 }
@@ -351,6 +357,7 @@ static void dispatch(const cli_options *opt, sisrz_in *in)
     case MODE_DECOMPRESS: decompress_one(opt, in); break;
     case MODE_TEST: test_one(opt, in); break;
     case MODE_LIST: list_file(opt, in); break;
+    case MODE_TRAIN: break; /* train.c takes the operands itself */
     }
 }
 

@@ -37,7 +37,9 @@ enum {
     OPT_BLOCK_FRAMES,
     OPT_METHOD,
     OPT_MEMLIMIT,
-    OPT_FRAMES
+    OPT_FRAMES,
+    OPT_TRAIN,
+    OPT_EXPLAIN
 };
 
 typedef struct {
@@ -62,6 +64,8 @@ static const long_option long_options[] = {
     { "block-frames", 1, OPT_BLOCK_FRAMES },
     { "method", 1, OPT_METHOD }, { "memlimit", 1, OPT_MEMLIMIT },
     { "frames", 1, OPT_FRAMES },
+    { "dictionary", 1, 'D' },    { "train", 0, OPT_TRAIN },
+    { "explain", 1, OPT_EXPLAIN },
 };
 #define N_LONG (sizeof long_options / sizeof long_options[0])
 
@@ -105,7 +109,16 @@ static void help(void)
         "      --max-pos-error=X  maximum position error in file units (0 = automatic)\n"
         "      --lossless       reproduce the input file byte for byte\n"
         "      --block-frames=N frames per independently decodable block (16..65536)\n"
-        "      --method=M       predictive or auto\n"
+        "      --method=M       auto (default: per block and channel the smaller of the\n"
+        "                       sparse model + residual and the predictive coder alone),\n"
+        "                       predictive, or sisr (the model on every rotation channel)\n"
+        "  -D, --dictionary=F   use the .sisd dictionary F (both directions) instead of the\n"
+        "                       built-in one\n"
+        "\n"
+        "Dictionaries and inspection:\n"
+        "      --train FILE...  learn a dictionary from BVH files, write it to -o NAME.sisd\n"
+        "      --explain=DIR    write the dictionary and each input's activations as CSV\n"
+        "                       and SVG plots into DIR (no .sisr output)\n"
         "\n"
         "Decompression:\n"
         "      --memlimit=SIZE  refuse files needing more memory (suffix K, M, G / KiB, MiB, GiB)\n"
@@ -259,9 +272,54 @@ int cli_apply_cparams(sisr_cctx *cctx, const cli_options *o, const char **which)
     SET(o->block_frames > 0, "--block-frames", SISR_P_BLOCK_FRAMES, (double)o->block_frames);
     SET(o->method >= 0, "--method", SISR_P_METHOD, (double)o->method);
 #undef SET
+    if (rc == SISR_OK && o->dict_data) {
+        *which = "-D";
+        rc = sisr_cctx_load_dictionary(cctx, o->dict_data, o->dict_len);
+    }
     if (rc == SISR_OK)
         *which = NULL;
     return rc;
+}
+
+int cli_apply_cdict(sisr_cctx *cctx, const cli_options *o)
+{
+    return o->dict_data ? sisr_cctx_load_dictionary(cctx, o->dict_data, o->dict_len) : SISR_OK;
+}
+
+int cli_apply_ddict(sisr_dctx *dctx, const cli_options *o)
+{
+    int rc = o->dict_data ? sisr_dctx_load_dictionary(dctx, o->dict_data, o->dict_len) : SISR_OK;
+    if (rc != SISR_OK)
+        msg_error("%s: %s", o->dict_path, sisr_dctx_message(dctx));
+    return rc;
+}
+
+/* -D: the whole file, read once. */
+static void read_dictionary(cli_options *o)
+{
+    FILE *f = fopen(o->dict_path, "rb");
+    size_t cap = 1 << 16, len = 0;
+    unsigned char *buf = malloc(cap);
+    if (!f) die("%s: %s", o->dict_path, strerror(errno));
+    while (buf) {
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (len < cap) break;
+        if (cap >= (64u << 20)) die("%s: too large for a dictionary", o->dict_path);
+        unsigned char *nb = realloc(buf, cap *= 2);
+        if (!nb) free(buf);
+        buf = nb;
+    }
+    if (!buf) die("%s", strerror(ENOMEM));
+    if (ferror(f)) die("%s: read error: %s", o->dict_path, strerror(errno));
+    fclose(f);
+    o->dict_data = buf;
+    o->dict_len = len;
+    sisr_dctx *d = sisr_dctx_create(); /* check it now, before any file is touched */
+    if (!d) die("%s", strerror(ENOMEM));
+    int rc = sisr_dctx_load_dictionary(d, buf, len);
+    if (rc != SISR_OK) die("%s: %s", o->dict_path, sisr_dctx_message(d));
+    sisr_dctx_free(d);
 }
 
 /* ------------------------------------------------------------------ parsing */
@@ -323,8 +381,10 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
             o->method = SISR_METHOD_PREDICTIVE;
         else if (strcmp(arg, "auto") == 0)
             o->method = SISR_METHOD_AUTO;
+        else if (strcmp(arg, "sisr") == 0)
+            o->method = SISR_METHOD_SISR;
         else
-            die("invalid value for %s: '%s' (expected predictive or auto)", spelled, arg);
+            die("invalid value for %s: '%s' (expected auto, predictive or sisr)", spelled, arg);
         break;
     case OPT_MEMLIMIT:
         o->memlimit = parse_size(spelled, arg);
@@ -332,6 +392,12 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
         o->have_memlimit = 1;
         break;
     case OPT_FRAMES: parse_frames(o, arg); break;
+    case 'D': o->dict_path = arg; break;
+    case OPT_TRAIN: o->train = 1; break;
+    case OPT_EXPLAIN:
+        if (*arg == '\0') die("invalid value for %s: '' (expected a directory)", spelled);
+        o->explain_dir = arg;
+        break;
     default: break;
     }
 }
@@ -385,7 +451,7 @@ static int parse_args(int argc, char **argv, cli_options *o, mode_flags *m, char
             char spelled[3] = { '-', *p, '\0' };
             if (strchr("cdzfktlvqrhV123456789", *p)) {
                 set_option(o, m, *p, NULL, spelled);
-            } else if (*p == 'S' || *p == 'o') {
+            } else if (*p == 'S' || *p == 'o' || *p == 'D') {
                 const char *arg;
                 if (p[1])
                     arg = p + 1;
@@ -434,6 +500,31 @@ int main(int argc, char **argv)
     }
     nfiles = parse_args(argc, argv, &o, &m, files);
     o.mode = m.list ? MODE_LIST : m.test ? MODE_TEST : m.decompress ? MODE_DECOMPRESS : MODE_COMPRESS;
+    if (o.train) {
+        if (o.mode != MODE_COMPRESS) die("--train cannot be combined with -d, -t or -l");
+        o.mode = MODE_TRAIN;
+    }
+    if (o.dict_path) read_dictionary(&o);
+    if (o.train) {
+        if (nfiles == 0) usage_error("--train needs BVH files to learn from");
+        if (!o.output && !o.to_stdout) die("--train needs -o NAME.sisd (or -c)");
+        msg_set_quiet(o.quiet);
+        msg_set_verbose(o.verbose > 0);
+        fileio_init();
+        train_run(&o, files, nfiles);
+        free(operands);
+        free(o.dict_data);
+        return msg_status();
+    }
+    if (o.explain_dir) {
+        if (o.mode != MODE_COMPRESS) die("--explain cannot be combined with -d, -t or -l");
+        if (nfiles == 0) usage_error("--explain needs BVH files");
+        msg_set_quiet(o.quiet);
+        for (i = 0; i < nfiles; i++) explain_one(&o, files[i]);
+        free(operands);
+        free(o.dict_data);
+        return msg_status();
+    }
 
     if (o.output && (nfiles > 1 || o.recursive))
         die("-o can only be used with one input file");
@@ -494,5 +585,6 @@ int main(int argc, char **argv)
     if (fflush(stdout) != 0 || ferror(stdout))
         msg_error("(stdout): write error: %s", strerror(errno));
     free(operands);
+    free(o.dict_data);
     return msg_status();
 }

@@ -21,6 +21,7 @@ const char *sisr_error_name(int code)
     case SISR_E_MEMLIMIT: return "memory limit exceeded";
     case SISR_E_LIMIT: return "input exceeds a limit";
     case SISR_E_INTERRUPTED: return "interrupted";
+    case SISR_E_DICTIONARY: return "dictionary mismatch";
     default: return "unknown error";
     }
 }

@@ -60,6 +60,9 @@ typedef struct {
     rc_prob style_same[2], style_tree[1 << TOKEN_STYLE_BITS];
     rc_prob vbyte[256], sepbyte[256];
     rc_prob sep_same[2];
+    /* sparse model (model.h) */
+    ic_model mseg, mcount, mtime, mw;
+    rc_prob muse[1], mnb[8], mid[64];
 } block_models;
 
 void block_models_init(block_models *m);
@@ -78,15 +81,33 @@ typedef struct {
 
 void block_text_free(block_text *t);
 
-/* Encoder: codes n frames (values row-major n x C; for lossless also the block text) into
- * payload (appended), and appends to out the text the decoder will produce for the block. */
-int block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
-                 size_t n, uint64_t first_frame, sisr_buf *payload, block_text *out);
+struct sparse_dict_s;
+struct model_params_s;
+struct model_segments_s;
 
-/* Decoder: decodes a BLOCK payload; first_frame and n are returned, the text appended to out.
- * max_frames bounds n (memory limit). */
+/* A block coded with the sparse model (a MODEL_BLOCK section, SPEC.md 6.8). */
+typedef struct {
+    const struct sparse_dict_s *dict;
+    /* encoder only (model_enc.h) */
+    const struct model_params_s *params;
+    const struct model_segments_s *seg; /* the block's action segments */
+    int force;                   /* keep every proposed activation (--method sisr) */
+    size_t kept_channels;        /* out: channels that kept the model */
+} block_model_opt;
+
+/* Encoder: codes n frames (values row-major n x C; for lossless also the block text) into
+ * payload (appended), and appends to out the text the decoder will produce for the block.
+ * mo: NULL for a BLOCK, else the model of a MODEL_BLOCK (lossy only). */
+int block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
+                 size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
+                 block_text *out);
+
+/* Decoder: decodes a BLOCK payload (mo NULL) or a MODEL_BLOCK payload (mo->dict set);
+ * first_frame and n are returned, the text appended to out.  max_frames bounds n (memory
+ * limit). */
 int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
-                 size_t max_frames, uint64_t *first_frame, size_t *n, block_text *out);
+                 size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                 size_t *n, block_text *out);
 
 /* Shared helpers (block_common.c). */
 int block_text_reserve(block_text *t, size_t extra);

@@ -25,6 +25,13 @@ void block_models_init(block_models *m)
     rc_probs_init(m->vbyte, 256);
     rc_probs_init(m->sepbyte, 256);
     rc_probs_init(m->sep_same, 2);
+    ic_model_init(&m->mseg, 1);
+    ic_model_init(&m->mcount, 1);
+    ic_model_init(&m->mtime, 1);
+    ic_model_init(&m->mw, 1);
+    rc_probs_init(m->muse, 1);
+    rc_probs_init(m->mnb, 8);
+    rc_probs_init(m->mid, 64);
 }
 
 void block_text_free(block_text *t)

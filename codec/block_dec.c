@@ -7,6 +7,7 @@
 
 #include "branch.h"
 #include "container.h"
+#include "model.h"
 #include "sisr.h"
 
 /* Decodes the values of one channel in the order of `mode` into m[] and v[]. */
@@ -48,7 +49,8 @@ static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double
 }
 
 int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
-                 size_t max_frames, uint64_t *first_frame, size_t *n_out, block_text *out)
+                 size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                 size_t *n_out, block_text *out)
 {
     sisr_rd rd;
     sisr_rd_init(&rd, payload, len);
@@ -60,6 +62,9 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     int C = clip->nchannels;
     size_t N = n * (size_t)C;
     int rc = SISR_E_NOMEM;
+    block_model model;
+    memset(&model, 0, sizeof model);
+    int has_model = 0;
     block_models *md = malloc(sizeof *md);
     block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
     int64_t *q = malloc((N ? N : 1) * sizeof *q);
@@ -84,6 +89,12 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
     rc_dec d;
     rc_dec_init(&d, rd.p, sisr_rd_left(&rd));
     branch_decode(&d, md, clip, &br, n);
+    if (mo) {
+        /* the model (lossy only) comes before the channels, its values are added after */
+        rc = clip->lossless ? SISR_E_CORRUPT : model_decode(&d, md, clip, mo->dict, n, &model);
+        if (rc) goto done;
+        has_model = 1;
+    }
     rc = SISR_E_CORRUPT;
     for (int c = 0; c < C && !d.over; c++) {
         const clip_channel *ch = &clip->ch[c];
@@ -134,6 +145,19 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
         decode_values(&d, md, mode, n, 1, 1.0, kind_class(ch), xc, sc, m, v, idx, lvl);
     }
     if (d.over) goto done;
+    if (has_model) {
+        double *work = malloc(model_work_size(&model, n) * sizeof *work);
+        double *y = malloc((n ? n : 1) * sizeof *y);
+        if (!work || !y) { free(work); free(y); rc = SISR_E_NOMEM; goto done; }
+        for (int c = 0; c < C; c++) {
+            if (!model.natoms[c]) continue;
+            model_reconstruct(&model, mo->dict, c, n, y, work);
+            double *dv = fv + (size_t)c * n;
+            for (size_t t = 0; t < n; t++) dv[t] = y[t] + dv[t];
+        }
+        free(work);
+        free(y);
+    }
     if (!clip->lossless) {
         /* transpose channel-major q into frame-major for the renderer */
         double *fq = malloc((N ? N : 1) * sizeof *fq);
@@ -177,14 +201,14 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
                 continue;
             }
             /* Undo the branch: m_o = sigma * m_c + 180 a 10^-x, exactly. */
-            int64_t mo = br.sigma[i] < 0 ? -q[ci] : q[ci];
+            int64_t mval = br.sigma[i] < 0 ? -q[ci] : q[ci];
             if (br.a[i] != 0) {
                 int64_t p = token_pow10i(-x[ci]), off;
                 if (p == 0 || __builtin_mul_overflow((int64_t)180 * br.a[i], p, &off) ||
-                    __builtin_add_overflow(mo, off, &mo))
+                    __builtin_add_overflow(mval, off, &mval))
                     goto done;
             }
-            size_t tl = token_render(out->text + out->len, mo, x[ci], style[ci]);
+            size_t tl = token_render(out->text + out->len, mval, x[ci], style[ci]);
             if (tl == 0) goto done;
             out->len += tl;
         }
@@ -195,6 +219,7 @@ done:
     free(idx); free(lvl); free(voff); free(soff); free(fv);
     block_text_free(&vb);
     block_text_free(&sb);
+    block_model_free(&model);
     if (rc == SISR_OK) *first_frame = first, *n_out = n;
     return rc;
 }

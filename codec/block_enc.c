@@ -7,6 +7,7 @@
 
 #include "branch.h"
 #include "container.h"
+#include "model_enc.h"
 #include "sisr.h"
 
 /* Per-channel scratch, reused across the channels of a block. */
@@ -146,9 +147,121 @@ static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, doubl
     return cost_bits(&acc);
 }
 
+/* Codes one lossy channel x (continuous values): CONST when it fits in half a step, else the
+ * predictor of fewest estimated bits.  Leaves the decoded values in s->v. */
+static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *ch,
+                               const double *x, size_t n, scratch *s, int64_t *r)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t t = 0; t < n; t++) {
+        if (x[t] < lo) lo = x[t];
+        if (x[t] > hi) hi = x[t];
+    }
+    if (hi - lo <= 0.5 * ch->step) {
+        /* constant within the bound: one value on a grid of step / 2 */
+        int64_t k = (int64_t)llround((lo + hi) / ch->step);
+        rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)PRED_CONST);
+        ic_encode(e, &md->konst, k);
+        for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
+        return;
+    }
+    uint64_t best_bits = UINT64_MAX;
+    int mode = PRED_ORDER2;
+    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
+        if (!pred_mode_fits(m, n)) break;
+        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
+        if (b < best_bits) { best_bits = b; mode = m; }
+    }
+    lossy_run(s, mode, x, n, ch->step, r);
+    rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
+    int bucket = 0, cls = kind_class(ch);
+    for (size_t k = 0; k < n; k++) {
+        ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
+        bucket = ic_bucket(r[k]);
+    }
+}
+
+/* The estimated bits code_lossy_channel would spend on x (its choice, without coding). */
+static double lossy_channel_bits(const clip_channel *ch, const double *x, size_t n, scratch *s,
+                                 int64_t *r)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t t = 0; t < n; t++) {
+        if (x[t] < lo) lo = x[t];
+        if (x[t] > hi) hi = x[t];
+    }
+    if (hi - lo <= 0.5 * ch->step) return 12;
+    uint64_t best = UINT64_MAX;
+    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
+        if (!pred_mode_fits(m, n)) break;
+        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
+        if (b < best) best = b;
+    }
+    return (double)best + 4;
+}
+
+/* The model's values y (channel-major C x n) of the channels that keep it.  Unless `force`,
+ * a channel keeps its activations only if model + residual is estimated cheaper than the
+ * residual alone, and a unit keeps its times only if its channels' savings pay for them. */
+static int prune_model(const clip_desc *clip, const double *cont, size_t n, scratch *s,
+                       block_model *m, const sparse_dict *dict, int force, double *y)
+{
+    int C = clip->nchannels;
+    double *x = malloc((n ? n : 1) * sizeof *x), *d = malloc((n ? n : 1) * sizeof *d);
+    double *work = malloc(model_work_size(m, n) * sizeof *work);
+    int64_t *r = malloc((n ? n : 1) * sizeof *r);
+    int *unit_ch = malloc(sizeof(int) * 3 * (size_t)(C ? C : 1));
+    int *unit_size = malloc(sizeof(int) * (size_t)(C ? C : 1));
+    int rc = SISR_E_NOMEM;
+    if (!x || !d || !work || !r || !unit_ch || !unit_size) goto done;
+    int nu = branch_units(clip, unit_ch, unit_size);
+    for (int u = 0; u < nu; u++) {
+        double saving = 0, tbits = 0;
+        int kept = 0;
+        for (int j = 0; j < unit_size[u]; j++) {
+            int c = unit_ch[3 * u + j];
+            double *yc = y + (size_t)c * n;
+            if (!m->natoms[c]) { memset(yc, 0, n * sizeof *yc); continue; }
+            if (tbits == 0) tbits = model_times_bits(m->atoms[c], m->natoms[c]);
+            model_reconstruct(m, dict, c, n, yc, work);
+            if (force) { kept++; continue; }
+            for (size_t t = 0; t < n; t++) {
+                x[t] = cont[t * (size_t)C + (size_t)c];
+                d[t] = x[t] - yc[t];
+            }
+            double sv = lossy_channel_bits(&clip->ch[c], x, n, s, r) -
+                        lossy_channel_bits(&clip->ch[c], d, n, s, r) -
+                        model_channel_bits(m, c, dict);
+            if (sv > 0) {
+                saving += sv;
+                kept++;
+            } else {
+                m->natoms[c] = 0;
+                memset(yc, 0, n * sizeof *yc);
+            }
+        }
+        if (!force && kept && saving <= tbits)
+            for (int j = 0; j < unit_size[u]; j++) {
+                int c = unit_ch[3 * u + j];
+                m->natoms[c] = 0;
+                memset(y + (size_t)c * n, 0, n * sizeof *y);
+            }
+    }
+    /* channels outside rotation units never carry the model */
+    for (int c = 0; c < C; c++)
+        if (!BVH_IS_ROT(clip->ch[c].kind)) {
+            m->natoms[c] = 0;
+            memset(y + (size_t)c * n, 0, n * sizeof *y);
+        }
+    rc = SISR_OK;
+done:
+    free(x); free(d); free(work); free(r); free(unit_ch); free(unit_size);
+    return rc;
+}
+
 static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, const double *orig,
                         const double *cont, const block_branch *br, size_t n, scratch *s,
-                        double *dec)
+                        const double *y, double *dec)
 {
     int C = clip->nchannels;
     double *x = malloc((n ? n : 1) * sizeof *x);
@@ -157,45 +270,20 @@ static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, cons
     int rc = SISR_OK;
     for (int c = 0; c < C && rc == SISR_OK; c++) {
         const clip_channel *ch = &clip->ch[c];
-        double lo = INFINITY, hi = -INFINITY;
+        const double *yc = y ? y + (size_t)c * n : NULL;
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
-            x[t] = cont[i];
             if (!(fabs(orig[i]) < 1e9) || !(fabs(cont[i]) < 1e9)) { rc = SISR_E_LIMIT; break; }
-            if (x[t] < lo) lo = x[t];
-            if (x[t] > hi) hi = x[t];
+            x[t] = yc ? cont[i] - yc[t] : cont[i];
         }
         if (rc) break;
-        int mode;
-        if (hi - lo <= 0.5 * ch->step) {
-            /* constant within the bound: one value on a grid of step / 2 */
-            mode = PRED_CONST;
-            int64_t k = (int64_t)llround((lo + hi) / ch->step);
-            rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
-            ic_encode(e, &md->konst, k);
-            for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
-        } else {
-            uint64_t best_bits = UINT64_MAX;
-            mode = PRED_ORDER2;
-            for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-                if (!pred_mode_fits(m, n)) break;
-                uint64_t b = lossy_run(s, m, x, n, ch->step, r);
-                if (b < best_bits) { best_bits = b; mode = m; }
-            }
-            lossy_run(s, mode, x, n, ch->step, r);
-            rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
-            int bucket = 0, cls = kind_class(ch);
-            for (size_t k = 0; k < n; k++) {
-                ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
-                bucket = ic_bucket(r[k]);
-            }
-        }
+        code_lossy_channel(e, md, ch, x, n, s, r);
         /* Self-check of the guarantee, on exactly what the decoder will write. */
         double scale = pow(10.0, ch->out_dec);
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
-            dec[i] = s->v[t];
-            double o = br->sigma[i] * s->v[t] + 180.0 * br->a[i];
+            dec[i] = yc ? yc[t] + s->v[t] : s->v[t];
+            double o = br->sigma[i] * dec[i] + 180.0 * br->a[i];
             double written = (double)llround(o * scale) / scale;
             if (!(fabs(written - orig[i]) <= ch->bound)) { rc = SISR_E_GENERIC; break; }
         }
@@ -292,7 +380,8 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
 }
 
 int block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
-                 size_t n, uint64_t first_frame, sisr_buf *payload, block_text *out)
+                 size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
+                 block_text *out)
 {
     int C = clip->nchannels;
     size_t N = n * (size_t)C;
@@ -300,6 +389,9 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
     double *dec = malloc((N ? N : 1) * sizeof *dec); /* decoded continuous values */
     block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
     block_models *md = malloc(sizeof *md);
+    double *y = NULL; /* the model's values, channel-major */
+    block_model model;
+    memset(&model, 0, sizeof model);
     scratch s = {0};
     rc_enc e;
     rc_enc_init(&e);
@@ -318,7 +410,17 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
             out->len += txt->text_len;
         } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
     } else {
-        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, dec);
+        if (mo) {
+            y = malloc((N ? N : 1) * sizeof *y);
+            if (!y) { rc = SISR_E_NOMEM; goto done; }
+            rc = model_fit(mo->params, mo->dict, clip, cont, n, mo->seg, &model);
+            if (rc == SISR_OK) rc = prune_model(clip, cont, n, &s, &model, mo->dict, mo->force, y);
+            if (rc) goto done;
+            model_encode(&e, md, clip, mo->dict, &model);
+            mo->kept_channels = 0;
+            for (int c = 0; c < C; c++) mo->kept_channels += model.natoms[c] > 0;
+        }
+        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, y, dec);
         if (rc == SISR_OK) rc = block_render_lossy(clip, dec, &br, n, out);
     }
     if (rc) goto done;
@@ -330,6 +432,8 @@ done:
     rc_enc_free(&e);
     scratch_free(&s);
     free(md);
+    free(y);
+    block_model_free(&model);
     free(cont);
     free(dec);
     free(br.a);

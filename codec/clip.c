@@ -30,6 +30,7 @@ int clip_info_write(const clip_info *ci, sisr_buf *b)
     sisr_buf_u8(b, ci->flags);
     sisr_buf_u8(b, ci->method);
     sisr_buf_varint(b, ci->block_frames);
+    sisr_buf_le32(b, ci->dict_id);
     sisr_buf_bytes(b, ci->name, strlen(ci->name));
     sisr_buf_bytes(b, ci->frame_time_text, strlen(ci->frame_time_text));
     sisr_buf_varint(b, ci->njoints);
@@ -113,6 +114,7 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     ci->flags = sisr_rd_u8(&r);
     ci->method = sisr_rd_u8(&r);
     uint64_t bf = sisr_rd_varint(&r);
+    ci->dict_id = sisr_rd_le32(&r);
     size_t n;
     const unsigned char *s = sisr_rd_bytes(&r, &n, SISR_LIMIT_NAME);
     if (!r.err) ci->name = dup_bytes(s, n);
@@ -126,7 +128,9 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
-    if (ci->method > SISR_METHOD_PREDICTIVE) return SISR_E_UNSUPPORTED;
+    if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
+    if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
+        return SISR_E_CORRUPT; /* the model methods name their dictionary */
     if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
         nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || ncls > 4 ||
         C + 17 * ncls > sisr_rd_left(&r))

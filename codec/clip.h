@@ -15,6 +15,7 @@ typedef struct {
     unsigned flags;
     unsigned method;
     uint32_t block_frames;
+    uint32_t dict_id;      /* dictionary of the sparse model, 0 = none (SPEC.md 5.1, 13) */
     char *name;
     char *frame_time_text;
     unsigned njoints, nend_sites;

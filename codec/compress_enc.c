@@ -18,6 +18,9 @@
 #include "bvh.h"
 #include "clip.h"
 #include "container.h"
+#include "dict.h"
+#include "model_enc.h"
+#include "segment.h"
 #include "sisr.h"
 
 /* Presets -1..-9: max rotation error in degrees (SPEC.md "Presets"). */
@@ -34,6 +37,9 @@ struct sisr_cctx_s {
     sisr_progress_fn progress;
     void *opaque;
     char message[1024];
+    sisr_dict user_dict; /* -D (id 0: none; the built-in one is used) */
+    model_params mp;
+    seg_params sp;
 };
 
 sisr_cctx *sisr_cctx_create(void)
@@ -43,10 +49,35 @@ sisr_cctx *sisr_cctx_create(void)
     c->level = DEFAULT_LEVEL;
     c->block_frames = 4096;
     c->method = SISR_METHOD_AUTO;
+    model_params_default(&c->mp);
+    seg_params_default(&c->sp);
+    c->sp.target_len = c->mp.inst_len;
     return c;
 }
 
-void sisr_cctx_free(sisr_cctx *c) { free(c); }
+void sisr_cctx_free(sisr_cctx *c)
+{
+    if (!c) return;
+    sisr_dict_free(&c->user_dict);
+    free(c);
+}
+
+int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
+{
+    sisr_dict_free(&c->user_dict);
+    int rc = sisr_dict_parse(data, len, &c->user_dict);
+    if (rc) {
+        sisr_dict_free(&c->user_dict);
+        snprintf(c->message, sizeof c->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+    }
+    return rc;
+}
+
+/* The dictionary the model uses: -D, else the built-in one. */
+static const sisr_dict *cctx_dict(const sisr_cctx *c)
+{
+    return c->user_dict.id ? &c->user_dict : sisr_dict_builtin();
+}
 
 const char *sisr_cctx_message(const sisr_cctx *c) { return c ? c->message : ""; }
 
@@ -93,7 +124,7 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         c->block_frames = (uint32_t)v;
         return SISR_OK;
     case SISR_P_METHOD:
-        if (v != SISR_METHOD_AUTO && v != SISR_METHOD_PREDICTIVE)
+        if (v != SISR_METHOD_AUTO && v != SISR_METHOD_PREDICTIVE && v != SISR_METHOD_SISR)
             return fail(c, SISR_E_PARAM, "unknown method");
         c->method = (int)v;
         return SISR_OK;
@@ -156,6 +187,13 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
     ci->frames = h->frames_declared > 0 ? (uint64_t)h->frames_declared : 0;
     ci->block_frames = c->block_frames;
     ci->method = (unsigned)c->method;
+    /* The model is lossy only (the lossless coder codes the exact tokens). */
+    if (c->lossless) ci->method = SISR_METHOD_PREDICTIVE;
+    if (ci->method != SISR_METHOD_PREDICTIVE) {
+        const sisr_dict *dict = cctx_dict(c);
+        if (dict) ci->dict_id = dict->id;
+        else ci->method = SISR_METHOD_PREDICTIVE; /* no dictionary in this build */
+    }
     ci->njoints = (unsigned)h->njoints;
     ci->nend_sites = (unsigned)(h->nnodes - h->njoints);
     ci->desc.lossless = c->lossless;
@@ -210,6 +248,49 @@ static void warn(sisr_cctx *c, const char *fmt, ...)
     c->msg(c->opaque, 1, buf);
 }
 
+/* A lossy block under --method auto or sisr.  sisr: the model on every rotation unit.  auto:
+ * the block coded with the model (each channel keeping it only where estimated cheaper) and
+ * without; the smaller is kept, so auto is never larger than predictive.  The chosen payload
+ * and text end up in payload / out_text, the section type in *sec_type. */
+static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info *ci,
+                              const double *values, size_t n, uint64_t first, sisr_buf *payload,
+                              block_text *out_text, sisr_buf *alt, block_text *alt_text,
+                              int *sec_type)
+{
+    const sisr_dict *dict = cctx_dict(c);
+    seg_result sr;
+    memset(&sr, 0, sizeof sr);
+    model_segments seg = {NULL, 0, 0};
+    if (seg_analyze_bvh(h, values, n, &c->sp, &sr) == SISR_OK) {
+        seg.cuts = sr.cuts;
+        seg.ncuts = sr.ncuts;
+        seg.avg_len = sr.avg_len;
+    }
+    block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0};
+    int rc;
+    if (ci->method == SISR_METHOD_SISR) {
+        rc = block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
+        *sec_type = SISR_SEC_MODEL_BLOCK;
+    } else {
+        rc = block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
+        *sec_type = SISR_SEC_BLOCK;
+        alt->len = 0;
+        alt_text->len = 0;
+        if (rc == SISR_OK) rc = block_encode(&ci->desc, values, NULL, n, first, &mo, alt, alt_text);
+        if (rc == SISR_OK && mo.kept_channels > 0 && alt->len < payload->len) {
+            sisr_buf tb = *payload;
+            *payload = *alt;
+            *alt = tb;
+            block_text tt = *out_text;
+            *out_text = *alt_text;
+            *alt_text = tt;
+            *sec_type = SISR_SEC_MODEL_BLOCK;
+        }
+    }
+    seg_result_free(&sr);
+    return rc;
+}
+
 int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
 {
     c->message[0] = 0;
@@ -222,7 +303,8 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     memset(&ci, 0, sizeof ci);
     clip_end ce;
     memset(&ce, 0, sizeof ce);
-    sisr_buf payload = {0}, clip_payload = {0};
+    sisr_buf payload = {0}, clip_payload = {0}, alt_payload = {0};
+    block_text alt_text = {0};
     bvh_block_text txt;
     memset(&txt, 0, sizeof txt);
     block_text out_text = {0};
@@ -260,8 +342,12 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         if (got == 0) break;
         payload.len = 0;
         out_text.len = 0;
-        rc = block_encode(&ci.desc, values, c->lossless ? &txt : NULL, (size_t)got, frames,
-                          &payload, &out_text);
+        int sec_type = SISR_SEC_BLOCK;
+        rc = ci.method == SISR_METHOD_PREDICTIVE
+                 ? block_encode(&ci.desc, values, c->lossless ? &txt : NULL, (size_t)got, frames,
+                                NULL, &payload, &out_text)
+                 : encode_model_block(c, &h, &ci, values, (size_t)got, frames, &payload,
+                                      &out_text, &alt_payload, &alt_text, &sec_type);
         if (rc == SISR_E_LIMIT) {
             fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
             goto done;
@@ -276,7 +362,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         ce.output_size += out_text.len;
         rc = clip_end_add(&ce, frames, (uint64_t)got, pos, tcrc);
         if (rc) goto oom;
-        rc = sisr_write_section(out, SISR_SEC_BLOCK, 0, payload.data, payload.len, &pos);
+        rc = sisr_write_section(out, sec_type, 0, payload.data, payload.len, &pos);
         if (rc) goto io;
         frames += (uint64_t)got;
         if (c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
@@ -336,6 +422,8 @@ oom:
     if (rc == SISR_OK || rc == SISR_E_NOMEM) rc = fail(c, SISR_E_NOMEM, "out of memory");
 done:
     free(values);
+    sisr_buf_free(&alt_payload);
+    block_text_free(&alt_text);
     sisr_buf_free(&payload);
     sisr_buf_free(&clip_payload);
     bvh_block_text_free(&txt);

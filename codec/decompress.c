@@ -16,6 +16,8 @@
 
 #include "clip.h"
 #include "container.h"
+#include "dict.h"
+#include "model.h"
 #include "sisr.h"
 
 /* Bytes of decoder memory per value of a block (values, branch state, grids, text). */
@@ -28,6 +30,7 @@ struct sisr_dctx_s {
     void *opaque;
     char message[1024];
     char *info_name, *info_ftt;
+    sisr_dict user_dict; /* -D: loaded by sisr_dctx_load_dictionary (id 0: none) */
 };
 
 sisr_dctx *sisr_dctx_create(void)
@@ -42,7 +45,19 @@ void sisr_dctx_free(sisr_dctx *d)
     if (!d) return;
     free(d->info_name);
     free(d->info_ftt);
+    sisr_dict_free(&d->user_dict);
     free(d);
+}
+
+int sisr_dctx_load_dictionary(sisr_dctx *d, const void *data, size_t len)
+{
+    sisr_dict_free(&d->user_dict);
+    int rc = sisr_dict_parse(data, len, &d->user_dict);
+    if (rc) {
+        sisr_dict_free(&d->user_dict);
+        snprintf(d->message, sizeof d->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+    }
+    return rc;
 }
 
 int sisr_dctx_set_memlimit(sisr_dctx *d, uint64_t bytes)
@@ -160,8 +175,8 @@ static int next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, 
     for (;;) {
         int rc = sisr_read_section(in, s, buf, d->memlimit, pos);
         if (rc) return rc;
-        if (s->type == SISR_SEC_CLIP || s->type == SISR_SEC_BLOCK || s->type == SISR_SEC_CLIP_END ||
-            s->type == SISR_SEC_END)
+        if (s->type == SISR_SEC_CLIP || s->type == SISR_SEC_BLOCK ||
+            s->type == SISR_SEC_MODEL_BLOCK || s->type == SISR_SEC_CLIP_END || s->type == SISR_SEC_END)
             return SISR_OK;
         if (!(s->flags & SISR_SECTION_F_OPTIONAL)) return SISR_E_UNSUPPORTED;
     }
@@ -174,7 +189,32 @@ static int check_clip_memory(sisr_dctx *d, const clip_info *ci)
     return need > d->memlimit ? SISR_E_MEMLIMIT : SISR_OK;
 }
 
-static int read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos)
+/* The dictionary a clip names: the user's (-D) or the built-in one, by ID. */
+static int resolve_dict(sisr_dctx *d, const clip_info *ci, const sparse_dict **out)
+{
+    *out = NULL;
+    if (ci->dict_id == 0) return SISR_OK;
+    if (d->user_dict.id == ci->dict_id) {
+        *out = &d->user_dict.d;
+        return SISR_OK;
+    }
+    const sisr_dict *b = sisr_dict_builtin();
+    if (b && b->id == ci->dict_id) {
+        *out = &b->d;
+        return SISR_OK;
+    }
+    if (d->user_dict.id)
+        return fail(d, SISR_E_DICTIONARY,
+                    "dictionary mismatch: the file needs dictionary %08x, -D gives %08x",
+                    (unsigned)ci->dict_id, (unsigned)d->user_dict.id);
+    return fail(d, SISR_E_DICTIONARY,
+                "dictionary mismatch: the file needs dictionary %08x, which is not the built-in "
+                "one (%08x); give it with -D FILE.sisd", (unsigned)ci->dict_id,
+                b ? (unsigned)b->id : 0u);
+}
+
+static int read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
+                     block_model_opt *mo, int mo_needed)
 {
     sisr_section s;
     int rc = next_section(d, in, &s, buf, pos);
@@ -182,7 +222,20 @@ static int read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint6
     if (s.type != SISR_SEC_CLIP) return SISR_E_CORRUPT;
     rc = clip_info_read(ci, buf->data, buf->len, d->memlimit);
     if (rc) return rc;
-    return check_clip_memory(d, ci);
+    rc = check_clip_memory(d, ci);
+    if (rc) return rc;
+    memset(mo, 0, sizeof *mo);
+    return mo_needed ? resolve_dict(d, ci, &mo->dict) : SISR_OK;
+}
+
+/* The model options of a block section, or an error if the section cannot be one. */
+static int block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out)
+{
+    *out = NULL;
+    if (s->type == SISR_SEC_BLOCK) return SISR_OK;
+    if (s->type != SISR_SEC_MODEL_BLOCK || !mo->dict) return SISR_E_CORRUPT;
+    *out = mo;
+    return SISR_OK;
 }
 
 int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
@@ -209,7 +262,8 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
         if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
     }
     where = "clip header";
-    rc = read_clip(d, in, &ci, &buf, &pos);
+    block_model_opt mo;
+    rc = read_clip(d, in, &ci, &buf, &pos, &mo, 1);
     if (rc) goto done;
 
     /* The header text needs the frame count (lossy): from the index, from an exact CLIP
@@ -239,11 +293,14 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
         where = "block";
         rc = next_section(d, in, &s, &buf, &pos);
         if (rc) goto done;
-        if (s.type == SISR_SEC_BLOCK) {
+        if (s.type == SISR_SEC_BLOCK || s.type == SISR_SEC_MODEL_BLOCK) {
             uint64_t first;
             size_t n;
+            const block_model_opt *bo;
             text.len = 0;
-            rc = block_decode(&ci.desc, buf.data, buf.len, ci.block_frames, &first, &n, &text);
+            rc = block_opt(&s, &mo, &bo);
+            if (rc) goto done;
+            rc = block_decode(&ci.desc, buf.data, buf.len, ci.block_frames, bo, &first, &n, &text);
             if (rc) goto done;
             if (first != frames) { rc = SISR_E_CORRUPT; goto done; }
             uint32_t tcrc = sisr_crc32(0, text.text, text.len);
@@ -362,7 +419,8 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     if (rc) goto done;
     if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
     where = "clip header";
-    rc = read_clip(d, in, &ci, &buf, &pos);
+    block_model_opt mo;
+    rc = read_clip(d, in, &ci, &buf, &pos, &mo, 1);
     if (rc) goto done;
     if (first > idx.frames) first = idx.frames;
     if (count == 0 || count > idx.frames - first) count = idx.frames - first;
@@ -378,11 +436,13 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
         if (fseeko(in, (off_t)e->offset, SEEK_SET) != 0) { rc = SISR_E_IO; break; }
         rc = sisr_read_section(in, &s, &buf, d->memlimit, NULL);
         if (rc) break;
-        if (s.type != SISR_SEC_BLOCK) { rc = SISR_E_CORRUPT; break; }
+        const block_model_opt *bo;
+        rc = block_opt(&s, &mo, &bo);
+        if (rc) break;
         uint64_t bf;
         size_t n;
         text.len = 0;
-        rc = block_decode(&ci.desc, buf.data, buf.len, ci.block_frames, &bf, &n, &text);
+        rc = block_decode(&ci.desc, buf.data, buf.len, ci.block_frames, bo, &bf, &n, &text);
         if (rc) break;
         if (bf != e->first_frame || n != e->nframes || sisr_crc32(0, text.text, text.len) != e->text_crc) {
             rc = SISR_E_CORRUPT;
@@ -413,6 +473,7 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     sisr_buf buf = {0};
     const char *where = NULL;
     uint64_t pos = SISR_FILE_HEADER_LEN;
+    unsigned model_blocks = 0;
     int rc = sisr_read_file_header(in);
     if (rc) goto done;
     if (seekable(in)) {
@@ -424,11 +485,18 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
         if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
         where = "clip header";
         uint64_t p2 = 0;
-        rc = read_clip(d, in, &ci, &buf, &p2);
+        block_model_opt mo;
+        rc = read_clip(d, in, &ci, &buf, &p2, &mo, 0);
         if (rc) goto done;
+        /* the type byte of each block section, through the index */
+        for (size_t b = 0; b < ce.nblocks; b++) {
+            if (fseeko(in, (off_t)ce.blocks[b].offset, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
+            if (fgetc(in) == SISR_SEC_MODEL_BLOCK) model_blocks++;
+        }
     } else {
         where = "clip header";
-        rc = read_clip(d, in, &ci, &buf, &pos);
+        block_model_opt mo;
+        rc = read_clip(d, in, &ci, &buf, &pos, &mo, 0);
         if (rc) goto done;
         for (;;) {
             sisr_section s;
@@ -436,6 +504,7 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
             rc = next_section(d, in, &s, &buf, &pos);
             if (rc) goto done;
             if (s.type == SISR_SEC_BLOCK) continue;
+            if (s.type == SISR_SEC_MODEL_BLOCK) { model_blocks++; continue; }
             if (s.type == SISR_SEC_CLIP_END) {
                 rc = clip_end_read(&ce, buf.data, buf.len, d->memlimit);
                 if (rc) goto done;
@@ -477,6 +546,9 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     info->max_error = ci.max_error;
     info->max_pos_error = ci.max_pos_error;
     info->blocks = (unsigned)ce.nblocks;
+    info->dict_id = ci.dict_id;
+    info->method = ci.method;
+    info->model_blocks = model_blocks;
 done:
     if (rc && !d->message[0]) fail_code(d, rc, where);
     sisr_buf_free(&buf);

@@ -23,7 +23,7 @@
 #define SPARSE_MAX_K 4 /* bases per activation (paper: 4) */
 
 /* N basis functions of L samples each, row-major: b[i * len + t]. */
-typedef struct {
+typedef struct sparse_dict_s {
     int n, len;
     double *b;
 } sparse_dict;

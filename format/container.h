@@ -27,6 +27,7 @@ enum {
     SISR_SEC_CLIP = 0x01,     /* starts a clip: name, skeleton, channel table, bounds */
     SISR_SEC_BLOCK = 0x02,    /* an independently decodable block of frames */
     SISR_SEC_CLIP_END = 0x03, /* block index, frame count, checksums of the decoded text */
+    SISR_SEC_MODEL_BLOCK = 0x04, /* a block coded with the sparse model (SPEC.md 6.8) */
     SISR_SEC_END = 0x7F       /* last section of the file: where the last index is */
 };
 

@@ -49,7 +49,8 @@ typedef enum {
     SISR_E_TRUNCATED = -10,   /* the .sisr file ends early */
     SISR_E_MEMLIMIT = -11,    /* decoding would need more memory than the limit allows */
     SISR_E_LIMIT = -12,       /* input exceeds a hard limit (channels, joints, token length...) */
-    SISR_E_INTERRUPTED = -13  /* the progress callback asked to stop */
+    SISR_E_INTERRUPTED = -13, /* the progress callback asked to stop */
+    SISR_E_DICTIONARY = -14   /* the file needs a dictionary that was not given (or another) */
 } sisr_error;
 
 const char *sisr_error_name(int code);
@@ -78,7 +79,8 @@ typedef enum {
 
 typedef enum {
     SISR_METHOD_AUTO = 0,       /* per channel and block, the smallest of the coders below */
-    SISR_METHOD_PREDICTIVE = 1  /* error-bounded predictive coder only */
+    SISR_METHOD_PREDICTIVE = 1, /* error-bounded predictive coder only */
+    SISR_METHOD_SISR = 2        /* sparse model + residual on every rotation channel (study) */
 } sisr_method;
 
 sisr_cctx *sisr_cctx_create(void);
@@ -88,6 +90,10 @@ void sisr_cctx_set_callbacks(sisr_cctx *cctx, sisr_message_fn msg, sisr_progress
                              void *opaque);
 /* Detail of the last error (never NULL; "" when none). */
 const char *sisr_cctx_message(const sisr_cctx *cctx);
+/* Use the dictionary in the .sisd image data[0..len) for the sparse model instead of the
+ * built-in one (the decoder then needs the same dictionary: sisr_dctx_load_dictionary).
+ * SISR_OK, or FORMAT / CORRUPT / UNSUPPORTED / TRUNCATED / NOMEM. */
+int sisr_cctx_load_dictionary(sisr_cctx *cctx, const void *data, size_t len);
 
 /* Compress the BVH text read from `in` (named `in_name` in messages and stored as the original
  * file name; may be NULL) into a .sisr container written to `out`.  Returns SISR_OK or an
@@ -105,6 +111,9 @@ int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
 void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,
                              void *opaque);
 const char *sisr_dctx_message(const sisr_dctx *dctx);
+/* The dictionary of files made with sisr_cctx_load_dictionary (-D); the built-in one is
+ * always known.  A file whose dictionary is neither gives SISR_E_DICTIONARY. */
+int sisr_dctx_load_dictionary(sisr_dctx *dctx, const void *data, size_t len);
 
 /* Decode the .sisr container read from `in` and write the BVH text to `out` (out may be NULL:
  * decode and verify only, which is what -t does).  Every checksum is verified; a mismatch is
@@ -133,7 +142,34 @@ typedef struct {
     unsigned blocks;
     uint32_t checksum;           /* CRC-32 of the whole BVH file the decoder writes */
     uint64_t output_size;        /* bytes of that file */
+    uint32_t dict_id;            /* dictionary of the sparse model, 0 = none */
+    unsigned method;             /* sisr_method the file was made with */
+    unsigned model_blocks;       /* blocks coded with the sparse model */
 } sisr_info;
+
+/* ------------------------------------------------------------------ dictionaries */
+
+/* Training parameters (sisr_train_defaults gives the documented defaults). */
+typedef struct {
+    int n_basis;          /* N bases (default 15, the paper's) */
+    int len;              /* L samples per basis (default 32: see README "Sparse model") */
+    int K;                /* bases per activation in the alternation (default 1) */
+    int iterations;       /* alternations (default 12) */
+    double inst_len;      /* samples per action instance after speed normalisation (= len) */
+    double rho;           /* activations per L samples (default 0.5) */
+    uint64_t max_samples; /* training samples per clip at the normalised rate (0 = all) */
+    uint64_t seed;        /* random initialisation (default 1) */
+} sisr_train_params;
+
+void sisr_train_defaults(sisr_train_params *p);
+
+/* Learns a dictionary from BVH files (Split Bregman + coherent batch OMP on the speed-
+ * normalised rotation channels, SPEC.md 13) and returns the .sisd image in *out (malloc'ed,
+ * *out_len bytes).  msg receives progress lines (may be NULL); err (may be NULL, size
+ * errlen) the detail of an error.  Deterministic for given files and parameters. */
+int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_train_params *p,
+                          const char *about, sisr_message_fn msg, void *opaque,
+                          unsigned char **out, size_t *out_len, char *err, size_t errlen);
 
 /* Read the header, index and trailer (the whole stream if it cannot seek). */
 int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);

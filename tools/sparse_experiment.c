@@ -282,7 +282,7 @@ static size_t encode_bytes(const clip_desc *d, const double *vals, size_t n)
     memset(&pl, 0, sizeof pl);
     block_text out;
     memset(&out, 0, sizeof out);
-    int rc = block_encode(d, vals, NULL, n, 0, &pl, &out);
+    int rc = block_encode(d, vals, NULL, n, 0, NULL, &pl, &out);
     if (rc) {
         fprintf(stderr, "block_encode failed: %d\n", rc);
         exit(3);

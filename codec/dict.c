@@ -1,0 +1,136 @@
+/* dict.c - reading (and writing) the dictionary image of dict.h; SPEC.md section 13. */
+#include "dict.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "sisr.h"
+
+void sisr_dict_free(sisr_dict *d)
+{
+    free(d->d.b);
+    free(d->about);
+    memset(d, 0, sizeof *d);
+}
+
+static void put_f32(unsigned char *p, float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    sisr_put_le32(p, u);
+}
+
+static float get_f32(const unsigned char *p)
+{
+    uint32_t u = sisr_le32(p);
+    float f;
+    memcpy(&f, &u, 4);
+    return f;
+}
+
+/* ID = CRC-32 of: varint n, varint len, the n * len binary32 values (LE); 0 becomes 1. */
+uint32_t sisr_dict_content_id(int n, int len, const float *b)
+{
+    unsigned char hdr[20], v[4];
+    sisr_buf h = {0};
+    sisr_buf_varint(&h, (uint64_t)n);
+    sisr_buf_varint(&h, (uint64_t)len);
+    size_t hl = h.len < sizeof hdr ? h.len : sizeof hdr;
+    memcpy(hdr, h.data, hl);
+    sisr_buf_free(&h);
+    uint32_t crc = sisr_crc32(0, hdr, hl);
+    for (size_t i = 0; i < (size_t)n * (size_t)len; i++) {
+        put_f32(v, b[i]);
+        crc = sisr_crc32(crc, v, 4);
+    }
+    return crc ? crc : 1;
+}
+
+int sisr_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out, uint32_t *id_out)
+{
+    if (d->n < 1 || d->n > SISD_MAX_BASES || d->len < 2 || d->len > SISD_MAX_LEN) return SISR_E_PARAM;
+    size_t nv = (size_t)d->n * (size_t)d->len;
+    float *f = malloc(nv * sizeof *f);
+    if (!f) return SISR_E_NOMEM;
+    for (size_t i = 0; i < nv; i++) f[i] = (float)d->b[i];
+    uint32_t id = sisr_dict_content_id(d->n, d->len, f);
+    size_t start = out->len;
+    sisr_buf_put(out, SISD_MAGIC, SISD_MAGIC_LEN);
+    sisr_buf_u8(out, SISD_VERSION);
+    sisr_buf_u8(out, 0);
+    sisr_buf_u8(out, 0);
+    sisr_buf_u8(out, 0);
+    sisr_buf_le32(out, id);
+    sisr_buf_varint(out, (uint64_t)d->n);
+    sisr_buf_varint(out, (uint64_t)d->len);
+    if (sisr_buf_reserve(out, nv * 4) == 0) {
+        for (size_t i = 0; i < nv; i++) put_f32(out->data + out->len + 4 * i, f[i]);
+        out->len += nv * 4;
+    }
+    free(f);
+    const char *a = about ? about : "";
+    sisr_buf_bytes(out, a, strlen(a));
+    if (out->oom) return SISR_E_NOMEM;
+    sisr_buf_le32(out, sisr_crc32(0, out->data + start, out->len - start));
+    if (out->oom) return SISR_E_NOMEM;
+    if (id_out) *id_out = id;
+    return SISR_OK;
+}
+
+int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
+{
+    memset(out, 0, sizeof *out);
+    if (len < SISD_MAGIC_LEN || memcmp(p, SISD_MAGIC, SISD_MAGIC_LEN) != 0)
+        return len < SISD_MAGIC_LEN && memcmp(p, SISD_MAGIC, len) == 0 ? SISR_E_TRUNCATED
+                                                                      : SISR_E_FORMAT;
+    if (len < SISD_MAGIC_LEN + 8 + 4) return SISR_E_TRUNCATED;
+    /* The whole image is covered by the trailing CRC: check it before trusting any field,
+     * except the version, so that a newer dictionary reads "unsupported", not "corrupt". */
+    uint32_t crc = sisr_le32(p + len - 4);
+    int crc_ok = sisr_crc32(0, p, len - 4) == crc;
+    sisr_rd r;
+    sisr_rd_init(&r, p + SISD_MAGIC_LEN, len - SISD_MAGIC_LEN - 4);
+    unsigned ver = sisr_rd_u8(&r);
+    unsigned flags = sisr_rd_u8(&r);
+    unsigned res = sisr_rd_u8(&r) | sisr_rd_u8(&r);
+    if (!crc_ok) return ver != SISD_VERSION && ver != 0 && ver < 16 ? SISR_E_UNSUPPORTED : SISR_E_CORRUPT;
+    if (ver != SISD_VERSION || flags != 0 || res != 0) return SISR_E_UNSUPPORTED;
+    uint32_t id = sisr_rd_le32(&r);
+    uint64_t n = sisr_rd_varint(&r), L = sisr_rd_varint(&r);
+    if (r.err || n < 1 || n > SISD_MAX_BASES || L < 2 || L > SISD_MAX_LEN) return SISR_E_CORRUPT;
+    size_t nv = (size_t)n * (size_t)L;
+    if (sisr_rd_left(&r) < nv * 4) return SISR_E_CORRUPT;
+    float *f = malloc(nv * sizeof *f);
+    out->d.b = malloc(nv * sizeof *out->d.b);
+    if (!f || !out->d.b) { free(f); return SISR_E_NOMEM; }
+    for (size_t i = 0; i < nv; i++) {
+        f[i] = get_f32(r.p + 4 * i);
+        out->d.b[i] = (double)f[i];
+    }
+    r.p += nv * 4;
+    uint32_t cid = sisr_dict_content_id((int)n, (int)L, f);
+    free(f);
+    size_t al;
+    const unsigned char *a = sisr_rd_bytes(&r, &al, 1 << 16);
+    if (r.err || sisr_rd_left(&r) != 0 || cid != id) return SISR_E_CORRUPT;
+    for (size_t i = 0; i < nv; i++)
+        if (!(out->d.b[i] >= -1e6 && out->d.b[i] <= 1e6)) return SISR_E_CORRUPT; /* NaN too */
+    out->about = malloc(al + 1);
+    if (!out->about) return SISR_E_NOMEM;
+    memcpy(out->about, a, al);
+    out->about[al] = 0;
+    out->d.n = (int)n;
+    out->d.len = (int)L;
+    out->id = id;
+    return SISR_OK;
+}
+
+/* Parsed on first use.  Not thread-safe on the very first call: the library calls it from
+ * context creation, before any worker threads exist. */
+const sisr_dict *sisr_dict_builtin(void)
+{
+    static sisr_dict d;
+    static int state; /* 0 not yet, 1 ok, -1 failed */
+    if (state == 0) state = sisr_dict_parse(sisr_builtin_sisd, sisr_builtin_sisd_len, &d) == SISR_OK ? 1 : -1;
+    return state > 0 ? &d : NULL;
+}
