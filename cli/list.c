@@ -85,7 +85,13 @@ void list_file(const cli_options *opt, sisrz_in *in)
                info.original_name : "(none)");
         printf("    frame time:      %s s\n", info.frame_time_text ? info.frame_time_text : "");
         printf("    end sites:       %u\n", info.end_sites);
-        printf("    blocks:          %u\n", info.blocks);
+        printf("    blocks:          %u (%u with the sparse model)\n", info.blocks, info.model_blocks);
+        printf("    method:          %s\n", info.method == SISR_METHOD_PREDICTIVE ? "predictive" :
+               info.method == SISR_METHOD_SISR ? "sisr" : "auto");
+        if (info.dict_id)
+            printf("    dictionary:      %08lx\n", (unsigned long)info.dict_id);
+        else
+            printf("    dictionary:      none\n");
         printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info.checksum);
         if (info.lossless)
             printf("    bounds:          none (lossless)\n");

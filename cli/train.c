@@ -14,11 +14,15 @@
 #include "fileio.h"
 #include "msg.h"
 
+/* Progress lines of the training only with -v; warnings always (unless -q). */
 static void train_msg(void *opaque, int level, const char *text)
 {
-    (void)opaque;
-    if (level >= 2) msg_info("%s", text);
-    else msg_warning("%s", text);
+    const cli_options *opt = opaque;
+    if (level >= 2) {
+        if (opt->verbose) msg_info("%s", text);
+    } else {
+        msg_warning("%s", text);
+    }
 }
 
 void train_run(const cli_options *opt, char **files, int nfiles)
@@ -50,7 +54,7 @@ void train_run(const cli_options *opt, char **files, int nfiles)
     size_t len = 0;
     char err[512];
     int rc = sisr_train_dictionary((const char *const *)files, (size_t)nfiles, &tp, about,
-                                   train_msg, NULL, &img, &len, err, sizeof err);
+                                   train_msg, (void *)opt, &img, &len, err, sizeof err);
     if (rc != SISR_OK) {
         msg_error("--train: %s", err[0] ? err : sisr_error_name(rc));
         return;

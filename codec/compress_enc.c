@@ -131,6 +131,35 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
     case SISR_P_INPUT_SIZE:
         c->input_size = v > 0 ? (uint64_t)v : 0;
         return SISR_OK;
+    case SISR_P_MODEL_K:
+        if (!(v >= 1 && v <= MODEL_MAX_NB) || v != floor(v)) return fail(c, SISR_E_PARAM, "model K must be 1..%d", MODEL_MAX_NB);
+        c->mp.K = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_RHO:
+        if (!(v > 0 && v <= 64)) return fail(c, SISR_E_PARAM, "model rho must be in (0, 64]");
+        c->mp.rho = v;
+        return SISR_OK;
+    case SISR_P_MODEL_INST_LEN:
+        if (!(v >= 4 && v <= 1024)) return fail(c, SISR_E_PARAM, "model instance length must be 4..1024");
+        c->mp.inst_len = v;
+        c->sp.target_len = v;
+        return SISR_OK;
+    case SISR_P_MODEL_SPEED:
+        if (v != MODEL_SPEED_GLOBAL && v != MODEL_SPEED_INSTANCE) return fail(c, SISR_E_PARAM, "model speed must be 0 or 1");
+        c->mp.speed = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_SMOOTH:
+        if (!(v >= 0 && v <= MODEL_MAX_SMOOTH) || v != floor(v)) return fail(c, SISR_E_PARAM, "model smoother must be 0..%d", MODEL_MAX_SMOOTH);
+        c->mp.smooth = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_WEXP:
+        if (!(v >= MODEL_WEXP_MIN && v <= MODEL_WEXP_MAX) || v != floor(v)) return fail(c, SISR_E_PARAM, "model weight exponent out of range");
+        c->mp.wexp = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_TARGET:
+        if (!(v >= 0 && v <= 90)) return fail(c, SISR_E_PARAM, "model target must be in [0, 90]");
+        c->mp.target_rms = v;
+        return SISR_OK;
     }
     return fail(c, SISR_E_PARAM, "unknown parameter %d", (int)p);
 }

@@ -136,7 +136,7 @@ void model_reconstruct(const block_model *m, const sparse_dict *dict, int c, siz
     sparse_reconstruct(dict, m->atoms[c], m->natoms[c], line, m->M);
     size_t off = 0, foff = 0;
     for (int k = 0; k < m->nseg; k++) {
-        resample_cubic(line + off, m->seg_samples[k], 1, y + foff, m->seg_frames[k], 1);
+        resample_bspline(line + off, m->seg_samples[k], 1, y + foff, m->seg_frames[k], 1);
         off += m->seg_samples[k];
         foff += m->seg_frames[k];
     }

@@ -63,3 +63,32 @@ size_t resample_len(size_t n, double factor)
     if (n == 1) return r < 1 ? 1 : r;
     return r < 2 ? 2 : r;
 }
+
+int resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+                     size_t out_stride)
+{
+    if (n == 0 || m == 0 || in_stride == 0 || out_stride == 0) return -1;
+    if (n == 1 || m == 1) {
+        for (size_t i = 0; i < m; i++) out[i * out_stride] = in[0];
+        return 0;
+    }
+    const uint64_t den = (uint64_t)(m - 1);
+    const double dden = (double)den;
+    for (size_t i = 0; i < m; i++) {
+        uint64_t num = (uint64_t)i * (uint64_t)(n - 1);
+        uint64_t k = num / den;
+        uint64_t rem = num % den;
+        double u = (double)rem / dden;
+        long long kk = (long long)k;
+        double p0 = sample_at(in, n, in_stride, kk - 1);
+        double p1 = sample_at(in, n, in_stride, kk);
+        double p2 = sample_at(in, n, in_stride, kk + 1);
+        double p3 = sample_at(in, n, in_stride, kk + 2);
+        double v = 1.0 - u, u2 = u * u, u3 = u2 * u;
+        double b0 = (v * v) * v;
+        double b1 = ((3.0 * u3) - (6.0 * u2)) + 4.0;
+        double b2 = (((-3.0 * u3) + (3.0 * u2)) + (3.0 * u)) + 1.0;
+        out[i * out_stride] = ((((b0 * p0) + (b1 * p1)) + (b2 * p2)) + (u3 * p3)) * (1.0 / 6.0);
+    }
+    return 0;
+}

@@ -44,6 +44,15 @@
 int resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                    size_t out_stride);
 
+/* The uniform cubic B-spline with the n samples as control points, at the same positions
+ * t_i as resample_cubic: C2 (no jumps of curvature at the samples), approximating rather
+ * than interpolating (it smooths); the model's reconstruction uses it (model.c):
+ *     out = (((b0 p0 + b1 p1) + b2 p2) + u^3 p3) * (1/6),  b0 = (1-u)^3,
+ *     b1 = (3u^3 - 6u^2) + 4,  b2 = ((-3u^3 + 3u^2) + 3u) + 1,
+ * p0..p3 = x[k-1..k+2] with the same end extrapolation, evaluated in that order. */
+int resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+                     size_t out_stride);
+
 /* The number of samples a clip of n frames becomes at a resampling factor (segment.h):
  *     m = floor(n * factor + 0.5), at least 2 (at least 1 when n == 1), 0 when n == 0;
  * a factor that is not a positive finite number gives n (no resampling), and m is capped

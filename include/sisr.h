@@ -74,7 +74,16 @@ typedef enum {
     SISR_P_LOSSLESS = 4,       /* 1 = byte-exact reproduction of the input file */
     SISR_P_BLOCK_FRAMES = 5,   /* frames per independently decodable block (16..65536) */
     SISR_P_METHOD = 6,         /* sisr_method */
-    SISR_P_INPUT_SIZE = 7      /* input size in bytes if known, for progress only */
+    SISR_P_INPUT_SIZE = 7,     /* input size in bytes if known, for progress only */
+    /* The sparse model's encoder settings (for study; the defaults are measured, README
+     * "Sparse model").  They change only the encoder's choices, never the format. */
+    SISR_P_MODEL_K = 8,        /* bases per activation and channel, 1..4 (default 1) */
+    SISR_P_MODEL_RHO = 9,      /* activation budget per dictionary length L (default 0.5) */
+    SISR_P_MODEL_INST_LEN = 10,/* samples per action instance after speed normalisation (32) */
+    SISR_P_MODEL_SPEED = 11,   /* 0: one rate per block; 1: every instance exactly INST_LEN */
+    SISR_P_MODEL_SMOOTH = 12,  /* moving-average half-width at segment cuts, frames (2) */
+    SISR_P_MODEL_WEXP = 13,    /* weights quantised to multiples of 2^-WEXP (2) */
+    SISR_P_MODEL_TARGET = 14   /* activation search stops at this RMS fit error, deg (0.05) */
 } sisr_param;
 
 typedef enum {
