@@ -61,8 +61,8 @@ typedef struct {
     rc_prob vbyte[256], sepbyte[256];
     rc_prob sep_same[2];
     /* sparse model (model.h) */
-    ic_model mseg, mcount, mtime, mw;
-    rc_prob muse[1], mnb[8], mid[64];
+    ic_model mseg, mcount, mtime, mw, mstr;
+    rc_prob muse[1], mform[1], mnb[8], mid[64];
 } block_models;
 
 void block_models_init(block_models *m);
@@ -93,6 +93,7 @@ typedef struct {
     const struct model_segments_s *seg; /* the block's action segments */
     int force;                   /* keep every proposed activation (--method sisr) */
     size_t kept_channels;        /* out: channels that kept the model */
+    size_t model_bytes;          /* out: bytes of the model syntax (activations) */
 } block_model_opt;
 
 /* Encoder: codes n frames (values row-major n x C; for lossless also the block text) into

@@ -29,6 +29,8 @@ void block_models_init(block_models *m)
     ic_model_init(&m->mcount, 1);
     ic_model_init(&m->mtime, 1);
     ic_model_init(&m->mw, 1);
+    ic_model_init(&m->mstr, 1);
+    rc_probs_init(m->mform, 1);
     rc_probs_init(m->muse, 1);
     rc_probs_init(m->mnb, 8);
     rc_probs_init(m->mid, 64);

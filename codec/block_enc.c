@@ -200,11 +200,100 @@ static double lossy_channel_bits(const clip_channel *ch, const double *x, size_t
     return (double)best + 4;
 }
 
+/* Bits of x under one predictor (CONST when it fits), for the rate-based atom selection. */
+static double mode_bits(const clip_channel *ch, int mode, const double *x, size_t n, scratch *s,
+                        int64_t *r)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t t = 0; t < n; t++) {
+        if (x[t] < lo) lo = x[t];
+        if (x[t] > hi) hi = x[t];
+    }
+    if (hi - lo <= 0.5 * ch->step) return 12;
+    return (double)lossy_run(s, mode, x, n, ch->step, r) + 4;
+}
+
+/* The predictor lossy_channel_bits would choose for x. */
+static int best_mode(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r)
+{
+    uint64_t best = UINT64_MAX;
+    int mode = PRED_ORDER2;
+    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
+        if (!pred_mode_fits(m, n)) break;
+        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
+        if (b < best) { best = b; mode = m; }
+    }
+    return mode;
+}
+
+/* Choosing atoms by rate: an activation of channel c stays only if the residual bits it saves
+ * exceed its own (backward elimination, weakest first, with the predictor of the full model
+ * held fixed).  x: the channel, y and d: scratch. */
+static int rate_select(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r,
+                       block_model *m, const sparse_dict *dict, int c, double *y, double *d,
+                       double *work)
+{
+    size_t na = m->natoms[c];
+    sparse_atom *all = m->atoms[c], *trial = malloc((na ? na : 1) * sizeof *trial);
+    size_t *order = malloc((na ? na : 1) * sizeof *order);
+    unsigned char *alive = malloc(na ? na : 1);
+    if (!trial || !order || !alive) { free(trial); free(order); free(alive); return SISR_E_NOMEM; }
+    for (size_t k = 0; k < na; k++) { order[k] = k; alive[k] = 1; }
+    /* weakest first (total weight; insertion sort: na is small) */
+    for (size_t i = 1; i < na; i++)
+        for (size_t j = i; j > 0; j--) {
+            double wa = 0, wb = 0;
+            for (int q = 0; q < all[order[j]].nb; q++) wa += all[order[j]].w[q];
+            for (int q = 0; q < all[order[j - 1]].nb; q++) wb += all[order[j - 1]].w[q];
+            if (wa >= wb) break;
+            size_t t = order[j]; order[j] = order[j - 1]; order[j - 1] = t;
+        }
+    model_reconstruct(m, dict, c, n, y, work);
+    for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
+    int mode = best_mode(ch, d, n, s, r);
+    double base = mode_bits(ch, mode, d, n, s, r) + model_channel_bits(m, c, dict);
+    for (size_t i = 0; i < na; i++) {
+        alive[order[i]] = 0;
+        size_t k = 0;
+        for (size_t j = 0; j < na; j++)
+            if (alive[j]) trial[k++] = all[j];
+        m->atoms[c] = trial;
+        m->natoms[c] = k;
+        model_reconstruct(m, dict, c, n, y, work);
+        for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
+        double cost = mode_bits(ch, mode, d, n, s, r) + (k ? model_channel_bits(m, c, dict) : 0);
+        if (cost < base) base = cost;
+        else alive[order[i]] = 1;
+    }
+    size_t k = 0;
+    for (size_t j = 0; j < na; j++)
+        if (alive[j]) all[k++] = all[j];
+    m->atoms[c] = all;
+    m->natoms[c] = k;
+    free(trial);
+    free(order);
+    free(alive);
+    return SISR_OK;
+}
+
+/* Exchanges channel c's free-form activations with its Eq. 1 alternative. */
+static void swap_forms(block_model *m, int c)
+{
+    sparse_atom *a = m->atoms[c];
+    size_t na = m->natoms[c];
+    m->atoms[c] = m->alt_atoms[c];
+    m->natoms[c] = m->alt_natoms[c];
+    m->alt_atoms[c] = a;
+    m->alt_natoms[c] = na;
+    m->form[c] ^= 1;
+}
+
 /* The model's values y (channel-major C x n) of the channels that keep it.  Unless `force`,
  * a channel keeps its activations only if model + residual is estimated cheaper than the
  * residual alone, and a unit keeps its times only if its channels' savings pay for them. */
 static int prune_model(const clip_desc *clip, const double *cont, size_t n, scratch *s,
-                       block_model *m, const sparse_dict *dict, int force, double *y)
+                       block_model *m, const sparse_dict *dict, const model_params *mp, int force,
+                       double *y)
 {
     int C = clip->nchannels;
     double *x = malloc((n ? n : 1) * sizeof *x), *d = malloc((n ? n : 1) * sizeof *d);
@@ -224,15 +313,37 @@ static int prune_model(const clip_desc *clip, const double *cont, size_t n, scra
             if (!m->natoms[c]) { memset(yc, 0, n * sizeof *yc); continue; }
             if (tbits == 0) tbits = model_times_bits(m->atoms[c], m->natoms[c]);
             model_reconstruct(m, dict, c, n, yc, work);
-            if (force) { kept++; continue; }
             for (size_t t = 0; t < n; t++) {
                 x[t] = cont[t * (size_t)C + (size_t)c];
                 d[t] = x[t] - yc[t];
             }
-            double sv = lossy_channel_bits(&clip->ch[c], x, n, s, r) -
-                        lossy_channel_bits(&clip->ch[c], d, n, s, r) -
+            double pbits = lossy_channel_bits(&clip->ch[c], x, n, s, r);
+            double sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
                         model_channel_bits(m, c, dict);
-            if (sv > 0) {
+            if (m->alt_atoms && m->alt_natoms[c]) {
+                /* the Eq. 1 form instead, if it is estimated cheaper */
+                swap_forms(m, c);
+                model_reconstruct(m, dict, c, n, d, work);
+                for (size_t t = 0; t < n; t++) d[t] = x[t] - d[t];
+                double sv1 = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
+                             model_channel_bits(m, c, dict);
+                if (sv1 > sv) {
+                    sv = sv1;
+                    model_reconstruct(m, dict, c, n, yc, work);
+                } else {
+                    swap_forms(m, c);
+                }
+            }
+            if (mp->rate && m->natoms[c]) {
+                rc = rate_select(&clip->ch[c], x, n, s, r, m, dict, c, yc, d, work);
+                if (rc) goto done;
+                model_reconstruct(m, dict, c, n, yc, work);
+                for (size_t t = 0; t < n; t++) d[t] = x[t] - yc[t];
+                sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
+                     (m->natoms[c] ? model_channel_bits(m, c, dict) : 0);
+                rc = SISR_E_NOMEM;
+            }
+            if ((force || sv > 0) && m->natoms[c]) {
                 saving += sv;
                 kept++;
             } else {
@@ -414,9 +525,11 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
             y = malloc((N ? N : 1) * sizeof *y);
             if (!y) { rc = SISR_E_NOMEM; goto done; }
             rc = model_fit(mo->params, mo->dict, clip, cont, n, mo->seg, &model);
-            if (rc == SISR_OK) rc = prune_model(clip, cont, n, &s, &model, mo->dict, mo->force, y);
+            if (rc == SISR_OK) rc = prune_model(clip, cont, n, &s, &model, mo->dict, mo->params, mo->force, y);
             if (rc) goto done;
+            size_t before = e.len;
             model_encode(&e, md, clip, mo->dict, &model);
+            mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
             mo->kept_channels = 0;
             for (int c = 0; c < C; c++) mo->kept_channels += model.natoms[c] > 0;
         }

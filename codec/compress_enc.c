@@ -40,7 +40,13 @@ struct sisr_cctx_s {
     sisr_dict user_dict; /* -D (id 0: none; the built-in one is used) */
     model_params mp;
     seg_params sp;
+    sisr_cstats stats;
 };
+
+void sisr_cctx_stats(const sisr_cctx *c, sisr_cstats *s)
+{
+    *s = c->stats;
+}
 
 sisr_cctx *sisr_cctx_create(void)
 {
@@ -155,6 +161,13 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
     case SISR_P_MODEL_WEXP:
         if (!(v >= MODEL_WEXP_MIN && v <= MODEL_WEXP_MAX) || v != floor(v)) return fail(c, SISR_E_PARAM, "model weight exponent out of range");
         c->mp.wexp = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_FORM:
+        if (v != MODEL_FORM_FREE && v != MODEL_FORM_EQ1 && v != MODEL_FORM_BOTH) return fail(c, SISR_E_PARAM, "model form must be 0, 1 or 2");
+        c->mp.form = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_RATE:
+        c->mp.rate = v != 0;
         return SISR_OK;
     case SISR_P_MODEL_TARGET:
         if (!(v >= 0 && v <= 90)) return fail(c, SISR_E_PARAM, "model target must be in [0, 90]");
@@ -295,11 +308,14 @@ static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info
         seg.ncuts = sr.ncuts;
         seg.avg_len = sr.avg_len;
     }
-    block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0};
+    block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0, 0};
     int rc;
     if (ci->method == SISR_METHOD_SISR) {
         rc = block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
         *sec_type = SISR_SEC_MODEL_BLOCK;
+        c->stats.model_blocks++;
+        c->stats.model_channels += mo.kept_channels;
+        c->stats.model_bytes += mo.model_bytes;
     } else {
         rc = block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
         *sec_type = SISR_SEC_BLOCK;
@@ -314,6 +330,9 @@ static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info
             *out_text = *alt_text;
             *alt_text = tt;
             *sec_type = SISR_SEC_MODEL_BLOCK;
+            c->stats.model_blocks++;
+            c->stats.model_channels += mo.kept_channels;
+            c->stats.model_bytes += mo.model_bytes;
         }
     }
     seg_result_free(&sr);
@@ -323,6 +342,7 @@ static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info
 int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
 {
     c->message[0] = 0;
+    memset(&c->stats, 0, sizeof c->stats);
     const char *name = in_name ? in_name : "(stdin)";
     bvh_reader *r = bvh_reader_create(in, name);
     if (!r) return fail(c, SISR_E_NOMEM, "out of memory");
@@ -394,6 +414,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         rc = sisr_write_section(out, sec_type, 0, payload.data, payload.len, &pos);
         if (rc) goto io;
         frames += (uint64_t)got;
+        c->stats.blocks++;
         if (c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
             rc = fail(c, SISR_E_INTERRUPTED, "interrupted");
             goto done;

@@ -13,8 +13,16 @@ void block_model_free(block_model *m)
         for (int c = 0; c < m->nchannels; c++) free(m->atoms[c]);
     free(m->atoms);
     free(m->natoms);
+    if (m->alt_atoms)
+        for (int c = 0; c < m->nchannels; c++) free(m->alt_atoms[c]);
+    free(m->alt_atoms);
+    free(m->alt_natoms);
     free(m->seg_frames);
     free(m->seg_samples);
+    free(m->form);
+    free(m->tpl_nb);
+    free(m->tpl_id);
+    free(m->tpl_c);
     memset(m, 0, sizeof *m);
 }
 
@@ -27,7 +35,13 @@ int block_model_alloc(block_model *m, int nchannels, int nseg)
     m->natoms = calloc((size_t)(nchannels ? nchannels : 1), sizeof *m->natoms);
     m->seg_frames = calloc((size_t)(nseg ? nseg : 1), sizeof *m->seg_frames);
     m->seg_samples = calloc((size_t)(nseg ? nseg : 1), sizeof *m->seg_samples);
-    if (!m->atoms || !m->natoms || !m->seg_frames || !m->seg_samples) {
+    size_t nc = (size_t)(nchannels ? nchannels : 1);
+    m->form = calloc(nc, 1);
+    m->tpl_nb = calloc(nc, 1);
+    m->tpl_id = calloc(nc, sizeof *m->tpl_id);
+    m->tpl_c = calloc(nc, sizeof *m->tpl_c);
+    if (!m->atoms || !m->natoms || !m->seg_frames || !m->seg_samples || !m->form || !m->tpl_nb ||
+        !m->tpl_id || !m->tpl_c) {
         block_model_free(m);
         return SISR_E_NOMEM;
     }
@@ -93,6 +107,35 @@ int model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const spars
             if (!a) { rc = SISR_E_NOMEM; goto done; }
             m->atoms[c] = a;
             size_t na = 0;
+            m->form[c] = (uint8_t)rc_dec_bit(d, &md->mform[0]);
+            if (m->form[c]) {
+                /* Eq. 1: the channel's fixed combination, then a strength per time */
+                unsigned nb = rc_dec_tree(d, md->mnb, 3);
+                if (nb < 1 || nb > MODEL_MAX_NB) goto done;
+                m->tpl_nb[c] = (uint8_t)nb;
+                for (unsigned q = 0; q < nb; q++) {
+                    unsigned id = rc_dec_tree(d, md->mid, 6);
+                    int64_t cq = ic_decode(d, &md->mw) + 1;
+                    if ((int)id >= dict->n || cq < 1 || cq > MODEL_TPL_C_MAX) goto done;
+                    m->tpl_id[c][q] = (uint8_t)id;
+                    m->tpl_c[c][q] = (uint32_t)cq;
+                }
+                for (int64_t k = 0; k < T && !d->over; k++) {
+                    int64_t sq = ic_decode(d, &md->mstr);
+                    if (sq < 0 || sq > (INT64_C(1) << 40)) goto done;
+                    if (sq == 0) continue;
+                    sparse_atom *at = &a[na++];
+                    memset(at, 0, sizeof *at);
+                    at->t = times[k];
+                    at->nb = (uint8_t)nb;
+                    for (unsigned q = 0; q < nb; q++) {
+                        at->basis[q] = m->tpl_id[c][q];
+                        at->w[q] = ((double)sq * (double)m->tpl_c[c][q]) * wstep;
+                    }
+                }
+                m->natoms[c] = na;
+                continue;
+            }
             for (int64_t k = 0; k < T && !d->over; k++) {
                 unsigned nb = rc_dec_tree(d, md->mnb, 3);
                 if (nb > MODEL_MAX_NB) goto done;

@@ -34,6 +34,7 @@
 #define MODEL_MAX_SMOOTH 64   /* half-width of the smoother, frames */
 #define MODEL_WEXP_MIN (-16)
 #define MODEL_WEXP_MAX 40
+#define MODEL_TPL_C_MAX 65536 /* template weights */
 
 typedef struct block_model_s {
     int nseg;
@@ -47,6 +48,16 @@ typedef struct block_model_s {
     sparse_atom **atoms;
     size_t *natoms;
     int nchannels;
+    /* per channel: 0 free form (every activation its own bases and weights), 1 the paper's
+     * Eq. 1 form: one fixed combination tpl of tpl_nb bases with integer weights tpl_c, so
+     * an activation is only a time and a strength s (weights s * tpl_c * 2^-wexp) */
+    uint8_t *form;
+    uint8_t *tpl_nb;
+    uint8_t (*tpl_id)[MODEL_MAX_NB];
+    uint32_t (*tpl_c)[MODEL_MAX_NB];
+    /* encoder only: the Eq. 1 alternative of each channel (model_fit), NULL when none */
+    sparse_atom **alt_atoms;
+    size_t *alt_natoms;
 } block_model;
 
 void block_model_free(block_model *m);

@@ -18,6 +18,8 @@ void model_params_default(model_params *p)
     p->speed = MODEL_SPEED_GLOBAL;
     p->inst_len = 32;
     p->smooth = 2;
+    p->form = MODEL_FORM_BOTH;
+    p->rate = 0;
 }
 
 /* ------------------------------------------------------------------ syntax */
@@ -68,7 +70,22 @@ void model_encode(rc_enc *e, block_models *md, const clip_desc *clip, const spar
             int c = ch[j];
             rc_enc_bit(e, &md->muse[0], m->natoms[c] > 0);
             if (!m->natoms[c]) continue;
+            rc_enc_bit(e, &md->mform[0], m->form[c]);
             size_t p = 0;
+            if (m->form[c]) {
+                int nb = m->tpl_nb[c];
+                rc_enc_tree(e, md->mnb, 3, (unsigned)nb);
+                for (int q = 0; q < nb; q++) {
+                    rc_enc_tree(e, md->mid, 6, m->tpl_id[c][q]);
+                    ic_encode(e, &md->mw, (int64_t)m->tpl_c[c][q] - 1);
+                }
+                /* strength: the first weight over its template weight, in steps */
+                for (size_t k = 0; k < T; k++) {
+                    const sparse_atom *a = p < m->natoms[c] && m->atoms[c][p].t == times[k] ? &m->atoms[c][p++] : NULL;
+                    ic_encode(e, &md->mstr, a ? (int64_t)llround(a->w[0] * inv / m->tpl_c[c][0]) : 0);
+                }
+                continue;
+            }
             for (size_t k = 0; k < T; k++) {
                 const sparse_atom *a = p < m->natoms[c] && m->atoms[c][p].t == times[k] ? &m->atoms[c][p++] : NULL;
                 rc_enc_tree(e, md->mnb, 3, a ? a->nb : 0);
@@ -104,8 +121,14 @@ double model_times_bits(const sparse_atom *a, size_t na)
 
 double model_channel_bits(const block_model *m, int c, const sparse_dict *dict)
 {
-    double idb = log2((double)dict->n) * 0.8 + 0.5, b = 1;
+    double idb = log2((double)dict->n) * 0.8 + 0.5, b = 2;
     double inv = ldexp(1.0, m->wexp);
+    if (m->form[c]) {
+        for (int q = 0; q < m->tpl_nb[c]; q++) b += idb + ic_bits(m->tpl_c[c][q] - 1);
+        for (size_t k = 0; k < m->natoms[c]; k++)
+            b += ic_bits((uint64_t)llround(m->atoms[c][k].w[0] * inv / m->tpl_c[c][0]));
+        return b + 1;
+    }
     for (size_t k = 0; k < m->natoms[c]; k++) {
         const sparse_atom *a = &m->atoms[c][k];
         b += 1.0;
@@ -164,12 +187,72 @@ void model_line_signal(const block_model *m, const double *x, size_t stride, dou
     for (size_t t = 0; t < m->M; t++) out[t] -= mean;
 }
 
+/* The paper's Eq. 1 form of channel c: its fixed combination is the bases of its strongest
+ * free-form activation, weights relative to the largest (in eighths; K = 1: just the basis);
+ * the strengths are then fitted by OMP with that one compound basis.  Fills
+ * m->alt_atoms[c] (weights (s * tpl_c) * 2^-wexp, as the decoder forms them) and the
+ * template (tpl_*), leaving m->form[c] = 0 until the block encoder chooses. */
+static int fit_eq1(const model_params *p, const sparse_dict *dict, const double *s, size_t M,
+                   const sparse_omp_params *op, int c, block_model *m)
+{
+    const sparse_atom *best = NULL;
+    double bw = -1;
+    for (size_t k = 0; k < m->natoms[c]; k++) {
+        double w = 0;
+        for (int q = 0; q < m->atoms[c][k].nb; q++) w += m->atoms[c][k].w[q];
+        if (w > bw) { bw = w; best = &m->atoms[c][k]; }
+    }
+    if (!best) return SISR_OK;
+    int nb = best->nb, L = dict->len;
+    double wmax = 0;
+    for (int q = 0; q < nb; q++) wmax = fmax(wmax, best->w[q]);
+    m->tpl_nb[c] = (uint8_t)nb;
+    for (int q = 0; q < nb; q++) {
+        m->tpl_id[c][q] = best->basis[q];
+        long cq = nb == 1 ? 1 : lround(8.0 * best->w[q] / wmax);
+        m->tpl_c[c][q] = (uint32_t)(cq < 1 ? 1 : cq);
+    }
+    double *u = calloc((size_t)L, sizeof *u);
+    if (!u) return SISR_E_NOMEM;
+    for (int q = 0; q < nb; q++)
+        for (int t = 0; t < L; t++) u[t] += (double)m->tpl_c[c][q] * dict->b[(size_t)m->tpl_id[c][q] * (size_t)L + (size_t)t];
+    sparse_dict one = {1, L, u};
+    sparse_omp_params o1 = *op;
+    o1.K = 1;
+    sparse_atom *a = NULL;
+    size_t na = 0;
+    int rc = sparse_omp_batch(&one, s, 1, M, &o1, &a, &na, NULL);
+    free(u);
+    if (rc) return rc;
+    double wstep = ldexp(1.0, -p->wexp);
+    size_t w = 0;
+    for (size_t k = 0; k < na; k++) {
+        double sq = (double)llround(a[k].w[0] / wstep);
+        if (sq < 1) continue;
+        sparse_atom x;
+        memset(&x, 0, sizeof x);
+        x.t = a[k].t;
+        x.nb = (uint8_t)nb;
+        for (int q = 0; q < nb; q++) {
+            x.basis[q] = m->tpl_id[c][q];
+            x.w[q] = (sq * (double)m->tpl_c[c][q]) * wstep;
+        }
+        a[w++] = x;
+    }
+    m->alt_atoms[c] = a;
+    m->alt_natoms[c] = w;
+    return SISR_OK;
+}
+
 int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *clip,
               const double *cont, size_t n, const model_segments *seg, block_model *m)
 {
     int C = clip->nchannels, L = dict->len;
     int rc = model_line(p, seg, n, C, m);
     if (rc) return rc;
+    m->alt_atoms = calloc((size_t)(C ? C : 1), sizeof *m->alt_atoms);
+    m->alt_natoms = calloc((size_t)(C ? C : 1), sizeof *m->alt_natoms);
+    if (!m->alt_atoms || !m->alt_natoms) { block_model_free(m); return SISR_E_NOMEM; }
     if (n < 16 || m->M < (size_t)L / 2) return SISR_OK; /* too short: no activations */
 
     double wstep = ldexp(1.0, -p->wexp);
@@ -210,8 +293,21 @@ int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *c
             }
             m->atoms[ch[j]] = atoms[j];
             m->natoms[ch[j]] = w;
+            if (p->form != MODEL_FORM_FREE && w > 0) {
+                rc = fit_eq1(p, dict, S + (size_t)j * m->M, m->M, &op, ch[j], m);
+                if (rc) goto done;
+            }
         }
     }
+    if (p->form == MODEL_FORM_EQ1) /* the Eq. 1 form only: it replaces the free one */
+        for (int c = 0; c < C; c++) {
+            free(m->atoms[c]);
+            m->atoms[c] = m->alt_atoms[c];
+            m->natoms[c] = m->alt_natoms[c];
+            m->alt_atoms[c] = NULL;
+            m->alt_natoms[c] = 0;
+            m->form[c] = m->natoms[c] > 0;
+        }
     rc = SISR_OK;
 done:
     free(unit_ch);

@@ -22,7 +22,12 @@ typedef struct model_params_s {
                           exactly round(inst_len) samples (the paper's normalisation) */
     double inst_len;   /* samples per action instance at the normalised rate */
     int smooth;        /* moving-average half-width at the cuts, frames */
+    int form;          /* MODEL_FORM_FREE, _EQ1 or _BOTH (the encoder picks per channel) */
+    int rate;          /* 1: keep an activation only if it saves more residual bits than it
+                          costs (block_enc.c rate_select); 0: keep what OMP found */
 } model_params;
+
+enum { MODEL_FORM_FREE = 0, MODEL_FORM_EQ1 = 1, MODEL_FORM_BOTH = 2 };
 
 /* The defaults chosen by measurement (README "Sparse model", bench/model-levers.md). */
 void model_params_default(model_params *p);

@@ -83,7 +83,9 @@ typedef enum {
     SISR_P_MODEL_SPEED = 11,   /* 0: one rate per block; 1: every instance exactly INST_LEN */
     SISR_P_MODEL_SMOOTH = 12,  /* moving-average half-width at segment cuts, frames (2) */
     SISR_P_MODEL_WEXP = 13,    /* weights quantised to multiples of 2^-WEXP (2) */
-    SISR_P_MODEL_TARGET = 14   /* activation search stops at this RMS fit error, deg (0.05) */
+    SISR_P_MODEL_TARGET = 14,  /* activation search stops at this RMS fit error, deg (0.05) */
+    SISR_P_MODEL_FORM = 15,    /* 0 free weights, 1 the paper's Eq. 1 form, 2 per channel (2) */
+    SISR_P_MODEL_RATE = 16     /* 1: activations chosen by rate (bits saved vs cost) (0) */
 } sisr_param;
 
 typedef enum {
@@ -103,6 +105,14 @@ const char *sisr_cctx_message(const sisr_cctx *cctx);
  * built-in one (the decoder then needs the same dictionary: sisr_dctx_load_dictionary).
  * SISR_OK, or FORMAT / CORRUPT / UNSUPPORTED / TRUNCATED / NOMEM. */
 int sisr_cctx_load_dictionary(sisr_cctx *cctx, const void *data, size_t len);
+
+/* What the last sisr_compress_stream did (for study: how much the sparse model was used). */
+typedef struct {
+    uint64_t blocks, model_blocks; /* blocks, of which coded with the sparse model */
+    uint64_t model_channels;       /* channel-blocks that kept the model */
+    uint64_t model_bytes;          /* bytes of activations in the model blocks */
+} sisr_cstats;
+void sisr_cctx_stats(const sisr_cctx *cctx, sisr_cstats *stats);
 
 /* Compress the BVH text read from `in` (named `in_name` in messages and stored as the original
  * file name; may be NULL) into a .sisr container written to `out`.  Returns SISR_OK or an

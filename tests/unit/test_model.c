@@ -136,7 +136,8 @@ static void test_syntax(void)
     m.M = 135;
     m.smooth = 3;
     m.wexp = 2;
-    /* the triple shares times 0, 10, 50 (channel 2 skips 10), channel 4 its own, 5 none */
+    /* the triple shares times 0, 10, 50 (channel 2 skips 10), channel 4 its own, 5 none;
+     * channel 3 in the Eq. 1 form */
     int32_t tt[3] = {-31, 10, 50};
     for (int c = 1; c <= 4; c++) {
         m.atoms[c] = calloc(3, sizeof(sparse_atom));
@@ -153,6 +154,18 @@ static void test_syntax(void)
             }
         }
         m.natoms[c] = k;
+    }
+    m.form[3] = 1;
+    m.tpl_nb[3] = 2;
+    m.tpl_id[3][0] = 7; m.tpl_id[3][1] = 2;
+    m.tpl_c[3][0] = 8; m.tpl_c[3][1] = 3;
+    for (size_t k = 0; k < m.natoms[3]; k++) {
+        sparse_atom *a = &m.atoms[3][k];
+        a->nb = 2;
+        a->basis[0] = 7; a->basis[1] = 2;
+        double sq = (double)(5 + 7 * k);
+        a->w[0] = (sq * 8.0) * 0.25;
+        a->w[1] = (sq * 3.0) * 0.25;
     }
     block_models md;
     block_models_init(&md);
@@ -175,7 +188,9 @@ static void test_syntax(void)
             for (int q = 0; same && q < a->nb; q++) same = a->basis[q] == b->basis[q] && a->w[q] == b->w[q];
         }
     }
-    CHECK(same, "syntax: segments, times, bases and weights come back");
+    CHECK(same, "syntax: segments, times, bases and weights come back (free and Eq. 1 forms)");
+    CHECK(rc == SISR_OK && r.form[3] == 1 && r.form[1] == 0 && r.tpl_nb[3] == 2 && r.tpl_c[3][1] == 3,
+          "syntax: the Eq. 1 template comes back");
     /* reconstruction: encoder side = decoder side, bit for bit */
     double *y1 = malloc(n * sizeof *y1), *y2 = malloc(n * sizeof *y2);
     double *w = malloc(model_work_size(&m, n) * sizeof *w);
