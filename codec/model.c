@@ -97,7 +97,7 @@ int model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const spars
         times[0] = (int32_t)(t0 - (L - 1));
         for (int64_t k = 1; k < T; k++) {
             int64_t dt = ic_decode(d, &md->mtime);
-            if (dt < 0 || dt > (int64_t)m->M || times[k - 1] + 1 + dt > (int64_t)m->M - 1) goto done;
+            if (dt < 0 || (uint64_t)dt >= tmax || times[k - 1] + 1 + dt > (int64_t)m->M - 1) goto done;
             times[k] = (int32_t)(times[k - 1] + 1 + dt);
         }
         for (int j = 0; j < unit_size[u]; j++) {

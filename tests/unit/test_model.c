@@ -136,9 +136,10 @@ static void test_syntax(void)
     m.M = 135;
     m.smooth = 3;
     m.wexp = 2;
-    /* the triple shares times 0, 10, 50 (channel 2 skips 10), channel 4 its own, 5 none;
+    /* the triple shares times -31, 110, 134 (channel 2 skips 110), channel 4 its own, 5 none;
      * channel 3 in the Eq. 1 form */
-    int32_t tt[3] = {-31, 10, 50};
+    /* -31 to 110: a gap larger than M itself (a bound the decoder once got wrong) */
+    int32_t tt[3] = {-31, 110, 134};
     for (int c = 1; c <= 4; c++) {
         m.atoms[c] = calloc(3, sizeof(sparse_atom));
         size_t k = 0;
