@@ -36,7 +36,7 @@ end=$(date +%s)
     echo "*auto*: the largest \`--method auto\` / predictive over the clips, with \"(model used)\" when"
     echo "auto kept the model in some block.  Every setting changes one thing from *base*"
     echo "(K 1, rho 0.5, 32 samples per instance, one rate per block, smoother 2, weight step"
-    echo "1/4, target 0.05 deg, free or Eq. 1 form chosen per channel, atoms as OMP found them),"
+    echo "1/4, target 0.05 deg, free or Eq. 1 form chosen per channel, atoms chosen by rate),"
     echo "except the rows that name several settings."
     sed -n '/^| dataset/,$p' "$tmp/out"
 } > bench/model-levers.md

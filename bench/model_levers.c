@@ -46,7 +46,7 @@ static const lever LEVERS[] = {
     {"target 0.5 deg", SISR_P_MODEL_TARGET, 0.5, 0, 0, 0, 0},
     {"free weights only", SISR_P_MODEL_FORM, 0, 0, 0, 0, 0},
     {"Eq. 1 form only (fixed combination)", SISR_P_MODEL_FORM, 1, 0, 0, 0, 0},
-    {"atoms chosen by rate", SISR_P_MODEL_RATE, 1, 0, 0, 0, 0},
+    {"atoms as OMP found them (no rate choice)", SISR_P_MODEL_RATE, 0, 0, 0, 0, 0},
     {"Eq. 1 K=4 by rate", SISR_P_MODEL_FORM, 1, SISR_P_MODEL_K, 4, SISR_P_MODEL_RATE, 1},
     {"paper: K=4 per-instance rho=1", SISR_P_MODEL_K, 4, SISR_P_MODEL_SPEED, 1, SISR_P_MODEL_RHO, 1},
     {"sparsest: instance=16 rho=0.25 step 1", SISR_P_MODEL_INST_LEN, 16, SISR_P_MODEL_RHO, 0.25, SISR_P_MODEL_WEXP, 0},

@@ -19,7 +19,7 @@ void model_params_default(model_params *p)
     p->inst_len = 32;
     p->smooth = 2;
     p->form = MODEL_FORM_BOTH;
-    p->rate = 0;
+    p->rate = 1;
 }
 
 /* ------------------------------------------------------------------ syntax */

@@ -29,7 +29,9 @@ typedef struct model_params_s {
 
 enum { MODEL_FORM_FREE = 0, MODEL_FORM_EQ1 = 1, MODEL_FORM_BOTH = 2 };
 
-/* The defaults chosen by measurement (README "Sparse model", bench/model-levers.md). */
+/* The defaults: the paper's K = 1 variant that measured best (README "Sparse model",
+ * bench/model-levers.md): K 1, rho 0.5, 32 samples per instance, one rate per block,
+ * smoother 2, weight step 1/4, target 0.05 deg, form chosen per channel, atoms by rate. */
 void model_params_default(model_params *p);
 
 /* The segmentation of a block: cuts in frames (increasing, in (0, n)) and the average

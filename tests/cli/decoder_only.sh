@@ -9,9 +9,12 @@ if [ -z "${DECODER_ONLY:-}" ] || [ ! -x "$DECODER_ONLY" ]; then
     echo "SKIP decoder_only: build/decoder_only not built (make check-decoder)"
     exit 0
 fi
-for clip in "$top"/corpus/bvh/walk.bvh "$top"/corpus/bvh/walk30_allpos.bvh; do
-    name=decoder_only/$(basename "$clip" .bvh)
-    if ! "$SISRZ" -c "$clip" >"$tmp/x.sisr" 2>"$tmp/err"; then
+# the last two: coded with the sparse model (MODEL_BLOCK sections), which the decoder
+# reconstructs without the encoder's fitting code
+for spec in walk: walk30_allpos: walk:sisr run:sisr; do
+    clip=$top/corpus/bvh/${spec%%:*}.bvh method=${spec#*:}
+    name=decoder_only/$(basename "$clip" .bvh)${method:+ --method $method}
+    if ! "$SISRZ" ${method:+--method "$method"} -c "$clip" >"$tmp/x.sisr" 2>"$tmp/err"; then
         echo "FAIL $name: sisrz -c failed: $(head -n 2 "$tmp/err")"
         continue
     fi
