@@ -6,7 +6,7 @@
 set -eu
 cd "$(dirname "$0")/.."
 corpus=${1:-../shared/corpus}
-make -s libsisr.a
+make -s libsisr.a sisrz
 eval "$(make -s test-env)"
 mkdir -p build
 # shellcheck disable=SC2086
@@ -22,6 +22,12 @@ for c in $clips; do files="$files $tmp/$c.bvh"; done
 start=$(date +%s)
 # shellcheck disable=SC2086
 build/model_levers -m -l 369 $files > "$tmp/out"
+# A dictionary of the dataset's own: trained on the 14 other Bandai-Namco clips
+others=$(find "$tmp/bandai1" -name '*.bvh' | LC_ALL=C sort | grep -v -e walk_normal_001 -e run_happy_001 -e dance-short_normal_001 -e kick_normal_001)
+# shellcheck disable=SC2086
+./sisrz -q --train $others -o "$tmp/bandai.sisd"
+# shellcheck disable=SC2086
+build/model_levers -m -b -l 369 -D "$tmp/bandai.sisd" $(echo "$files" | tr ' ' '\n' | grep bandai1) > "$tmp/own"
 end=$(date +%s)
 {
     echo "# The sparse model's levers (bench/model.sh)"
@@ -39,6 +45,11 @@ end=$(date +%s)
     echo "1/4, target 0.05 deg, free or Eq. 1 form chosen per channel, atoms chosen by rate),"
     echo "except the rows that name several settings."
     sed -n '/^| dataset/,$p' "$tmp/out"
+    echo
+    echo "The base setting on the Bandai-Namco clips with a dictionary learned on the 14 other"
+    echo "Bandai-Namco clips (\`sisrz --train\`, given with -D) instead of the built-in CMU one:"
+    echo
+    sed -n '/^| dataset/,$p' "$tmp/own" | grep -v '^| cmu'
 } > bench/model-levers.md
 grep -v '^|' "$tmp/out" | grep -v '^$' | sed "s|$tmp/||" > bench/model-levers.csv
 echo "bench/model.sh: wrote bench/model-levers.md"

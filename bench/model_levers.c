@@ -6,7 +6,7 @@
  *
  *   model_levers [-m] [-l LEVELS] [-D dict.sisd] FILE.bvh...
  *
- * -m adds a Markdown summary: per dataset (a path containing "bandai", else CMU), setting and
+ * -b measures the base setting only.  -m adds a Markdown summary: per dataset (a path containing "bandai", else CMU), setting and
  * level, the median over the clips of sisr / predictive and of (sisr - its activation
  * bytes) / predictive, i.e. what the model would cost if its activations were free, and the
  * largest auto / predictive.
@@ -45,6 +45,7 @@ static const lever LEVERS[] = {
     {"weights step 1/16", SISR_P_MODEL_WEXP, 4, 0, 0, 0, 0},
     {"target 0.5 deg", SISR_P_MODEL_TARGET, 0.5, 0, 0, 0, 0},
     {"free weights only", SISR_P_MODEL_FORM, 0, 0, 0, 0, 0},
+    {"times per channel (not shared)", SISR_P_MODEL_SHARED, 0, 0, 0, 0, 0},
     {"Eq. 1 form only (fixed combination)", SISR_P_MODEL_FORM, 1, 0, 0, 0, 0},
     {"atoms as OMP found them (no rate choice)", SISR_P_MODEL_RATE, 0, 0, 0, 0, 0},
     {"Eq. 1 K=4 by rate", SISR_P_MODEL_FORM, 1, SISR_P_MODEL_K, 4, SISR_P_MODEL_RATE, 1},
@@ -54,6 +55,7 @@ static const lever LEVERS[] = {
 };
 #define NLEVERS (sizeof LEVERS / sizeof LEVERS[0])
 
+static size_t nlevers = NLEVERS; /* -b: 1 */
 static unsigned char *g_dict;
 static size_t g_dict_len;
 
@@ -125,7 +127,7 @@ static void summary(const int *levels, int nl)
     for (int l = 0; l < nl; l++) printf("---|---|---|");
     printf("\n");
     for (int ds = 0; ds < 2; ds++)
-        for (size_t k = 0; k < NLEVERS; k++) {
+        for (size_t k = 0; k < nlevers; k++) {
             printf("| %s | %s |", ds ? "bandai" : "cmu", LEVERS[k].name);
             for (int l = 0; l < nl; l++) {
                 size_t n = 0;
@@ -159,6 +161,8 @@ int main(int argc, char **argv)
                 if (*p >= '1' && *p <= '9') levels[nl++] = *p - '0';
         } else if (!strcmp(argv[i], "-m")) {
             want_summary = 1;
+        } else if (!strcmp(argv[i], "-b")) {
+            nlevers = 1; /* the base setting only */
         } else if (!strcmp(argv[i], "-D") && i + 1 < argc) {
             FILE *f = fopen(argv[++i], "rb");
             if (!f) { perror(argv[i]); return 2; }
@@ -166,7 +170,7 @@ int main(int argc, char **argv)
             g_dict_len = fread(g_dict, 1, 1 << 20, f);
             fclose(f);
         } else {
-            fprintf(stderr, "usage: model_levers [-m] [-l LEVELS] [-D dict.sisd] FILE.bvh...\n");
+            fprintf(stderr, "usage: model_levers [-m] [-b] [-l LEVELS] [-D dict.sisd] FILE.bvh...\n");
             return 2;
         }
     }
@@ -177,7 +181,7 @@ int main(int argc, char **argv)
         for (int l = 0; l < nl; l++) {
             double tp, ta;
             long p = compress_size(argv[i], levels[l], SISR_METHOD_PREDICTIVE, NULL, &tp);
-            for (size_t k = 0; k < NLEVERS; k++) {
+            for (size_t k = 0; k < nlevers; k++) {
                 long s = compress_size(argv[i], levels[l], SISR_METHOD_SISR, &LEVERS[k], NULL);
                 uint64_t sm = g_stats.model_bytes;
                 long a = compress_size(argv[i], levels[l], SISR_METHOD_AUTO, &LEVERS[k], &ta);

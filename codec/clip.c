@@ -131,6 +131,7 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
     if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
         return SISR_E_CORRUPT; /* the model methods name their dictionary */
+    if (ci->method == SISR_METHOD_PREDICTIVE && ci->dict_id != 0) return SISR_E_CORRUPT;
     if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
         nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || ncls > 4 ||
         C + 17 * ncls > sisr_rd_left(&r))

@@ -170,6 +170,9 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
     case SISR_P_MODEL_RATE:
         c->mp.rate = v != 0;
         return SISR_OK;
+    case SISR_P_MODEL_SHARED:
+        c->mp.shared = v != 0;
+        return SISR_OK;
     case SISR_P_MODEL_TARGET:
         if (!(v >= 0 && v <= 90)) return fail(c, SISR_E_PARAM, "model target must be in [0, 90]");
         c->mp.target_rms = v;

@@ -20,6 +20,7 @@ void model_params_default(model_params *p)
     p->smooth = 2;
     p->form = MODEL_FORM_BOTH;
     p->rate = 1;
+    p->shared = 1;
 }
 
 /* ------------------------------------------------------------------ syntax */
@@ -274,8 +275,17 @@ int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *c
             model_line_signal(m, cont + ch[j], (size_t)C, S + (size_t)j * m->M);
         sparse_atom *atoms[3] = {NULL, NULL, NULL};
         size_t na[3] = {0, 0, 0};
-        rc = sparse_omp_batch(dict, S, (size_t)ns, m->M, &op, atoms, na, NULL);
-        if (rc) goto done;
+        if (p->shared) {
+            rc = sparse_omp_batch(dict, S, (size_t)ns, m->M, &op, atoms, na, NULL);
+        } else {
+            rc = SISR_OK;
+            for (int j = 0; j < ns && rc == SISR_OK; j++)
+                rc = sparse_omp_batch(dict, S + (size_t)j * m->M, 1, m->M, &op, &atoms[j], &na[j], NULL);
+        }
+        if (rc) {
+            for (int j = 0; j < ns; j++) free(atoms[j]);
+            goto done;
+        }
         for (int j = 0; j < ns; j++) {
             /* quantise; an atom whose weights all round to zero disappears */
             size_t w = 0;

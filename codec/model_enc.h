@@ -23,6 +23,8 @@ typedef struct model_params_s {
     double inst_len;   /* samples per action instance at the normalised rate */
     int smooth;        /* moving-average half-width at the cuts, frames */
     int form;          /* MODEL_FORM_FREE, _EQ1 or _BOTH (the encoder picks per channel) */
+    int shared;        /* 1: a joint's channels share activation times (batch OMP, the
+                          paper's coherence); 0: every channel its own times */
     int rate;          /* 1: keep an activation only if it saves more residual bits than it
                           costs (block_enc.c rate_select); 0: keep what OMP found */
 } model_params;

@@ -85,7 +85,8 @@ typedef enum {
     SISR_P_MODEL_WEXP = 13,    /* weights quantised to multiples of 2^-WEXP (2) */
     SISR_P_MODEL_TARGET = 14,  /* activation search stops at this RMS fit error, deg (0.05) */
     SISR_P_MODEL_FORM = 15,    /* 0 free weights, 1 the paper's Eq. 1 form, 2 per channel (2) */
-    SISR_P_MODEL_RATE = 16     /* 1: activations chosen by rate (bits saved vs cost) (1) */
+    SISR_P_MODEL_RATE = 16,    /* 1: activations chosen by rate (bits saved vs cost) (1) */
+    SISR_P_MODEL_SHARED = 17   /* 1: a joint's channels share activation times (1) */
 } sisr_param;
 
 typedef enum {
