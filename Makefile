@@ -55,6 +55,23 @@ sisrz: $(CLI_OBJ) libsisr.a
 unsisrz: sisrz
 	ln -sf sisrz $@
 
+# ---------------------------------------------------------------- benchmark harness
+# bench/src: the codecs behind one interface (bench.h), the metrics, and sisr-bench (issue 4).
+# Everything but sisr_bench.c goes into a library the unit tests link too.
+BENCH_SRC := $(sort $(wildcard bench/src/*.c))
+BENCH_MAIN := $(BUILD)/bench/src/sisr_bench.o
+BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o))
+BENCH_LIB = $(BUILD)/libsisrbench.a
+BENCH_LIBS = $(shell $(PKG_CONFIG) --libs liblzma zlib) -lzfp
+$(BUILD)/bench/%.o: INCS += -Ibench/src
+
+$(BENCH_LIB): $(BENCH_LIB_OBJ)
+	@rm -f $@
+	$(AR) $(ARFLAGS) $@ $^
+
+sisr-bench: $(BENCH_MAIN) $(BENCH_LIB) libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(BENCH_MAIN) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)
+
 # ---------------------------------------------------------------- the built-in dictionary
 # Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
 # new dictionary has a new ID: files made with the old built-in one then need it as -D.
@@ -93,11 +110,11 @@ corpus: $(BUILD)/gen_clips
 # ---------------------------------------------------------------- tests and demo
 
 # What tests/run.sh needs to build tests/unit/test_*.c (also printed by `make -s test-env`).
-TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS)' \
-	SISR_LDLIBS='libsisr.a $(ALL_LIBS)' SISR_BUILD='$(BUILD)' \
+TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) -Ibench/src' \
+	SISR_LDLIBS='$(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
 	SISR_DECODER_ONLY='$(BUILD)/decoder_only'
 
-test: all check-decoder $(BUILD)/bvhcmp
+test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB)
 	@$(TEST_ENV) V='$(V)' bash tests/run.sh
 
 # Decoded files in real readers: Blender's BVH importer and three.js's BVHLoader (installed if
@@ -105,7 +122,7 @@ test: all check-decoder $(BUILD)/bvhcmp
 test-clients: all
 	@SISR_BUILD='$(BUILD)' V='$(V)' bash tests/clients/run.sh
 
-test-env: | $(DEPS_STAMP)
+test-env: $(BENCH_LIB) | $(DEPS_STAMP)
 	@echo "export $(TEST_ENV)"
 
 demo: all $(BUILD)/bvhcmp
@@ -143,7 +160,7 @@ uninstall:
 	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
 
 clean:
-	rm -rf $(BUILD) libsisr.a sisrz unsisrz
+	rm -rf $(BUILD) libsisr.a sisrz unsisrz sisr-bench
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(BUILD)/tests/decoder_only.d \
 	$(BUILD)/bvhcmp.d $(BUILD)/gen_clips.d

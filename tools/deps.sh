@@ -2,15 +2,16 @@
 # deps.sh - make sure the build and test dependencies are installed (Debian/Ubuntu).
 #
 # Usage: tools/deps.sh [STAMP]
-# Checks pkg-config, xz (corpus tests) and the pkg-config modules fftw3 libzstd openblas
-# lapacke.  When something is missing: as root, runs apt-get update and installs the missing
+# Checks pkg-config, xz (corpus tests), the pkg-config modules fftw3 libzstd openblas
+# lapacke, and for the benchmark's baselines (built and tested with the rest) liblzma, zlib
+# and libzfp (which has no pkg-config file: its header is checked).  When something is missing: as root, runs apt-get update and installs the missing
 # packages; otherwise stops with the command to run.  On success, touches STAMP (if given) so
 # that make runs this once per build directory.
 set -eu
 
 # pkg-config module -> Debian package
-MODULES="fftw3:libfftw3-dev libzstd:libzstd-dev openblas:libopenblas-dev lapacke:liblapacke-dev"
-ALL_PKGS="pkg-config libfftw3-dev libzstd-dev libopenblas-dev liblapacke-dev xz-utils"
+MODULES="fftw3:libfftw3-dev libzstd:libzstd-dev openblas:libopenblas-dev lapacke:liblapacke-dev liblzma:liblzma-dev zlib:zlib1g-dev"
+ALL_PKGS="pkg-config libfftw3-dev libzstd-dev libopenblas-dev liblapacke-dev liblzma-dev zlib1g-dev libzfp-dev xz-utils"
 
 missing_pkgs() {
     out=""
@@ -24,6 +25,7 @@ missing_pkgs() {
         for m in $MODULES; do out="$out ${m#*:}"; done
     fi
     command -v xz >/dev/null 2>&1 || out="$out xz-utils"
+    [ -f /usr/include/zfp.h ] || out="$out libzfp-dev"
     echo "${out# }"
 }
 

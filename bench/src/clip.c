@@ -1,0 +1,92 @@
+/* clip.c - bench_clip_load: a whole BVH clip in memory, its text and its values (bench.h). */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "sisr.h"
+
+void bench_clip_free(bench_clip *c)
+{
+    free(c->path);
+    free(c->name);
+    free(c->dataset);
+    free(c->label);
+    free(c->v);
+    free(c->text);
+    bvh_header_free(&c->h);
+    memset(c, 0, sizeof *c);
+}
+
+static char *dup_str(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err, size_t errlen)
+{
+    memset(c, 0, sizeof *c);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open", path);
+        return SISR_E_IO;
+    }
+    /* the text */
+    size_t cap = 1 << 16, len = 0;
+    unsigned char *t = malloc(cap);
+    while (t) {
+        size_t got = fread(t + len, 1, cap - len, f);
+        len += got;
+        if (len < cap) break;
+        unsigned char *nt = realloc(t, cap *= 2);
+        if (!nt) free(t);
+        t = nt;
+    }
+    if (!t) { fclose(f); snprintf(err, errlen, "out of memory"); return SISR_E_NOMEM; }
+    c->text = t;
+    c->text_len = len;
+    /* the values */
+    rewind(f);
+    bvh_reader *rd = bvh_reader_create(f, path);
+    int rc = rd ? bvh_read_header(rd, &c->h) : SISR_E_NOMEM;
+    size_t C = rc == SISR_OK ? (size_t)c->h.nchannels : 0, vcap = 1024, n = 0;
+    double *v = NULL;
+    if (rc == SISR_OK && !(v = malloc(vcap * (C ? C : 1) * sizeof *v))) rc = SISR_E_NOMEM;
+    while (rc == SISR_OK) {
+        if (n + 256 > vcap) {
+            double *nv = realloc(v, 2 * vcap * (C ? C : 1) * sizeof *v);
+            if (!nv) { rc = SISR_E_NOMEM; break; }
+            v = nv;
+            vcap *= 2;
+        }
+        long got = bvh_read_frames(rd, v + n * C, 256, NULL);
+        if (got < 0) rc = (int)got;
+        if (got <= 0) break;
+        n += (size_t)got;
+    }
+    if (rc) snprintf(err, errlen, "%s", rd ? bvh_reader_message(rd) : "out of memory");
+    if (rd) bvh_reader_free(rd);
+    fclose(f);
+    c->v = v;
+    c->n = n;
+    c->C = (int)C;
+    const char *slash = strrchr(name, '/');
+    char ds[256] = "";
+    if (slash && (size_t)(slash - name) < sizeof ds) {
+        memcpy(ds, name, (size_t)(slash - name));
+        ds[slash - name] = 0;
+        const char *inner = strrchr(ds, '/');
+        if (inner) memmove(ds, inner + 1, strlen(inner));
+    }
+    c->path = dup_str(path);
+    c->name = dup_str(name);
+    c->dataset = dup_str(ds);
+    c->label = dup_str("");
+    if (!rc && (!c->path || !c->name || !c->dataset || !c->label)) rc = SISR_E_NOMEM;
+    if (rc) bench_clip_free(c);
+    return rc;
+}
