@@ -32,7 +32,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench
 
 all: libsisr.a sisrz unsisrz
 
@@ -60,7 +60,8 @@ unsisrz: sisrz
 # Everything but sisr_bench.c goes into a library the unit tests link too.
 BENCH_SRC := $(sort $(wildcard bench/src/*.c))
 BENCH_MAIN := $(BUILD)/bench/src/sisr_bench.o
-BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o))
+# (with the CLI's SVG writer, which the report's plots use)
+BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o)) $(BUILD)/cli/svgplot.o
 BENCH_LIB = $(BUILD)/libsisrbench.a
 BENCH_LIBS = $(shell $(PKG_CONFIG) --libs liblzma zlib) -lzfp
 $(BUILD)/bench/%.o: INCS += -Ibench/src
@@ -71,6 +72,12 @@ $(BENCH_LIB): $(BENCH_LIB_OBJ)
 
 sisr-bench: $(BENCH_MAIN) $(BENCH_LIB) libsisr.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(BENCH_MAIN) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)
+
+# make bench: every codec on ../shared/corpus (corpus/bvh when it is absent), results in
+# bench/results/ (report.md, results.csv, plot-*.svg).  BENCH_POINTS settings per codec.
+BENCH_POINTS ?= 8
+bench: sisr-bench
+	sh tools/bench.sh $(SHARED_CORPUS) bench/results $(BENCH_POINTS)
 
 # ---------------------------------------------------------------- the built-in dictionary
 # Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
