@@ -220,10 +220,10 @@ int main(int argc, char **argv)
                 add_file(&files, a, rel);
             }
         }
-        if (a[0] != '-' || strcmp(a, "--codecs") == 0 || strcmp(a, "--points") == 0 || strcmp(a, "--out") == 0) {
-            size_t l = strlen(command);
-            if (l + strlen(a) + 2 < sizeof command) snprintf(command + l, sizeof command - l, " %s", a);
-        }
+    }
+    for (int i = 1; i < argc; i++) { /* the command line, for the report */
+        size_t l = strlen(command);
+        if (l + strlen(argv[i]) + 2 < sizeof command) snprintf(command + l, sizeof command - l, " %s", argv[i]);
     }
     if (points < 2 || points > 64) { fprintf(stderr, "sisr-bench: --points must be 2..64\n"); return 2; }
     if (files.n == 0) usage();
