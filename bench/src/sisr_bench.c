@@ -205,7 +205,16 @@ int main(int argc, char **argv)
         else {
             struct stat st;
             if (stat(a, &st) != 0) { fprintf(stderr, "sisr-bench: %s: %s\n", a, strerror(errno)); return 2; }
-            if (S_ISDIR(st.st_mode)) walk(&files, a, "");
+            if (S_ISDIR(st.st_mode)) {
+                /* names keep the folder given, so a clip's dataset is its own folder
+                 * whether the argument is the dataset or a folder of datasets */
+                char base[1024];
+                snprintf(base, sizeof base, "%s", a);
+                size_t bl = strlen(base);
+                while (bl > 1 && base[bl - 1] == '/') base[--bl] = 0;
+                const char *b = strrchr(base, '/');
+                walk(&files, a, b ? b + 1 : base);
+            }
             else {
                 /* a file: its dataset is its folder */
                 char rel[4096];
