@@ -273,8 +273,13 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
             for (int s = 0; s < 256; s++)
                 if (bench_aggregate(r, nr, ds[d], codecs[c]->name, s, &cc[c].pts[cc[c].n]) == 0) cc[c].n++;
         }
+        double f32 = 0;
+        for (size_t i = 0; i < nr; i++)
+            if (!strcmp(r[i].dataset, ds[d]) && !strcmp(r[i].codec, r[0].codec) && r[i].setting_index == 0)
+                f32 += r[i].f32_bytes;
         fprintf(out, "## %s (%zu clips, %.0f frames, %.1f MB of BVH)\n\n", ds[d], nclips, frames, bvh / 1e6);
-        fprintf(out, "Ratio vs float32 at matched error (rotation in degrees, FK in cm):\n\n| codec |");
+        fprintf(out, "Ratio vs float32 at matched error (rotation in degrees, FK in cm); the ratio vs "
+                     "the BVH text is %.3f times these:\n\n| codec |", f32 > 0 ? bvh / f32 : 0);
         for (size_t k = 0; k < NCOL; k++) fprintf(out, " %s |", COLUMNS[k].head);
         fprintf(out, "\n|---|");
         for (size_t k = 0; k < NCOL; k++) fprintf(out, "---|");
@@ -304,7 +309,8 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
         fprintf(out, "\nSpeed and memory (medians over the codec's settings; MB of BVH text per "
                      "second, whole dataset; peak = largest resident-memory growth of one "
                      "encode + decode):\n\n| codec | settings | encode MB/s | decode MB/s | peak MB | "
-                     "bits per value (finest .. coarsest) |\n|---|---|---|---|---|---|\n");
+                     "bits per value (finest .. coarsest) | bytes per second of motion (finest .. coarsest) |\n"
+                     "|---|---|---|---|---|---|---|\n");
         for (int c = 0; c < ncodecs; c++) {
             if (cc[c].n == 0) continue;
             double *e = malloc((size_t)cc[c].n * sizeof *e), *dd = malloc((size_t)cc[c].n * sizeof *dd);
@@ -317,9 +323,10 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
             }
             qsort(e, (size_t)cc[c].n, sizeof *e, cmp_dbl);
             qsort(dd, (size_t)cc[c].n, sizeof *dd, cmp_dbl);
-            fprintf(out, "| %s | %d | %.2f | %.2f | %.1f | %.3f .. %.3f |\n", codecs[c]->name, cc[c].n,
-                    e[cc[c].n / 2], dd[cc[c].n / 2], peak, cc[c].pts[0].bits_per_value,
-                    cc[c].pts[cc[c].n - 1].bits_per_value);
+            fprintf(out, "| %s | %d | %.2f | %.2f | %.1f | %.3f .. %.3f | %.0f .. %.0f |\n", codecs[c]->name,
+                    cc[c].n, e[cc[c].n / 2], dd[cc[c].n / 2], peak, cc[c].pts[0].bits_per_value,
+                    cc[c].pts[cc[c].n - 1].bits_per_value, cc[c].pts[0].bytes_per_second,
+                    cc[c].pts[cc[c].n - 1].bytes_per_second);
             free(e);
             free(dd);
         }
