@@ -1,8 +1,9 @@
 #!/bin/sh
 # test_corrupt.sh - damaged .sisr files are always rejected, cleanly.
 #
-# Three small files of one inline clip (40 frames, 9 channels, --block-frames 16, so 3 blocks
-# and a block index): lossy, lossless, and lossy through pipes (stdin and stdout: the
+# Four small files of one inline clip (40 frames, 9 channels, --block-frames 16, so 3 blocks
+# and a block index): lossy, lossy with the sparse model in every block (MODEL_BLOCK
+# sections), lossless, and lossy through pipes (stdin and stdout: the
 # encoder cannot seek back, so the frame count in the CLIP section is not patched).  For every byte position p of each:
 #   - flip: byte p xor 0x55;  trunc: only the first p bytes (p = 0..size-1);
 #   - `unsisrz -c damaged > out` must exit 1 (not 0, not a signal, not a 10 s hang) and say
@@ -52,12 +53,13 @@ BVH
 } > clip.bvh
 
 "$SISRZ" --block-frames 16 -c clip.bvh > lossy.sisr 2> "$T/err" &&
+    "$SISRZ" --block-frames 16 --method sisr -c clip.bvh > model.sisr 2>> "$T/err" &&
     "$SISRZ" --block-frames 16 --lossless -c clip.bvh > lossless.sisr 2>> "$T/err" &&
     cat clip.bvh | "$SISRZ" --block-frames 16 2>> "$T/err" | cat > pipe.sisr
 rc=$?
-check "make lossy.sisr, lossless.sisr, pipe.sisr" rc_is 0
+check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }
-for f in lossy lossless pipe; do
+for f in lossy model lossless pipe; do
     run "$UNSISRZ" -c $f.sisr
     check "$f.sisr undamaged decodes (exit 0, 40 frames)" decodes_40
 done
@@ -101,7 +103,9 @@ sweep() {
     nfail=$((nfail + $6))
 }
 
-for f in lossy.sisr lossless.sisr pipe.sisr; do
+"$SISRZ" -lv model.sisr > "$T/l" 2>&1
+check "model.sisr is coded with the sparse model" grep -q '(3 with the sparse model)' "$T/l"
+for f in lossy.sisr model.sisr lossless.sisr pipe.sisr; do
     sweep flip "$f" "byte flips"
     sweep trunc "$f" "truncations"
 done
