@@ -32,7 +32,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan
 
 all: libsisr.a sisrz unsisrz
 
@@ -78,6 +78,18 @@ sisr-bench: $(BENCH_MAIN) $(BENCH_LIB) libsisr.a
 BENCH_POINTS ?= 8
 bench: sisr-bench
 	sh tools/bench.sh $(SHARED_CORPUS) bench/results $(BENCH_POINTS)
+
+# ---------------------------------------------------------------- sanitizers
+# make asan / make ubsan: the whole test suite on a copy of the tree built with
+# AddressSanitizer (leaks included) or UndefinedBehaviorSanitizer, every finding fatal.
+SAN_asan = -fsanitize=address -fno-omit-frame-pointer
+SAN_ubsan = -fsanitize=undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+asan ubsan: | $(DEPS_STAMP)
+	rm -rf $(BUILD)/$@-tree && mkdir -p $(BUILD)/$@-tree
+	git ls-files -z | xargs -0 cp --parents -t $(BUILD)/$@-tree
+	cd $(BUILD)/$@-tree && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	    SISR_SHARED_CORPUS=$(abspath $(SHARED_CORPUS)) $(MAKE) test CFLAGS='-g $(SAN_$@)' LDFLAGS='$(SAN_$@)'
 
 # ---------------------------------------------------------------- the built-in dictionary
 # Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A

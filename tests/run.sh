@@ -70,7 +70,7 @@ tally() {
 }
 
 # ---------------------------------------------------------------- corpus
-corpus_src="$top/../shared/corpus"
+corpus_src="${SISR_SHARED_CORPUS:-$top/../shared/corpus}"
 unset SISR_CORPUS_DIR
 if [ -d "$corpus_src" ]; then
     corpus_dir="$tmproot/corpus"
