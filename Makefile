@@ -32,7 +32,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan fuzz
 
 all: libsisr.a sisrz unsisrz
 
@@ -90,6 +90,31 @@ asan ubsan: | $(DEPS_STAMP)
 	cd $(BUILD)/$@-tree && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	    SISR_SHARED_CORPUS=$(abspath $(SHARED_CORPUS)) $(MAKE) test CFLAGS='-g $(SAN_$@)' LDFLAGS='$(SAN_$@)'
+
+# ---------------------------------------------------------------- fuzzing
+# make fuzz FUZZ_SECONDS=N: each libFuzzer target of fuzz/ (clang, installed when missing,
+# with ASan and UBSan) for N seconds from its seeds, with the magic and BVH keywords as a
+# dictionary; a crash is saved as fuzz/crashes/TARGET-*, which `make test` then replays
+# forever (tests/cli/test_fuzz_replay.sh).  The corpora grow in build/fuzz/.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = bvh container decode roundtrip
+FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+fuzz: | $(DEPS_STAMP)
+	@command -v clang >/dev/null 2>&1 || { [ "$$(id -u)" = 0 ] && apt-get install -y --no-install-recommends clang; } || \
+	    { echo "fuzz: clang is needed (apt-get install clang)"; exit 1; }
+	@mkdir -p $(BUILD)/fuzz
+	@for t in $(FUZZ_TARGETS); do \
+	    echo "fuzz: building $$t"; \
+	    clang $(CSTD) $(FUZZ_FLAGS) $(FP) $(INCS) -Ifuzz $(PKG_CFLAGS) fuzz/fuzz_$$t.c $(LIB_SRC) \
+	        -o $(BUILD)/fuzz/fuzz_$$t $(ALL_LIBS) || exit 1; \
+	done
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p $(BUILD)/fuzz/corpus_$$t; \
+	    echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -dict=fuzz/sisr.dict -rss_limit_mb=2048 \
+	        -artifact_prefix=fuzz/crashes/$$t- $(BUILD)/fuzz/corpus_$$t fuzz/seeds/$$t 2>&1 | \
+	        grep -E "^(Done|==|SUMMARY|artifact_prefix)|Test unit written|#[0-9]+.*DONE" || true; \
+	done
 
 # ---------------------------------------------------------------- the built-in dictionary
 # Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
