@@ -87,7 +87,7 @@ SAN_ubsan = -fsanitize=undefined -fno-sanitize-recover=all -fno-omit-frame-point
 asan ubsan: | $(DEPS_STAMP)
 	rm -rf $(BUILD)/$@-tree && mkdir -p $(BUILD)/$@-tree
 	git ls-files -z | xargs -0 cp --parents -t $(BUILD)/$@-tree
-	cd $(BUILD)/$@-tree && SISR_SANITIZED=$@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	cd $(BUILD)/$@-tree && SISR_SANITIZED=$@ SISR_TEST_TIMEOUT=600 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	    SISR_SHARED_CORPUS=$(abspath $(SHARED_CORPUS)) $(MAKE) test CFLAGS='-g $(SAN_$@)' LDFLAGS='$(SAN_$@)'
 

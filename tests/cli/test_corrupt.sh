@@ -73,7 +73,12 @@ sweep() {
     _size=$(size_of "$2")
     _dense=
     _note=
-    if [ "$_size" -gt 3000 ]; then
+    if [ -n "${SISR_SANITIZED:-}" ]; then
+        # make asan/ubsan: every 4th position (a sanitized process starts 5 times slower);
+        # the plain test suite covers every byte
+        _dense="0 4"
+        _note=" (every 4th byte, sanitizer build)"
+    elif [ "$_size" -gt 3000 ]; then
         _dense="2000 7"
         _note=" (every byte of the first 2000, then every 7th)"
     else
