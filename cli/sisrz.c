@@ -540,6 +540,8 @@ int main(int argc, char **argv)
         int rc;
         if (!cctx) {
             msg_error("%s", sisr_error_name(SISR_E_NOMEM));
+            free(operands);
+            free(o.dict_data);
             return EXIT_ERROR;
         }
         rc = cli_apply_cparams(cctx, &o, &which);
@@ -547,6 +549,8 @@ int main(int argc, char **argv)
             const char *text = *sisr_cctx_message(cctx) ? sisr_cctx_message(cctx) : sisr_error_name(rc);
             msg_error("invalid value for %s: %s", which ? which : "a parameter", text);
             sisr_cctx_free(cctx);
+            free(operands);
+            free(o.dict_data);
             return EXIT_ERROR;
         }
         sisr_cctx_free(cctx);
@@ -558,6 +562,8 @@ int main(int argc, char **argv)
             const char *text = dctx && *sisr_dctx_message(dctx) ? sisr_dctx_message(dctx) : sisr_error_name(rc);
             msg_error("invalid value for --memlimit: '%s': %s", memlimit_text, text);
             sisr_dctx_free(dctx);
+            free(operands);
+            free(o.dict_data);
             return EXIT_ERROR;
         }
         sisr_dctx_free(dctx);
