@@ -33,6 +33,9 @@ typedef struct {
 /* Reads a clip (SISR_OK or an error, message in err). */
 int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err, size_t errlen);
 void bench_clip_free(bench_clip *c);
+/* The rest pose's bounding-box diagonal, as sisr computes its automatic position bound
+ * (clip.c); the baselines scale their position steps by it. */
+double bench_skeleton_size(const bvh_header *h);
 
 /* ------------------------------------------------------------------ codecs */
 

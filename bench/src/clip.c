@@ -1,5 +1,6 @@
 /* clip.c - bench_clip_load: a whole BVH clip in memory, its text and its values (bench.h). */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -89,4 +90,24 @@ int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err
     if (!rc && (!c->path || !c->name || !c->dataset || !c->label)) rc = SISR_E_NOMEM;
     if (rc) bench_clip_free(c);
     return rc;
+}
+
+double bench_skeleton_size(const bvh_header *h)
+{
+    if (h->nnodes <= 0) return 0;
+    double *pos = malloc(sizeof(double) * 3 * (size_t)h->nnodes);
+    if (!pos) return 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < h->nnodes; i++) {
+        const bvh_node *nd = &h->nodes[i];
+        for (int k = 0; k < 3; k++) {
+            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
+            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
+            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
+        }
+    }
+    free(pos);
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return isfinite(d) ? d : 0;
 }

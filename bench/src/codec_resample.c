@@ -379,26 +379,6 @@ static int write_bvh(const bvh_header *h, const double *p, size_t m, double fram
 
 /* ------------------------------------------------------------------ segments */
 
-/* The rest pose's bounding-box diagonal (as sisr computes its automatic position bound). */
-static double skeleton_size(const bvh_header *h)
-{
-    if (h->nnodes <= 0) return 0;
-    double *pos = malloc(sizeof(double) * 3 * (size_t)h->nnodes);
-    if (!pos) return 0;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
-        for (int k = 0; k < 3; k++) {
-            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
-            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
-            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
-        }
-    }
-    free(pos);
-    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    return isfinite(d) ? d : 0;
-}
 
 /* Frame i starts a new segment when some channel jumps from frame i - 1 by more than a
  * rotation speed of RS_CUT_ROT deg/s or a position speed of RS_CUT_POS skeleton sizes per
@@ -457,7 +437,7 @@ static int rs_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
         channel_kinds(&c->h, kind, unit3);
         branch_track(c->v, n, c->C, kind, unit3, cv, a);
         nseg = !n ? 0 : whole ? (cut[0] = n, 1)
-                             : find_cuts(cv, n, c->C, kind, ft, skeleton_size(&c->h), cut);
+                             : find_cuts(cv, n, c->C, kind, ft, bench_skeleton_size(&c->h), cut);
         for (size_t k = 0, f = 0; k < nseg && rc == SISR_OK; k++) {
             size_t L = cut[k], m = L;
             if (resampling && L >= RS_MIN_SEG) {

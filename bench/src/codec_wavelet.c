@@ -242,25 +242,6 @@ static void wl_band_steps(double step, const wl_layout *ly, int beta8, double *b
 /* ------------------------------------------------------------------ helpers */
 
 /* Bounding-box diagonal of the rest pose (as sisr's encoder computes it). */
-static double wl_skeleton_size(const bvh_header *h)
-{
-    if (h->nnodes <= 0) return 0;
-    double *pos = malloc(sizeof(double) * 3 * (size_t)h->nnodes);
-    if (!pos) return 0;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
-        for (int k = 0; k < 3; k++) {
-            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
-            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
-            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
-        }
-    }
-    free(pos);
-    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    return isfinite(d) ? d : 0;
-}
 
 /* 1 for each rotation channel of the header, 0 for the others; NULL when out of memory. */
 static unsigned char *wl_channel_is_rot(const bvh_header *h, int C)
@@ -412,7 +393,7 @@ static int wl_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
         cfg.levels < 0 || cfg.levels > WL_MAX_LEVELS || cfg.beta8 < -128 || cfg.beta8 > 127 ||
         cfg.rho64 < 0 || cfg.rho64 > 32)
         return SISR_E_PARAM;
-    double S = wl_skeleton_size(&c->h);
+    double S = bench_skeleton_size(&c->h);
     float rstep = (float)s->param;
     float pstep = (float)(cfg.pos_scale * s->param * (S > 0 ? S : 1.0) * 0.1 *
                           (3.14159265358979323846 / 180.0));

@@ -51,30 +51,10 @@ static int zfp_settings(int points, bench_setting *out, int max)
     return k;
 }
 
-/* The rest pose's bounding-box diagonal (as sisr computes its automatic position bound). */
-static double skeleton_size(const bvh_header *h)
-{
-    if (h->nnodes <= 0) return 0;
-    double *pos = malloc(sizeof(double) * 3 * (size_t)h->nnodes);
-    if (!pos) return 0;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
-        for (int k = 0; k < 3; k++) {
-            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
-            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
-            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
-        }
-    }
-    free(pos);
-    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    return isfinite(d) ? d : 0;
-}
 
 static double pos_tolerance(const bvh_header *h, double t)
 {
-    double S = skeleton_size(h);
+    double S = bench_skeleton_size(h);
     double tp = (S > 0 ? S : 1.0) * 0.1 * t * (3.14159265358979323846 / 180.0);
     return tp < 1e-6 ? 1e-6 : tp;
 }

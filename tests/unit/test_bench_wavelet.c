@@ -129,7 +129,7 @@ static trip round_trip(const bench_clip *c, double step, double bound)
         return r;
     }
     unsigned char *isrot = wl_channel_is_rot(&c->h, c->C);
-    double S = wl_skeleton_size(&c->h);
+    double S = bench_skeleton_size(&c->h);
     double rstep = (float)step;
     double pstep = (float)(wl_cfg.pos_scale * step * (S > 0 ? S : 1.0) * 0.1 *
                            (3.14159265358979323846 / 180.0));
