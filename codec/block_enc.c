@@ -147,17 +147,40 @@ static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, doubl
     return cost_bits(&acc);
 }
 
+/* Whether x stays within half a step (CONST mode); its range in *lo, *hi. */
+static int fits_const(const clip_channel *ch, const double *x, size_t n, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (size_t t = 0; t < n; t++) {
+        if (x[t] < *lo) *lo = x[t];
+        if (x[t] > *hi) *hi = x[t];
+    }
+    return *hi - *lo <= 0.5 * ch->step;
+}
+
+/* The predictor of fewest estimated bits for x, and those bits. */
+static int best_mode(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r,
+                     uint64_t *bits)
+{
+    uint64_t best = UINT64_MAX;
+    int mode = PRED_ORDER2;
+    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
+        if (!pred_mode_fits(m, n)) break;
+        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
+        if (b < best) { best = b; mode = m; }
+    }
+    *bits = best;
+    return mode;
+}
+
 /* Codes one lossy channel x (continuous values): CONST when it fits in half a step, else the
  * predictor of fewest estimated bits.  Leaves the decoded values in s->v. */
 static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *ch,
                                const double *x, size_t n, scratch *s, int64_t *r)
 {
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t t = 0; t < n; t++) {
-        if (x[t] < lo) lo = x[t];
-        if (x[t] > hi) hi = x[t];
-    }
-    if (hi - lo <= 0.5 * ch->step) {
+    double lo, hi;
+    if (fits_const(ch, x, n, &lo, &hi)) {
         /* constant within the bound: one value on a grid of step / 2 */
         int64_t k = (int64_t)llround((lo + hi) / ch->step);
         rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)PRED_CONST);
@@ -165,13 +188,8 @@ static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *
         for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
         return;
     }
-    uint64_t best_bits = UINT64_MAX;
-    int mode = PRED_ORDER2;
-    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-        if (!pred_mode_fits(m, n)) break;
-        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
-        if (b < best_bits) { best_bits = b; mode = m; }
-    }
+    uint64_t bits;
+    int mode = best_mode(ch, x, n, s, r, &bits);
     lossy_run(s, mode, x, n, ch->step, r);
     rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
     int bucket = 0, cls = kind_class(ch);
@@ -185,45 +203,20 @@ static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *
 static double lossy_channel_bits(const clip_channel *ch, const double *x, size_t n, scratch *s,
                                  int64_t *r)
 {
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t t = 0; t < n; t++) {
-        if (x[t] < lo) lo = x[t];
-        if (x[t] > hi) hi = x[t];
-    }
-    if (hi - lo <= 0.5 * ch->step) return 12;
-    uint64_t best = UINT64_MAX;
-    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-        if (!pred_mode_fits(m, n)) break;
-        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
-        if (b < best) best = b;
-    }
-    return (double)best + 4;
+    double lo, hi;
+    uint64_t bits;
+    if (fits_const(ch, x, n, &lo, &hi)) return 12;
+    best_mode(ch, x, n, s, r, &bits);
+    return (double)bits + 4;
 }
 
 /* Bits of x under one predictor (CONST when it fits), for the rate-based atom selection. */
 static double mode_bits(const clip_channel *ch, int mode, const double *x, size_t n, scratch *s,
                         int64_t *r)
 {
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t t = 0; t < n; t++) {
-        if (x[t] < lo) lo = x[t];
-        if (x[t] > hi) hi = x[t];
-    }
-    if (hi - lo <= 0.5 * ch->step) return 12;
+    double lo, hi;
+    if (fits_const(ch, x, n, &lo, &hi)) return 12;
     return (double)lossy_run(s, mode, x, n, ch->step, r) + 4;
-}
-
-/* The predictor lossy_channel_bits would choose for x. */
-static int best_mode(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r)
-{
-    uint64_t best = UINT64_MAX;
-    int mode = PRED_ORDER2;
-    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-        if (!pred_mode_fits(m, n)) break;
-        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
-        if (b < best) { best = b; mode = m; }
-    }
-    return mode;
 }
 
 /* Choosing atoms by rate: an activation of channel c stays only if the residual bits it saves
@@ -250,7 +243,8 @@ static int rate_select(const clip_channel *ch, const double *x, size_t n, scratc
         }
     model_reconstruct(m, dict, c, n, y, work);
     for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
-    int mode = best_mode(ch, d, n, s, r);
+    uint64_t full_bits;
+    int mode = best_mode(ch, d, n, s, r, &full_bits);
     double base = mode_bits(ch, mode, d, n, s, r) + model_channel_bits(m, c, dict);
     for (size_t i = 0; i < na; i++) {
         alive[order[i]] = 0;
