@@ -28,10 +28,13 @@ enum {
     SISR_SEC_BLOCK = 0x02,    /* an independently decodable block of frames */
     SISR_SEC_CLIP_END = 0x03, /* block index, frame count, checksums of the decoded text */
     SISR_SEC_MODEL_BLOCK = 0x04, /* a block coded with the sparse model (SPEC.md 6.8) */
+    SISR_SEC_DICTIONARY = 0x05,  /* a .sisd image the clips of the file may name (archives) */
+    SISR_SEC_ARCHIVE_INDEX = 0x06, /* archives: where each clip is, and what -l shows */
     SISR_SEC_END = 0x7F       /* last section of the file: where the last index is */
 };
 
-/* END payload: offset of the last CLIP_END section (8), number of clips (8). */
+/* END payload: offset of the CLIP_END (one clip) or ARCHIVE_INDEX section (8), number of
+ * clips (8). */
 #define SISR_END_PAYLOAD_LEN 16
 #define SISR_END_SECTION_LEN (SISR_SECTION_OVERHEAD + SISR_END_PAYLOAD_LEN)
 

@@ -144,7 +144,7 @@ int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
  * index when `in` is seekable.  The output is a complete BVH file holding those frames. */
 int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
 
-/* What -l shows.  Strings point into the context and live until the next call on it. */
+/* What -l shows of a one-clip file.  Strings point into the context and live until the next call on it. */
 typedef struct {
     unsigned format_version;
     const char *original_name;   /* "" when compressed from stdin */
@@ -193,6 +193,54 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
 
 /* Read the header, index and trailer (the whole stream if it cannot seek). */
 int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);
+
+
+/* ------------------------------------------------------------------ archives */
+
+/* An archive holds many clips, each under a relative path, with the dictionaries they need
+ * (SPEC.md 14).  Reading one needs a seekable input: the index at the end is read at open and
+ * each clip, or each block of a frame range, is reached by one seek.  A plain one-clip file
+ * opens as an archive of one clip.  Errors are reported through the dctx (sisr_dctx_message).
+ * One archive handle is used by one thread at a time; open one per thread (each with its own
+ * FILE and dctx) to decode clips in parallel. */
+typedef struct sisr_archive_s sisr_archive;
+
+typedef struct {
+    const char *name;            /* relative path of the clip (for a plain file: its name) */
+    uint64_t frames;
+    unsigned channels;           /* values per frame */
+    const char *frame_time_text; /* as in the input */
+    double frame_time;           /* seconds */
+    uint64_t original_size;      /* bytes of the input BVH file */
+    uint64_t compressed_size;    /* bytes of the clip's sections in the archive */
+    uint64_t output_size;        /* bytes of the BVH file the decoder writes */
+} sisr_clip_entry;
+
+int sisr_archive_open(sisr_dctx *dctx, FILE *in, sisr_archive **out);
+void sisr_archive_close(sisr_archive *a);
+size_t sisr_archive_clips(const sisr_archive *a);
+/* 1 if the file is an archive (has an ARCHIVE_INDEX), 0 for a plain one-clip file. */
+int sisr_archive_indexed(const sisr_archive *a);
+/* Entry i (< sisr_archive_clips); strings live as long as the archive. */
+void sisr_archive_entry(const sisr_archive *a, size_t i, sisr_clip_entry *e);
+/* What -lv shows of clip i (its CLIP and CLIP_END are read; strings live until the next call
+ * on the dctx); compressed_size is the clip's sections. */
+int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info);
+/* The index of the clip named NAME, or -1. */
+long sisr_archive_find(const sisr_archive *a, const char *name);
+/* Bytes of the file that are not in any clip: header, dictionaries, index, END. */
+uint64_t sisr_archive_overhead(const sisr_archive *a);
+/* Clip i as a whole BVH file (out NULL: decode and verify every checksum, as -t does). */
+int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out);
+/* Frames [first, first + count) of clip i (count 0 = to the end) as a complete BVH file. */
+int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out);
+/* Frames [first, first + count) of clip i into values (count x channels floats, frame-major,
+ * the channels in the file's order): the numbers the BVH text of a full decode holds.  Only
+ * the blocks holding those frames are read; each is checked against its index CRC. */
+int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
+                               float *values);
+/* Bytes read from the file since sisr_archive_open (its own reads included). */
+uint64_t sisr_archive_bytes_read(const sisr_archive *a);
 
 #ifdef __cplusplus
 }

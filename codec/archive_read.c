@@ -1,0 +1,399 @@
+/*
+ * archive_read.c - the archive reader of the public API (sisr.h "archives", SPEC.md 14).
+ *
+ * Open reads the header, END, the ARCHIVE_INDEX it names (or, for a plain file, the one
+ * clip's CLIP and CLIP_END) and the DICTIONARY sections; then every clip, or every block of
+ * a frame range, is one seek away.  Nothing in the index is trusted beyond what it can be
+ * checked against: the groups must tile the file between the dictionaries and the index,
+ * and a clip's CLIP section must carry the name its entry gives.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "archive.h"
+#include "dctx.h"
+#include "token.h"
+
+struct sisr_archive_s {
+    sisr_dctx *d;
+    FILE *in;
+    int indexed;          /* an ARCHIVE_INDEX exists (else a plain one-clip file) */
+    uint64_t size, index_off, clips_start;
+    archive_index ix;
+    uint64_t bytes_read;
+    /* the clip of the last range decode: its CLIP and CLIP_END, kept for the next one */
+    long loaded;
+    clip_info ci;
+    clip_end ce;
+    block_model_opt mo;
+};
+
+static uint64_t section_size(const sisr_buf *b) { return SISR_SECTION_OVERHEAD + (uint64_t)b->len; }
+
+/* A plain file: its one entry from the CLIP at `at` and the CLIP_END at ce_off. */
+static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *buf)
+{
+    sisr_dctx *d = a->d;
+    sisr_section s;
+    clip_info ci;
+    memset(&ci, 0, sizeof ci);
+    clip_end ce;
+    memset(&ce, 0, sizeof ce);
+    int rc = dctx_section_at(d, a->in, ce_off, &s, buf);
+    if (rc == SISR_OK && s.type != SISR_SEC_CLIP_END) rc = SISR_E_CORRUPT;
+    uint64_t ce_len = section_size(buf);
+    if (rc == SISR_OK) rc = clip_end_read(&ce, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_OK) rc = dctx_section_at(d, a->in, at, &s, buf);
+    if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
+    if (rc == SISR_OK) rc = clip_info_read(&ci, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_OK && (ce_off < at || ce_off + ce_len + SISR_END_SECTION_LEN != a->size))
+        rc = SISR_E_CORRUPT;
+    if (rc == SISR_OK) {
+        archive_entry e = {at, ce_off, ce_off + ce_len - at, ce.frames, ce.original_size,
+                           ce.output_size, (uint32_t)ci.desc.nchannels, ci.name, ci.frame_time_text};
+        rc = archive_index_add(&a->ix, &e);
+        a->bytes_read += ce_len + section_size(buf);
+    }
+    clip_info_free(&ci);
+    clip_end_free(&ce);
+    return rc;
+}
+
+int sisr_archive_open(sisr_dctx *d, FILE *in, sisr_archive **out)
+{
+    *out = NULL;
+    d->message[0] = 0;
+    const char *where = NULL;
+    sisr_buf buf = {0};
+    sisr_archive *a = calloc(1, sizeof *a);
+    if (!a) return dctx_fail_code(d, SISR_E_NOMEM, NULL);
+    a->d = d;
+    a->in = in;
+    a->loaded = -1;
+    uint64_t off, nclips;
+    int rc = fseeko(in, 0, SEEK_SET) == 0 ? sisr_read_file_header(in) : SISR_E_PARAM;
+    if (rc == SISR_E_PARAM) {
+        rc = dctx_fail(d, rc, "an archive needs a seekable input (a file, not a pipe)");
+        goto done;
+    }
+    if (rc) goto done;
+    where = "index";
+    rc = dctx_read_end(d, in, &off, &nclips, &a->size);
+    if (rc) goto done;
+    a->bytes_read = SISR_FILE_HEADER_LEN + SISR_END_SECTION_LEN;
+    /* the dictionaries, up to the first CLIP */
+    where = "dictionary";
+    if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
+    a->clips_start = SISR_FILE_HEADER_LEN;
+    rc = dctx_read_file_dicts(d, in, &a->clips_start, &buf);
+    if (rc) goto done;
+    a->bytes_read += a->clips_start - SISR_FILE_HEADER_LEN;
+    where = "index";
+    sisr_section s;
+    rc = dctx_section_at(d, in, off, &s, &buf);
+    if (rc) goto done;
+    if (s.type == SISR_SEC_CLIP_END) {
+        rc = nclips == 1 ? plain_entry(a, a->clips_start, off, &buf) : SISR_E_CORRUPT;
+        goto done;
+    }
+    if (s.type != SISR_SEC_ARCHIVE_INDEX ||
+        off + section_size(&buf) + SISR_END_SECTION_LEN != a->size) {
+        rc = SISR_E_CORRUPT;
+        goto done;
+    }
+    a->indexed = 1;
+    a->index_off = off;
+    a->bytes_read += section_size(&buf);
+    rc = archive_index_read(&a->ix, buf.data, buf.len, off, d->memlimit);
+    if (rc) goto done;
+    /* the groups tile the file from the first CLIP to the index */
+    uint64_t expect = a->clips_start;
+    for (size_t i = 0; i < a->ix.n && rc == SISR_OK; i++) {
+        if (a->ix.e[i].clip_off != expect) rc = SISR_E_CORRUPT;
+        expect = a->ix.e[i].clip_off + a->ix.e[i].group_len;
+    }
+    if (rc == SISR_OK && (expect != off || a->ix.n != nclips)) rc = SISR_E_CORRUPT;
+done:
+    sisr_buf_free(&buf);
+    if (rc) {
+        if (!d->message[0]) dctx_fail_code(d, rc, where);
+        sisr_archive_close(a);
+        return rc;
+    }
+    *out = a;
+    return SISR_OK;
+}
+
+static void unload(sisr_archive *a)
+{
+    clip_info_free(&a->ci);
+    clip_end_free(&a->ce);
+    memset(&a->ci, 0, sizeof a->ci);
+    memset(&a->ce, 0, sizeof a->ce);
+    a->loaded = -1;
+}
+
+void sisr_archive_close(sisr_archive *a)
+{
+    if (!a) return;
+    unload(a);
+    archive_index_free(&a->ix);
+    free(a);
+}
+
+size_t sisr_archive_clips(const sisr_archive *a) { return a->ix.n; }
+int sisr_archive_indexed(const sisr_archive *a) { return a->indexed; }
+uint64_t sisr_archive_bytes_read(const sisr_archive *a) { return a->bytes_read; }
+
+uint64_t sisr_archive_overhead(const sisr_archive *a)
+{
+    uint64_t in_clips = 0;
+    for (size_t i = 0; i < a->ix.n; i++) in_clips += a->ix.e[i].group_len;
+    return a->size - in_clips;
+}
+
+void sisr_archive_entry(const sisr_archive *a, size_t i, sisr_clip_entry *e)
+{
+    const archive_entry *x = &a->ix.e[i];
+    e->name = x->name;
+    e->frames = x->frames;
+    e->channels = x->channels;
+    e->frame_time_text = x->frame_time_text;
+    e->frame_time = strtod(x->frame_time_text, NULL);
+    e->original_size = x->original_size;
+    e->compressed_size = x->group_len;
+    e->output_size = x->output_size;
+}
+
+long sisr_archive_find(const sisr_archive *a, const char *name)
+{
+    return archive_index_find(&a->ix, name);
+}
+
+/* The clip must be what its entry says: a plain file's name is free (it came from there). */
+static int matches_entry(const sisr_archive *a, const archive_entry *e, const clip_info *ci,
+                         const clip_end *ce)
+{
+    if (a->indexed && strcmp(ci->name, e->name) != 0) return 0;
+    return ce->frames == e->frames && (uint32_t)ci->desc.nchannels == e->channels &&
+           ce->output_size == e->output_size && ce->original_size == e->original_size;
+}
+
+/* CLIP and CLIP_END of clip i, for range decodes and info. */
+static int load(sisr_archive *a, size_t i, const char **where)
+{
+    if (a->loaded == (long)i) return SISR_OK;
+    unload(a);
+    const archive_entry *e = &a->ix.e[i];
+    sisr_buf buf = {0};
+    sisr_section s;
+    *where = "index";
+    int rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
+    if (rc == SISR_OK && (s.type != SISR_SEC_CLIP_END ||
+                          e->clip_end_off + section_size(&buf) != e->clip_off + e->group_len))
+        rc = SISR_E_CORRUPT;
+    if (rc == SISR_OK) {
+        a->bytes_read += section_size(&buf);
+        rc = clip_end_read(&a->ce, buf.data, buf.len, a->d->memlimit);
+    }
+    *where = "clip header";
+    uint64_t pos = e->clip_off;
+    if (rc == SISR_OK && fseeko(a->in, (off_t)pos, SEEK_SET) != 0) rc = SISR_E_IO;
+    if (rc == SISR_OK) rc = dctx_read_clip(a->d, a->in, &a->ci, &buf, &pos, &a->mo, 1);
+    if (rc == SISR_OK) a->bytes_read += pos - e->clip_off;
+    if (rc == SISR_OK && !matches_entry(a, e, &a->ci, &a->ce)) rc = SISR_E_CORRUPT;
+    /* every block inside the group */
+    for (size_t b = 0; rc == SISR_OK && b < a->ce.nblocks; b++)
+        if (a->ce.blocks[b].offset < pos || a->ce.blocks[b].offset >= e->clip_end_off) rc = SISR_E_CORRUPT;
+    sisr_buf_free(&buf);
+    if (rc) unload(a);
+    else a->loaded = (long)i;
+    return rc;
+}
+
+static int bad_clip(sisr_archive *a, size_t i)
+{
+    a->d->message[0] = 0;
+    if (i < a->ix.n) return 0;
+    dctx_fail(a->d, SISR_E_PARAM, "no clip %zu: the archive has %zu", i, a->ix.n);
+    return 1;
+}
+
+int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
+{
+    memset(info, 0, sizeof *info);
+    if (bad_clip(a, i)) return SISR_E_PARAM;
+    const char *where = NULL;
+    int rc = load(a, i, &where);
+    unsigned model_blocks = 0;
+    for (size_t b = 0; rc == SISR_OK && b < a->ce.nblocks; b++) {
+        if (fseeko(a->in, (off_t)a->ce.blocks[b].offset, SEEK_SET) != 0) rc = SISR_E_IO;
+        else if (fgetc(a->in) == SISR_SEC_MODEL_BLOCK) model_blocks++;
+    }
+    if (rc == SISR_OK) {
+        /* dctx_fill_info takes the strings: give it a copy of the CLIP */
+        clip_info copy = a->ci;
+        copy.name = strdup(a->ci.name);
+        copy.frame_time_text = strdup(a->ci.frame_time_text);
+        copy.prefix = NULL;
+        if (!copy.name || !copy.frame_time_text) rc = SISR_E_NOMEM;
+        else {
+            /* the lossy header needs the prefix: borrow it */
+            copy.prefix = a->ci.prefix;
+            copy.desc.ch = a->ci.desc.ch;
+            rc = dctx_fill_info(a->d, &copy, &a->ce, model_blocks, a->ix.e[i].group_len, info);
+        }
+        free(copy.name); /* NULL once moved to the context */
+        free(copy.frame_time_text);
+    }
+    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    return rc;
+}
+
+int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
+{
+    if (bad_clip(a, i)) return SISR_E_PARAM;
+    const archive_entry *e = &a->ix.e[i];
+    const char *where = "index";
+    clip_info ci;
+    memset(&ci, 0, sizeof ci);
+    clip_end idx, ce;
+    memset(&idx, 0, sizeof idx);
+    memset(&ce, 0, sizeof ce);
+    sisr_buf buf = {0};
+    sisr_section s;
+    uint64_t ce_pos = 0, pos = e->clip_off;
+    int rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
+    if (rc == SISR_OK && s.type != SISR_SEC_CLIP_END) rc = SISR_E_CORRUPT;
+    if (rc == SISR_OK) rc = clip_end_read(&idx, buf.data, buf.len, a->d->memlimit);
+    if (rc == SISR_OK && fseeko(a->in, (off_t)pos, SEEK_SET) != 0) rc = SISR_E_IO;
+    if (rc == SISR_OK) rc = dctx_decode_group(a->d, a->in, &pos, &idx, out, &ci, &ce, &ce_pos, &where);
+    if (rc == SISR_OK) {
+        a->bytes_read += pos - e->clip_off + section_size(&buf);
+        where = "index";
+        if (ce_pos != e->clip_end_off || pos != e->clip_off + e->group_len || !matches_entry(a, e, &ci, &ce))
+            rc = SISR_E_CORRUPT;
+    }
+    if (rc == SISR_OK && out && fflush(out) != 0) rc = SISR_E_IO;
+    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    sisr_buf_free(&buf);
+    clip_info_free(&ci);
+    clip_end_free(&idx);
+    clip_end_free(&ce);
+    return rc;
+}
+
+/* first and count (0 = to the end) of a range within the clip's frames. */
+static void clamp_range(uint64_t frames, uint64_t *first, uint64_t *count)
+{
+    if (*first > frames) *first = frames;
+    if (*count == 0 || *count > frames - *first) *count = frames - *first;
+}
+
+static int emit_text(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
+                     uint64_t take)
+{
+    return dctx_write_frames((FILE *)opaque, ci, t, skip, take);
+}
+
+int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out)
+{
+    if (bad_clip(a, i)) return SISR_E_PARAM;
+    const char *where = NULL;
+    int rc = load(a, i, &where);
+    block_text text = {0};
+    if (rc == SISR_OK) {
+        clamp_range(a->ce.frames, &first, &count);
+        rc = clip_lossy_header(&a->ci, count, &text);
+    }
+    if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
+    if (rc == SISR_OK)
+        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, emit_text, out,
+                                &a->bytes_read, &where);
+    if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
+    block_text_free(&text);
+    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    return rc;
+}
+
+/* 10^k for the decimals of a value token (exact as binary64 up to 10^22). */
+static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/* The value of a token as strtod gives it, rounded to float.  Plain decimals of at most 15
+ * digits are an exact integer over an exact power of ten: one correctly rounded division,
+ * which is what strtod returns; anything else goes to strtod itself. */
+static float token_float(const char *s, size_t n)
+{
+    size_t i = 0;
+    int neg = 0;
+    if (i < n && (s[i] == '-' || s[i] == '+')) neg = s[i++] == '-';
+    uint64_t m = 0;
+    int digits = 0, dec = -1;
+    for (; i < n; i++) {
+        if (s[i] >= '0' && s[i] <= '9') {
+            m = m * 10 + (uint64_t)(s[i] - '0');
+            if (++digits > 15) break;
+            if (dec >= 0) dec++;
+        } else if (s[i] == '.' && dec < 0) {
+            dec = 0;
+        } else {
+            break;
+        }
+    }
+    if (i == n && digits > 0) {
+        double v = (double)m / POW10[dec > 0 ? dec : 0];
+        return (float)(neg ? -v : v);
+    }
+    char tmp[TOKEN_VERBATIM_MAX + 2];
+    size_t l = n < sizeof tmp - 1 ? n : sizeof tmp - 1;
+    memcpy(tmp, s, l);
+    tmp[l] = 0;
+    return (float)strtod(tmp, NULL);
+}
+
+typedef struct {
+    float *v;
+} float_sink;
+
+static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+static int emit_floats(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
+                       uint64_t take)
+{
+    float_sink *fs = opaque;
+    int C = ci->desc.nchannels;
+    size_t i = 0;
+    for (uint64_t f = 0; f < skip + take; f++)
+        for (int c = 0; c < C; c++) {
+            while (i < t->len && is_space(t->text[i])) i++;
+            size_t s = i;
+            while (i < t->len && !is_space(t->text[i])) i++;
+            if (i == s) return SISR_E_CORRUPT;
+            if (f >= skip) *fs->v++ = token_float(t->text + s, i - s);
+        }
+    return SISR_OK;
+}
+
+int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
+                               float *values)
+{
+    if (bad_clip(a, i)) return SISR_E_PARAM;
+    const char *where = NULL;
+    int rc = load(a, i, &where);
+    if (rc == SISR_OK && (first > a->ce.frames || count > a->ce.frames - first))
+        return dctx_fail(a->d, SISR_E_PARAM, "frames %llu..%llu: the clip has %llu",
+                         (unsigned long long)first, (unsigned long long)(first + count),
+                         (unsigned long long)a->ce.frames);
+    if (rc == SISR_OK) {
+        clamp_range(a->ce.frames, &first, &count);
+        float_sink fs = {values};
+        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, emit_floats, &fs,
+                                &a->bytes_read, &where);
+    }
+    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    return rc;
+}

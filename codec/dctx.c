@@ -1,0 +1,459 @@
+/*
+ * dctx.c - the decoder context and the steps every decoding path shares (see dctx.h).
+ *
+ * The decoder trusts nothing: every section is CRC-checked, every count bounded (memory
+ * limit), and the decoded text is checked against the CRCs the encoder computed on the same
+ * text, block by block and for the whole clip, so a damaged file is reported and never
+ * silently decoded wrong.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "archive.h"
+#include "dctx.h"
+#include "model.h"
+
+sisr_dctx *sisr_dctx_create(void)
+{
+    sisr_dctx *d = calloc(1, sizeof *d);
+    if (d) d->memlimit = (uint64_t)512 << 20;
+    return d;
+}
+
+void dctx_forget_file_dicts(sisr_dctx *d)
+{
+    for (int i = 0; i < d->nfile_dicts; i++) sisr_dict_free(&d->file_dicts[i]);
+    d->nfile_dicts = 0;
+}
+
+void sisr_dctx_free(sisr_dctx *d)
+{
+    if (!d) return;
+    free(d->info_name);
+    free(d->info_ftt);
+    sisr_dict_free(&d->user_dict);
+    dctx_forget_file_dicts(d);
+    free(d);
+}
+
+int sisr_dctx_load_dictionary(sisr_dctx *d, const void *data, size_t len)
+{
+    sisr_dict_free(&d->user_dict);
+    int rc = sisr_dict_parse(data, len, &d->user_dict);
+    if (rc) {
+        sisr_dict_free(&d->user_dict);
+        snprintf(d->message, sizeof d->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+    }
+    return rc;
+}
+
+int sisr_dctx_set_memlimit(sisr_dctx *d, uint64_t bytes)
+{
+    if (bytes < (1u << 20)) {
+        snprintf(d->message, sizeof d->message, "memory limit must be at least 1 MiB");
+        return SISR_E_PARAM;
+    }
+    d->memlimit = bytes;
+    return SISR_OK;
+}
+
+void sisr_dctx_set_callbacks(sisr_dctx *d, sisr_message_fn msg, sisr_progress_fn progress,
+                             void *opaque)
+{
+    d->msg = msg;
+    d->progress = progress;
+    d->opaque = opaque;
+}
+
+const char *sisr_dctx_message(const sisr_dctx *d) { return d ? d->message : ""; }
+
+int dctx_fail(sisr_dctx *d, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(d->message, sizeof d->message, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int dctx_fail_code(sisr_dctx *d, int code, const char *where)
+{
+    const char *in = where ? " in " : "", *w = where ? where : "";
+    switch (code) {
+    case SISR_E_FORMAT: return dctx_fail(d, code, "not in .sisr format");
+    case SISR_E_TRUNCATED: return dctx_fail(d, code, "truncated file: unexpected end of input%s%s", in, w);
+    case SISR_E_CORRUPT: return dctx_fail(d, code, "corrupt data%s%s (checksum or field mismatch)", in, w);
+    case SISR_E_UNSUPPORTED: return dctx_fail(d, code, "unsupported version or feature%s%s: a newer sisr may read it", in, w);
+    case SISR_E_MEMLIMIT: return dctx_fail(d, code, "decoding needs more memory than the limit (%llu MiB); raise it with --memlimit", (unsigned long long)(d->memlimit >> 20));
+    case SISR_E_NOMEM: return dctx_fail(d, code, "out of memory");
+    case SISR_E_IO: return dctx_fail(d, code, "read or write error");
+    default: return dctx_fail(d, code, "%s", sisr_error_name(code));
+    }
+}
+
+static int write_out(FILE *out, const void *p, size_t n)
+{
+    if (!out || n == 0) return SISR_OK;
+    return fwrite(p, 1, n, out) == n ? SISR_OK : SISR_E_IO;
+}
+
+int dctx_seekable(FILE *in)
+{
+    off_t p = ftello(in);
+    return p >= 0 && fseeko(in, p, SEEK_SET) == 0;
+}
+
+/* The 12 header bytes of an END section, its header CRC included. */
+static int is_end_header(const unsigned char *h)
+{
+    return h[0] == SISR_SEC_END && h[1] == 0 && h[2] == 0 && h[3] == 0 &&
+           sisr_le32(h + 4) == SISR_END_PAYLOAD_LEN && sisr_le32(h + 8) == sisr_crc32(0, h, 8);
+}
+
+/* Whether an END section header stands in the last 4 KiB before the final 32 bytes. */
+static int end_header_before(sisr_dctx *d, FILE *in, off_t size)
+{
+    unsigned char win[4096 + SISR_END_SECTION_LEN];
+    off_t start = size - (off_t)sizeof win;
+    if (start < SISR_FILE_HEADER_LEN) start = SISR_FILE_HEADER_LEN;
+    size_t len = (size_t)(size - start);
+    if (fseeko(in, start, SEEK_SET) != 0 || fread(win, 1, len, in) != len) return 0;
+    for (size_t i = len - SISR_END_SECTION_LEN; i-- > 0;)
+        if (is_end_header(win + i)) {
+            unsigned long long extra = (unsigned long long)(len - i - SISR_END_SECTION_LEN);
+            snprintf(d->message, sizeof d->message,
+                     "corrupt data: %llu byte%s after the end of the .sisr stream", extra,
+                     extra == 1 ? "" : "s");
+            return 1;
+        }
+    return 0;
+}
+
+int dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, uint64_t *size_out)
+{
+    if (fseeko(in, 0, SEEK_END) != 0) return SISR_E_IO;
+    off_t size = ftello(in);
+    if (size < (off_t)(SISR_FILE_HEADER_LEN + SISR_END_SECTION_LEN)) return SISR_E_TRUNCATED;
+    if (fseeko(in, size - SISR_END_SECTION_LEN, SEEK_SET) != 0) return SISR_E_IO;
+    unsigned char tail[SISR_END_SECTION_LEN];
+    if (fread(tail, 1, sizeof tail, in) != sizeof tail) return SISR_E_IO;
+    if (!is_end_header(tail)) {
+        /* The file does not end with an END section: cut short, unless an END section
+         * stands a little earlier (bytes were appended after it). */
+        return end_header_before(d, in, size) ? SISR_E_CORRUPT : SISR_E_TRUNCATED;
+    }
+    if (fseeko(in, size - SISR_END_SECTION_LEN, SEEK_SET) != 0) return SISR_E_IO;
+    sisr_section s;
+    sisr_buf buf = {0};
+    int rc = sisr_read_section(in, &s, &buf, SISR_END_PAYLOAD_LEN, NULL);
+    if (rc) {
+        sisr_buf_free(&buf);
+        return rc == SISR_E_TRUNCATED ? SISR_E_IO : rc; /* the header was intact: damage */
+    }
+    *last_off = sisr_le64(buf.data);
+    *nclips = sisr_le64(buf.data + 8);
+    sisr_buf_free(&buf);
+    *size_out = (uint64_t)size;
+    if (*nclips == 0 || *nclips > SISR_ARCHIVE_MAX_CLIPS || *last_off < SISR_FILE_HEADER_LEN ||
+        *last_off >= (uint64_t)size - SISR_END_SECTION_LEN)
+        return SISR_E_CORRUPT;
+    return SISR_OK;
+}
+
+int dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf)
+{
+    if (fseeko(in, (off_t)off, SEEK_SET) != 0) return SISR_E_IO;
+    int rc = sisr_read_section(in, s, buf, d->memlimit, NULL);
+    return rc == SISR_E_TRUNCATED ? SISR_E_CORRUPT : rc;
+}
+
+int dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos)
+{
+    for (;;) {
+        int rc = sisr_read_section(in, s, buf, d->memlimit, pos);
+        if (rc) return rc;
+        if (s->type == SISR_SEC_CLIP || s->type == SISR_SEC_BLOCK ||
+            s->type == SISR_SEC_MODEL_BLOCK || s->type == SISR_SEC_CLIP_END ||
+            s->type == SISR_SEC_END || s->type == SISR_SEC_DICTIONARY ||
+            s->type == SISR_SEC_ARCHIVE_INDEX)
+            return SISR_OK;
+        if (!(s->flags & SISR_SECTION_F_OPTIONAL)) return SISR_E_UNSUPPORTED;
+    }
+}
+
+/* A DICTIONARY section: the .sisd image of 13, kept for the clips of this file. */
+static int add_file_dict(sisr_dctx *d, const sisr_buf *buf)
+{
+    if (d->nfile_dicts >= DCTX_MAX_FILE_DICTS) return SISR_E_UNSUPPORTED;
+    sisr_dict *fd = &d->file_dicts[d->nfile_dicts];
+    int rc = sisr_dict_parse(buf->data, buf->len, fd);
+    if (rc) {
+        sisr_dict_free(fd);
+        /* inside a CRC-checked section, a bad image is damage (a newer one: unsupported) */
+        return rc == SISR_E_UNSUPPORTED || rc == SISR_E_NOMEM ? rc : SISR_E_CORRUPT;
+    }
+    d->nfile_dicts++;
+    return SISR_OK;
+}
+
+int dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf)
+{
+    dctx_forget_file_dicts(d);
+    for (;;) {
+        uint64_t at = *pos;
+        sisr_section s;
+        int rc = dctx_next_section(d, in, &s, buf, pos);
+        if (rc) return rc;
+        if (s.type == SISR_SEC_CLIP) {
+            *pos = at;
+            return fseeko(in, (off_t)at, SEEK_SET) == 0 ? SISR_OK : SISR_E_IO;
+        }
+        if (s.type != SISR_SEC_DICTIONARY) return SISR_E_CORRUPT;
+        rc = add_file_dict(d, buf);
+        if (rc) return rc;
+    }
+}
+
+static int check_clip_memory(sisr_dctx *d, const clip_info *ci)
+{
+    uint64_t need = (uint64_t)ci->block_frames * (uint64_t)(ci->desc.nchannels + 1) * BYTES_PER_VALUE +
+                    ci->prefix_len;
+    return need > d->memlimit ? SISR_E_MEMLIMIT : SISR_OK;
+}
+
+/* The dictionary a clip names: the file's own, the user's (-D) or the built-in one, by ID. */
+static int resolve_dict(sisr_dctx *d, const clip_info *ci, const sparse_dict **out)
+{
+    *out = NULL;
+    if (ci->dict_id == 0) return SISR_OK;
+    for (int i = 0; i < d->nfile_dicts; i++)
+        if (d->file_dicts[i].id == ci->dict_id) {
+            *out = &d->file_dicts[i].d;
+            return SISR_OK;
+        }
+    if (d->user_dict.id == ci->dict_id) {
+        *out = &d->user_dict.d;
+        return SISR_OK;
+    }
+    const sisr_dict *b = sisr_dict_builtin();
+    if (b && b->id == ci->dict_id) {
+        *out = &b->d;
+        return SISR_OK;
+    }
+    if (d->user_dict.id)
+        return dctx_fail(d, SISR_E_DICTIONARY,
+                         "dictionary mismatch: the file needs dictionary %08x, -D gives %08x",
+                         (unsigned)ci->dict_id, (unsigned)d->user_dict.id);
+    return dctx_fail(d, SISR_E_DICTIONARY,
+                     "dictionary mismatch: the file needs dictionary %08x, which is not the built-in "
+                     "one (%08x); give it with -D FILE.sisd", (unsigned)ci->dict_id,
+                     b ? (unsigned)b->id : 0u);
+}
+
+int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
+                   block_model_opt *mo, int need_dict)
+{
+    sisr_section s;
+    int rc;
+    for (;;) {
+        rc = dctx_next_section(d, in, &s, buf, pos);
+        if (rc) return rc;
+        if (s.type != SISR_SEC_DICTIONARY) break;
+        /* a pipe meets the file's dictionaries here, before its first (only) CLIP */
+        rc = add_file_dict(d, buf);
+        if (rc) return rc;
+    }
+    if (s.type != SISR_SEC_CLIP) return SISR_E_CORRUPT;
+    rc = clip_info_read(ci, buf->data, buf->len, d->memlimit);
+    if (rc) return rc;
+    rc = check_clip_memory(d, ci);
+    if (rc) return rc;
+    memset(mo, 0, sizeof *mo);
+    return need_dict ? resolve_dict(d, ci, &mo->dict) : SISR_OK;
+}
+
+int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out)
+{
+    *out = NULL;
+    if (s->type == SISR_SEC_BLOCK) return SISR_OK;
+    if (s->type != SISR_SEC_MODEL_BLOCK || !mo->dict) return SISR_E_CORRUPT;
+    *out = mo;
+    return SISR_OK;
+}
+
+int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
+                      clip_info *ci, clip_end *ce, uint64_t *ce_pos, const char **where)
+{
+    sisr_buf buf = {0};
+    block_text text = {0};
+    FILE *spool = NULL;
+    *where = "clip header";
+    block_model_opt mo;
+    int rc = dctx_read_clip(d, in, ci, &buf, pos, &mo, 1);
+    if (rc) goto done;
+
+    /* The header text needs the frame count (lossy): from the index, from an exact CLIP
+     * field, or, failing both (a pipe from a pipe), after the motion: spool it meanwhile. */
+    FILE *mout = out;
+    uint32_t header_crc = 0;
+    if (ci->desc.lossless) {
+        header_crc = sisr_crc32(0, ci->prefix, ci->prefix_len);
+        rc = write_out(out, ci->prefix, ci->prefix_len);
+    } else if (idx || (ci->flags & SISR_CLIP_F_FRAMES_EXACT)) {
+        rc = clip_lossy_header(ci, idx ? idx->frames : ci->frames, &text);
+        if (rc == SISR_OK) {
+            header_crc = sisr_crc32(0, text.text, text.len);
+            rc = write_out(out, text.text, text.len);
+        }
+    } else if (out) {
+        spool = tmpfile();
+        if (!spool) { rc = SISR_E_IO; goto done; }
+        mout = spool;
+    }
+    if (rc) goto done;
+    uint64_t frames = 0, out_size = 0;
+    uint32_t motion_crc = 0;
+    size_t nblock = 0;
+    for (;;) {
+        sisr_section s;
+        *where = "block";
+        uint64_t at = *pos;
+        rc = dctx_next_section(d, in, &s, &buf, pos);
+        if (rc) goto done;
+        if (s.type == SISR_SEC_BLOCK || s.type == SISR_SEC_MODEL_BLOCK) {
+            uint64_t first;
+            size_t n;
+            const block_model_opt *bo;
+            text.len = 0;
+            rc = dctx_block_opt(&s, &mo, &bo);
+            if (rc) goto done;
+            rc = block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &first, &n, &text);
+            if (rc) goto done;
+            if (first != frames) { rc = SISR_E_CORRUPT; goto done; }
+            uint32_t tcrc = sisr_crc32(0, text.text, text.len);
+            if (idx && (nblock >= idx->nblocks || idx->blocks[nblock].text_crc != tcrc ||
+                        idx->blocks[nblock].nframes != n)) {
+                rc = SISR_E_CORRUPT;
+                goto done;
+            }
+            motion_crc = sisr_crc32_combine(motion_crc, tcrc, text.len); /* one pass over the text */
+            out_size += text.len;
+            rc = write_out(mout, text.text, text.len);
+            if (rc) goto done;
+            frames += n;
+            nblock++;
+            if (d->progress && d->progress(d->opaque, *pos, 0)) {
+                rc = dctx_fail(d, SISR_E_INTERRUPTED, "interrupted");
+                goto done;
+            }
+            continue;
+        }
+        if (s.type != SISR_SEC_CLIP_END) { rc = SISR_E_CORRUPT; goto done; }
+        *where = "index";
+        *ce_pos = at;
+        rc = clip_end_read(ce, buf.data, buf.len, d->memlimit);
+        if (rc) goto done;
+        break;
+    }
+    /* Everything the encoder computed must match what was decoded. */
+    if (ce->frames != frames || ce->nblocks != nblock) { rc = SISR_E_CORRUPT; goto done; }
+    if (ci->desc.lossless) {
+        motion_crc = sisr_crc32(motion_crc, ce->tail, ce->tail_len);
+        out_size += ce->tail_len + ci->prefix_len;
+        rc = write_out(mout, ce->tail, ce->tail_len);
+        if (rc) goto done;
+    } else if (spool || !out || !(idx || (ci->flags & SISR_CLIP_F_FRAMES_EXACT))) {
+        text.len = 0;
+        rc = clip_lossy_header(ci, frames, &text);
+        if (rc) goto done;
+        header_crc = sisr_crc32(0, text.text, text.len);
+        rc = write_out(out, text.text, text.len);
+        if (rc) goto done;
+        if (spool) {
+            char tmp[65536];
+            size_t got;
+            rewind(spool);
+            while ((got = fread(tmp, 1, sizeof tmp, spool)) > 0)
+                if ((rc = write_out(out, tmp, got))) goto done;
+            if (ferror(spool)) { rc = SISR_E_IO; goto done; }
+        }
+    }
+    if (ce->motion_crc != motion_crc || ce->header_crc != header_crc) {
+        *where = "motion data";
+        rc = SISR_E_CORRUPT;
+        goto done;
+    }
+done:
+    if (spool) fclose(spool);
+    sisr_buf_free(&buf);
+    block_text_free(&text);
+    return rc;
+}
+
+int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
+                      uint64_t count)
+{
+    const char *eol = ci->desc.crlf ? "\r\n" : "\n";
+    int C = ci->desc.nchannels;
+    size_t i = 0;
+    for (uint64_t f = 0; f < skip + count; f++) {
+        for (int c = 0; c < C; c++) {
+            while (i < t->len && (t->text[i] == ' ' || t->text[i] == '\t' || t->text[i] == '\r' || t->text[i] == '\n')) i++;
+            size_t s = i;
+            while (i < t->len && !(t->text[i] == ' ' || t->text[i] == '\t' || t->text[i] == '\r' || t->text[i] == '\n')) i++;
+            if (f < skip) continue;
+            if (c && write_out(out, " ", 1)) return SISR_E_IO;
+            if (write_out(out, t->text + s, i - s)) return SISR_E_IO;
+        }
+        if (f >= skip && write_out(out, eol, strlen(eol))) return SISR_E_IO;
+    }
+    return SISR_OK;
+}
+
+int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+                       const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
+                       void *opaque, uint64_t *bytes_read, const char **where)
+{
+    sisr_buf buf = {0};
+    block_text text = {0};
+    int rc = SISR_OK;
+    uint64_t end = first + count;
+    /* the blocks are in frame order: binary search for the first one needed */
+    size_t lo = 0, hi = idx->nblocks;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (idx->blocks[mid].first_frame + idx->blocks[mid].nframes <= first) lo = mid + 1;
+        else hi = mid;
+    }
+    for (size_t b = lo; b < idx->nblocks && rc == SISR_OK; b++) {
+        const index_entry *e = &idx->blocks[b];
+        if (e->first_frame >= end) break;
+        *where = "block";
+        sisr_section s;
+        rc = dctx_section_at(d, in, e->offset, &s, &buf);
+        if (rc) break;
+        if (bytes_read) *bytes_read += SISR_SECTION_OVERHEAD + (uint64_t)buf.len;
+        const block_model_opt *bo;
+        rc = dctx_block_opt(&s, mo, &bo);
+        if (rc) break;
+        uint64_t bf;
+        size_t n;
+        text.len = 0;
+        rc = block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n, &text);
+        if (rc) break;
+        if (bf != e->first_frame || n != e->nframes || sisr_crc32(0, text.text, text.len) != e->text_crc) {
+            rc = SISR_E_CORRUPT;
+            break;
+        }
+        uint64_t skip = first > bf ? first - bf : 0;
+        uint64_t take = (end < bf + n ? end : bf + n) - (bf + skip);
+        rc = emit(opaque, ci, &text, skip, take);
+    }
+    sisr_buf_free(&buf);
+    block_text_free(&text);
+    return rc;
+}
