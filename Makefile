@@ -26,7 +26,7 @@ PKG_LIBS = $(eval PKG_LIBS := $$(shell $(PKG_CONFIG) --libs $(PKGS)))$(PKG_LIBS)
 
 BASE_CFLAGS = $(CSTD) $(OPT) $(WARN) $(WERROR_FLAG) $(FP)
 ALL_CFLAGS = $(BASE_CFLAGS) $(INCS) $(PKG_CFLAGS) $(CPPFLAGS) $(CFLAGS)
-ALL_LIBS = $(LDFLAGS) $(PKG_LIBS) -lm $(LDLIBS)
+ALL_LIBS = $(LDFLAGS) $(PKG_LIBS) -lm -pthread $(LDLIBS)
 
 VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include/sisr.h)
 

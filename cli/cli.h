@@ -5,6 +5,7 @@
 #define SISRZ_CLI_H
 
 #include <stdint.h>
+#include <sys/stat.h>
 
 #include "sisr.h"
 
@@ -38,6 +39,12 @@ typedef struct {
     unsigned char *dict_data;
     size_t dict_len;
 
+    /* archives (archive_cli.h) */
+    int threads;               /* -T N: 0 = all cores; default 1 */
+    int append;                /* --append: add the inputs to the archive -o names */
+    const char *clip;          /* --clip NAME: one clip of an archive */
+    const char *dir;           /* -C DIR: where an archive's clips are restored */
+
     /* decompression */
     int have_memlimit;
     uint64_t memlimit;
@@ -57,8 +64,16 @@ int cli_apply_ddict(sisr_dctx *dctx, const cli_options *opt);
 /* --train: learn from the operands, write opt->output (train.c).  Exit status as usual. */
 void train_run(const cli_options *opt, char **files, int nfiles);
 
+/* The training's messages (sisr_message_fn, opaque = the options): progress with -v. */
+void train_msg(void *opaque, int level, const char *text);
+
 /* --explain: the model of one BVH file as CSV and SVG in opt->explain_dir (explain.c). */
 void explain_one(const cli_options *opt, const char *path);
+
+/* Walk an operand as process_operand would (-r, links, special files) but hand each file to
+ * fn instead of processing it: the archive maker's list of members. */
+typedef void (*collect_fn)(void *ctx, const char *path, const struct stat *st, int follow);
+void process_collect(const cli_options *opt, const char *path, collect_fn fn, void *ctx);
 
 /* Process one command-line operand ("-" = stdin) or, from -r, a file found in a tree. */
 void process_operand(const cli_options *opt, const char *path);

@@ -17,6 +17,7 @@
 #include "progress.h"
 
 static unsigned listed;
+static int force_total;
 static uint64_t tot_frames, tot_orig, tot_comp;
 static double tot_duration;
 
@@ -34,12 +35,63 @@ static void ratio_text(char *buf, size_t size, uint64_t orig, uint64_t comp)
         snprintf(buf, size, "-");
 }
 
+/* One table line (and with -v the details under it) for a clip described by info. */
+static void list_row(const cli_options *opt, const sisr_info *info, const char *name)
+{
+    char fps[32], dur[32], ratio[32], mode[96];
+    double duration;
+
+    if (info->frame_time > 0 && isfinite(info->frame_time)) {
+        snprintf(fps, sizeof fps, "%.2f", 1.0 / info->frame_time);
+        duration = (double)info->frames * info->frame_time;
+        snprintf(dur, sizeof dur, "%.2f", duration);
+    } else {
+        snprintf(fps, sizeof fps, "-");
+        snprintf(dur, sizeof dur, "-");
+        duration = 0;
+    }
+    ratio_text(ratio, sizeof ratio, info->original_size, info->compressed_size);
+    if (info->lossless)
+        snprintf(mode, sizeof mode, "lossless");
+    else
+        snprintf(mode, sizeof mode, "max %g deg, %g units", info->max_error, info->max_pos_error);
+
+    if (listed == 0)
+        header();
+    printf("%8llu %6u %8u %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)info->frames,
+           info->joints, info->channels, fps, dur, (unsigned long long)info->original_size,
+           (unsigned long long)info->compressed_size, ratio, mode, name);
+    if (opt->verbose) {
+        printf("    format version:  %u\n", info->format_version);
+        printf("    original name:   %s\n", info->original_name && *info->original_name ?
+               info->original_name : "(none)");
+        printf("    frame time:      %s s\n", info->frame_time_text ? info->frame_time_text : "");
+        printf("    end sites:       %u\n", info->end_sites);
+        printf("    blocks:          %u (%u with the sparse model)\n", info->blocks, info->model_blocks);
+        printf("    method:          %s\n", info->method == SISR_METHOD_PREDICTIVE ? "predictive" :
+               info->method == SISR_METHOD_SISR ? "sisr" : "auto");
+        if (info->dict_id)
+            printf("    dictionary:      %08lx\n", (unsigned long)info->dict_id);
+        else
+            printf("    dictionary:      none\n");
+        printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info->checksum);
+        if (info->lossless)
+            printf("    bounds:          none (lossless)\n");
+        else
+            printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
+                   info->max_pos_error);
+    }
+    listed++;
+    tot_frames += info->frames;
+    tot_orig += info->original_size;
+    tot_comp += info->compressed_size;
+    tot_duration += duration;
+}
+
 void list_file(const cli_options *opt, sisrz_in *in)
 {
     sisr_dctx *dctx = sisr_dctx_create();
     sisr_info info;
-    char fps[32], dur[32], ratio[32], mode[96];
-    double duration;
     int rc;
 
     if (!dctx) {
@@ -58,53 +110,29 @@ void list_file(const cli_options *opt, sisrz_in *in)
     }
     if (info.compressed_size == 0 && in->path && S_ISREG(in->st.st_mode))
         info.compressed_size = (uint64_t)in->st.st_size;
-
-    if (info.frame_time > 0 && isfinite(info.frame_time)) {
-        snprintf(fps, sizeof fps, "%.2f", 1.0 / info.frame_time);
-        duration = (double)info.frames * info.frame_time;
-        snprintf(dur, sizeof dur, "%.2f", duration);
-    } else {
-        snprintf(fps, sizeof fps, "-");
-        snprintf(dur, sizeof dur, "-");
-        duration = 0;
-    }
-    ratio_text(ratio, sizeof ratio, info.original_size, info.compressed_size);
-    if (info.lossless)
-        snprintf(mode, sizeof mode, "lossless");
-    else
-        snprintf(mode, sizeof mode, "max %g deg, %g units", info.max_error, info.max_pos_error);
-
-    if (listed == 0)
-        header();
-    printf("%8llu %6u %8u %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)info.frames,
-           info.joints, info.channels, fps, dur, (unsigned long long)info.original_size,
-           (unsigned long long)info.compressed_size, ratio, mode, in->name);
-    if (opt->verbose) {
-        printf("    format version:  %u\n", info.format_version);
-        printf("    original name:   %s\n", info.original_name && *info.original_name ?
-               info.original_name : "(none)");
-        printf("    frame time:      %s s\n", info.frame_time_text ? info.frame_time_text : "");
-        printf("    end sites:       %u\n", info.end_sites);
-        printf("    blocks:          %u (%u with the sparse model)\n", info.blocks, info.model_blocks);
-        printf("    method:          %s\n", info.method == SISR_METHOD_PREDICTIVE ? "predictive" :
-               info.method == SISR_METHOD_SISR ? "sisr" : "auto");
-        if (info.dict_id)
-            printf("    dictionary:      %08lx\n", (unsigned long)info.dict_id);
-        else
-            printf("    dictionary:      none\n");
-        printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info.checksum);
-        if (info.lossless)
-            printf("    bounds:          none (lossless)\n");
-        else
-            printf("    bounds:          rotation %g deg, position %g units\n", info.max_error,
-                   info.max_pos_error);
-    }
-    listed++;
-    tot_frames += info.frames;
-    tot_orig += info.original_size;
-    tot_comp += info.compressed_size;
-    tot_duration += duration;
+    list_row(opt, &info, in->name);
     sisr_dctx_free(dctx);
+}
+
+void list_archive(const cli_options *opt, const char *archive_name, sisr_dctx *dctx, sisr_archive *a)
+{
+    size_t n = sisr_archive_clips(a);
+    for (size_t i = 0; i < n; i++) {
+        sisr_info info;
+        int rc = sisr_archive_info(a, i, &info);
+        sisr_clip_entry e;
+        sisr_archive_entry(a, i, &e);
+        if (rc != SISR_OK) {
+            char where[4200];
+            snprintf(where, sizeof where, "%s: %s", archive_name, e.name);
+            msg_lib_error(where, rc, sisr_dctx_message(dctx), 0);
+            continue;
+        }
+        list_row(opt, &info, e.name);
+    }
+    /* what is in no clip (header, dictionaries, index) counts in the total */
+    tot_comp += sisr_archive_overhead(a);
+    force_total = 1; /* an archive always gets a total line */
 }
 
 void list_finish(const cli_options *opt)
@@ -112,11 +140,11 @@ void list_finish(const cli_options *opt)
     char dur[32], ratio[32], files[32];
 
     (void)opt;
-    if (listed < 2)
+    if (listed < 2 && !force_total)
         return;
     snprintf(dur, sizeof dur, "%.2f", tot_duration);
     ratio_text(ratio, sizeof ratio, tot_orig, tot_comp);
-    snprintf(files, sizeof files, "(%u files)", listed);
+    snprintf(files, sizeof files, "(%u clips)", listed);
     printf("%8llu %6s %8s %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)tot_frames, "",
            "", "", dur, (unsigned long long)tot_orig, (unsigned long long)tot_comp, ratio, files,
            "(total)");

@@ -13,6 +13,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include "archive_cli.h"
 #include "cli.h"
 #include "fileio.h"
 #include "list.h"
@@ -352,6 +353,8 @@ static void test_one(const cli_options *opt, sisrz_in *in)
 
 static void dispatch(const cli_options *opt, sisrz_in *in)
 {
+    if (opt->mode != MODE_COMPRESS && opt->mode != MODE_TRAIN && archive_handle(opt, in))
+        return; /* an archive (or --clip): archive_get.c did it all */
     switch (opt->mode) {
     case MODE_COMPRESS: compress_one(opt, in); break;
     case MODE_DECOMPRESS: decompress_one(opt, in); break;
@@ -364,6 +367,10 @@ static void dispatch(const cli_options *opt, sisrz_in *in)
 /* ------------------------------------------------------------------ operands */
 
 static void process_path(const cli_options *opt, const char *path, int from_walk);
+
+/* process_collect: while set, files are handed to the collector instead of processed. */
+static collect_fn collector;
+static void *collector_ctx;
 
 /* -r: every *.bvh (compression) or *SUFFIX (otherwise) below DIR, in name order.  Symbolic
  * links met in the tree are never followed into directories (no loops). */
@@ -438,10 +445,27 @@ static void process_path(const cli_options *opt, const char *path, int from_walk
         msg_warning("%s: is not a regular file -- ignored", path);
         return;
     }
+    if (collector) {
+        if (!S_ISREG(st.st_mode)) {
+            msg_error("%s: is not a regular file -- an archive stores regular files", path);
+            return;
+        }
+        collector(collector_ctx, path, &st, follow);
+        return;
+    }
     if (in_open(&in, path, &st, follow) != 0)
         return;
     dispatch(opt, &in);
     in_close(&in);
+}
+
+void process_collect(const cli_options *opt, const char *path, collect_fn fn, void *ctx)
+{
+    collector = fn;
+    collector_ctx = ctx;
+    process_path(opt, path, 0);
+    collector = NULL;
+    collector_ctx = NULL;
 }
 
 void process_operand(const cli_options *opt, const char *path)

@@ -19,11 +19,13 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "archive_cli.h"
 #include "cli.h"
 #include "fileio.h"
 #include "list.h"
 #include "msg.h"
 #include "progress.h"
+#include "suffix.h"
 
 #define DEFAULT_SUFFIX ".sisr"
 
@@ -39,7 +41,9 @@ enum {
     OPT_MEMLIMIT,
     OPT_FRAMES,
     OPT_TRAIN,
-    OPT_EXPLAIN
+    OPT_EXPLAIN,
+    OPT_APPEND,
+    OPT_CLIP
 };
 
 typedef struct {
@@ -66,6 +70,8 @@ static const long_option long_options[] = {
     { "frames", 1, OPT_FRAMES },
     { "dictionary", 1, 'D' },    { "train", 0, OPT_TRAIN },
     { "explain", 1, OPT_EXPLAIN },
+    { "threads", 1, 'T' },       { "append", 0, OPT_APPEND },
+    { "clip", 1, OPT_CLIP },     { "directory", 1, 'C' },
 };
 #define N_LONG (sizeof long_options / sizeof long_options[0])
 
@@ -91,7 +97,8 @@ static void help(void)
         "\n"
         "Files:\n"
         "  -c, --stdout         write to standard output, keep the input files\n"
-        "  -o, --output=FILE    write to FILE (one input file only)\n"
+        "  -o, --output=FILE    write to FILE; with several inputs or -r, FILE is one\n"
+        "                       archive of all of them (see Archives)\n"
         "  -S, --suffix=.SUF    use suffix .SUF instead of " DEFAULT_SUFFIX "\n"
         "  -f, --force          overwrite existing output files, follow symbolic links,\n"
         "                       read/write compressed data from/to a terminal\n"
@@ -117,8 +124,20 @@ static void help(void)
         "\n"
         "Dictionaries and inspection:\n"
         "      --train FILE...  learn a dictionary from BVH files, write it to -o NAME.sisd\n"
+        "                       (-o NAME.sisr: an archive with the dictionary embedded)\n"
         "      --explain=DIR    write the dictionary and each input's activations as CSV\n"
         "                       and SVG plots into DIR (no .sisr output)\n"
+        "\n"
+        "Archives (one .sisr of many clips, each under its path):\n"
+        "  sisrz -r DIR -o NAME.sisr    store every *.bvh below DIR (or FILES -o NAME.sisr)\n"
+        "      --train          with -o NAME.sisr: learn a dictionary from the clips and\n"
+        "                       embed it in the archive\n"
+        "      --append         add the inputs to the existing archive -o NAME.sisr\n"
+        "  unsisrz NAME.sisr    restore every clip under the current folder\n"
+        "  -C, --directory=DIR  ... or under DIR\n"
+        "      --clip=PATH      only the clip PATH (with -c: to standard output)\n"
+        "  -T, --threads=N      code or decode N clips or blocks at once (0 = all cores);\n"
+        "                       the output is the same for any N\n"
         "\n"
         "Decompression:\n"
         "      --memlimit=SIZE  refuse files needing more memory (suffix K, M, G / KiB, MiB, GiB)\n"
@@ -394,6 +413,20 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
     case OPT_FRAMES: parse_frames(o, arg); break;
     case 'D': o->dict_path = arg; break;
     case OPT_TRAIN: o->train = 1; break;
+    case OPT_APPEND: o->append = 1; break;
+    case OPT_CLIP:
+        if (*arg == '\0') die("invalid value for %s: '' (expected a clip path)", spelled);
+        o->clip = arg;
+        break;
+    case 'C':
+        if (*arg == '\0') die("invalid value for %s: '' (expected a directory)", spelled);
+        o->dir = arg;
+        break;
+    case 'T':
+        if (parse_u64(arg, &end, &v) != 0 || *end != '\0' || v > 256)
+            die("invalid value for %s: '%s' (expected 0..256 threads, 0 = all cores)", spelled, arg);
+        o->threads = (int)v;
+        break;
     case OPT_EXPLAIN:
         if (*arg == '\0') die("invalid value for %s: '' (expected a directory)", spelled);
         o->explain_dir = arg;
@@ -451,7 +484,7 @@ static int parse_args(int argc, char **argv, cli_options *o, mode_flags *m, char
             char spelled[3] = { '-', *p, '\0' };
             if (strchr("cdzfktlvqrhV123456789", *p)) {
                 set_option(o, m, *p, NULL, spelled);
-            } else if (*p == 'S' || *p == 'o' || *p == 'D') {
+            } else if (*p == 'S' || *p == 'o' || *p == 'D' || *p == 'C' || *p == 'T') {
                 const char *arg;
                 if (p[1])
                     arg = p + 1;
@@ -488,6 +521,7 @@ int main(int argc, char **argv)
     memset(&o, 0, sizeof o);
     o.suffix = DEFAULT_SUFFIX;
     o.method = -1;
+    o.threads = 1;
     if (argc > 0 && argv[0] && named_unsisrz(argv[0])) {
         msg_set_progname("unsisrz");
         m.decompress = 1;
@@ -500,10 +534,18 @@ int main(int argc, char **argv)
     }
     nfiles = parse_args(argc, argv, &o, &m, files);
     o.mode = m.list ? MODE_LIST : m.test ? MODE_TEST : m.decompress ? MODE_DECOMPRESS : MODE_COMPRESS;
-    if (o.train) {
+    /* -o NAME with several inputs, -r or --append: one archive of them all */
+    int archive = o.mode == MODE_COMPRESS && o.output && !o.explain_dir &&
+                  (nfiles > 1 || o.recursive || o.append ||
+                   (o.train && has_suffix(o.output, o.suffix)));
+    if (o.train && !archive) {
         if (o.mode != MODE_COMPRESS) die("--train cannot be combined with -d, -t or -l");
         o.mode = MODE_TRAIN;
     }
+    if (o.append && !archive) die("--append needs -o ARCHIVE.sisr and files to add");
+    if (o.clip && o.mode != MODE_DECOMPRESS && o.mode != MODE_TEST)
+        die("--clip is for decompressing or testing one clip of an archive");
+    if (o.dir && o.mode != MODE_DECOMPRESS) die("-C can only be used when decompressing an archive");
     if (o.dict_path) read_dictionary(&o);
     if (o.train) {
         if (nfiles == 0) usage_error("--train needs BVH files to learn from");
@@ -526,6 +568,32 @@ int main(int argc, char **argv)
         return msg_status();
     }
 
+    if (archive) {
+        if (o.to_stdout) die("-o and -c cannot be used together");
+        if (o.rm) die("--rm cannot be used when making an archive (the inputs are kept)");
+        if (nfiles == 0) usage_error("an archive needs input files");
+        if (!o.force && strcmp(o.output, "-") == 0 && is_tty(STDOUT_FILENO))
+            die("compressed data not written to a terminal. Use -f to force compression.");
+        if (o.mode == MODE_COMPRESS) { /* bad parameter values before any file is read */
+            sisr_cctx *cctx = sisr_cctx_create();
+            const char *which = NULL;
+            int rc = cctx ? cli_apply_cparams(cctx, &o, &which) : SISR_E_NOMEM;
+            if (rc != SISR_OK)
+                die("invalid value for %s: %s", which ? which : "a parameter",
+                    cctx && *sisr_cctx_message(cctx) ? sisr_cctx_message(cctx) : sisr_error_name(rc));
+            sisr_cctx_free(cctx);
+        }
+        msg_set_quiet(o.quiet);
+        msg_set_verbose(o.verbose > 0);
+        progress_enable(!o.quiet && is_tty(STDERR_FILENO));
+        fileio_init();
+        archive_make(&o, files, nfiles);
+        free(operands);
+        free(o.dict_data);
+        return msg_status();
+    }
+    if (o.output && o.mode == MODE_DECOMPRESS && o.dir)
+        die("-o and -C cannot be used together");
     if (o.output && (nfiles > 1 || o.recursive))
         die("-o can only be used with one input file");
     if (o.output && o.to_stdout)

@@ -15,7 +15,7 @@
 #include "msg.h"
 
 /* Progress lines of the training only with -v; warnings always (unless -q). */
-static void train_msg(void *opaque, int level, const char *text)
+void train_msg(void *opaque, int level, const char *text)
 {
     const cli_options *opt = opaque;
     if (level >= 2) {

@@ -49,5 +49,13 @@ int archive_name_ok(const char *name, size_t len);
 
 /* The entry whose name is NAME, or -1. */
 long archive_index_find(const archive_index *ix, const char *name);
+/* SISR_OK if every name is distinct, SISR_E_CORRUPT if not (SISR_E_NOMEM). */
+int archive_index_names_distinct(const archive_index *ix);
+
+/* For the writer's append (archive_enc.c): the index of an open archive and the offset
+ * where its last group ends (where new clips go). */
+struct sisr_archive_s;
+const archive_index *archive_reader_index(const struct sisr_archive_s *a);
+uint64_t archive_reader_groups_end(const struct sisr_archive_s *a);
 
 #endif

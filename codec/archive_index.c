@@ -93,7 +93,7 @@ static int cmp_names(const void *a, const void *b)
 }
 
 /* Every name distinct: sort a copy of the pointers, compare neighbours. */
-static int names_distinct(const archive_index *ix)
+int archive_index_names_distinct(const archive_index *ix)
 {
     if (ix->n < 2) return SISR_OK;
     char **names = malloc(ix->n * sizeof *names);
@@ -153,7 +153,7 @@ int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, ui
         if (!e->name || !e->frame_time_text) { rc = SISR_E_NOMEM; break; }
     }
     if (rc == SISR_OK && sisr_rd_left(&r) != 0) rc = SISR_E_CORRUPT;
-    if (rc == SISR_OK) rc = names_distinct(ix);
+    if (rc == SISR_OK) rc = archive_index_names_distinct(ix);
     if (rc) archive_index_free(ix);
     return rc;
 }

@@ -397,3 +397,11 @@ int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64
     if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
     return rc;
 }
+
+const archive_index *archive_reader_index(const sisr_archive *a) { return &a->ix; }
+
+uint64_t archive_reader_groups_end(const sisr_archive *a)
+{
+    const archive_entry *last = &a->ix.e[a->ix.n - 1];
+    return last->clip_off + last->group_len;
+}

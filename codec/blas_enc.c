@@ -8,12 +8,11 @@
 #include "blas_enc.h"
 
 #include <cblas.h>
+#include <pthread.h>
 
-void sisr_blas_single_thread(void)
-{
-    static int done;
-    if (!done) {
-        openblas_set_num_threads(1);
-        done = 1;
-    }
-}
+static pthread_once_t once = PTHREAD_ONCE_INIT;
+
+static void pin(void) { openblas_set_num_threads(1); }
+
+/* Once per process, whichever thread of the caller's comes first. */
+void sisr_blas_single_thread(void) { pthread_once(&once, pin); }

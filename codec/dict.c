@@ -1,6 +1,8 @@
 /* dict.c - reading (and writing) the dictionary image of dict.h; SPEC.md section 13. */
 #include "dict.h"
 
+#include <pthread.h>
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -127,10 +129,18 @@ int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
 
 /* Parsed on first use.  Not thread-safe on the very first call: the library calls it from
  * context creation, before any worker threads exist. */
+static sisr_dict builtin;
+static int builtin_ok;
+static pthread_once_t builtin_once = PTHREAD_ONCE_INIT;
+
+static void parse_builtin(void)
+{
+    builtin_ok = sisr_dict_parse(sisr_builtin_sisd, sisr_builtin_sisd_len, &builtin) == SISR_OK;
+}
+
+/* Parsed once, by whichever thread asks first (contexts of several threads share it). */
 const sisr_dict *sisr_dict_builtin(void)
 {
-    static sisr_dict d;
-    static int state; /* 0 not yet, 1 ok, -1 failed */
-    if (state == 0) state = sisr_dict_parse(sisr_builtin_sisd, sisr_builtin_sisd_len, &d) == SISR_OK ? 1 : -1;
-    return state > 0 ? &d : NULL;
+    pthread_once(&builtin_once, parse_builtin);
+    return builtin_ok ? &builtin : NULL;
 }

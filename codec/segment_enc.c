@@ -3,6 +3,7 @@
  * and the parameters).  Encoder-only: the decoder never segments, it only resamples back to
  * the frame count it reads from the stream (resample.c).
  */
+#include "fft_enc.h"
 #include "segment.h"
 
 #include <fftw3.h>
@@ -224,8 +225,8 @@ typedef struct {
 
 static void hilbert_free(hilbert_ctx *c)
 {
-    if (c->fwd) fftw_destroy_plan(c->fwd);
-    if (c->inv) fftw_destroy_plan(c->inv);
+    fft_destroy(c->fwd);
+    fft_destroy(c->inv);
     fftw_free(c->re);
     fftw_free(c->spec);
     memset(c, 0, sizeof *c);
@@ -246,8 +247,8 @@ static int hilbert_init(hilbert_ctx *c, size_t n)
     }
     /* FFTW_ESTIMATE: no measurement, so the plan (and the result) does not depend on
      * timing, and planning costs microseconds */
-    c->fwd = fftw_plan_dft_r2c_1d((int)c->len, c->re, c->spec, FFTW_ESTIMATE);
-    c->inv = fftw_plan_dft_c2r_1d((int)c->len, c->spec, c->re, FFTW_ESTIMATE);
+    c->fwd = fft_plan_r2c((int)c->len, c->re, c->spec);
+    c->inv = fft_plan_c2r((int)c->len, c->spec, c->re);
     if (!c->fwd || !c->inv) {
         hilbert_free(c);
         return SISR_E_NOMEM;

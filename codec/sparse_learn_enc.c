@@ -15,6 +15,7 @@
  * FFTW's planner is not thread-safe: do not call these functions from several threads at
  * once unless the program has called fftw_make_planner_thread_safe().
  */
+#include "fft_enc.h"
 #include "sparse_learn.h"
 
 #include <math.h>
@@ -67,8 +68,8 @@ typedef struct {
 
 static void dft_free(dft *f)
 {
-    if (f->fwd) fftw_destroy_plan(f->fwd);
-    if (f->bwd) fftw_destroy_plan(f->bwd);
+    fft_destroy(f->fwd);
+    fft_destroy(f->bwd);
     fftw_free(f->rin);
     fftw_free(f->rout);
     fftw_free(f->cin);
@@ -92,8 +93,8 @@ static int dft_init(dft *f, int L, int pad)
         dft_free(f);
         return SISR_E_NOMEM;
     }
-    f->fwd = fftw_plan_dft_r2c_1d(f->P, f->rin, f->cout, FFTW_ESTIMATE);
-    f->bwd = fftw_plan_dft_c2r_1d(f->P, f->cin, f->rout, FFTW_ESTIMATE);
+    f->fwd = fft_plan_r2c(f->P, f->rin, f->cout);
+    f->bwd = fft_plan_c2r(f->P, f->cin, f->rout);
     if (!f->fwd || !f->bwd) {
         dft_free(f);
         return SISR_E_NOMEM;

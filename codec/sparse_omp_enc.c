@@ -72,6 +72,7 @@
  * at which OpenBLAS starts threads.  FFTW's planner is not thread-safe: callers that run
  * several encoders in threads must serialise calls (or use fftw_make_planner_thread_safe).
  */
+#include "fft_enc.h"
 #include "sparse_omp.h"
 
 #include <fftw3.h>
@@ -276,8 +277,8 @@ static int corr_all(omp_ctx *c)
     fftw_plan fw = NULL, bw = NULL;
     int rc = SISR_E_NOMEM;
     if (!in || !out || !rs || !bs) goto done;
-    fw = fftw_plan_dft_r2c_1d((int)P, in, out, FFTW_ESTIMATE);
-    bw = fftw_plan_dft_c2r_1d((int)P, out, in, FFTW_ESTIMATE);
+    fw = fft_plan_r2c((int)P, in, out);
+    bw = fft_plan_c2r((int)P, out, in);
     if (!fw || !bw) goto done;
     for (int i = 0; i < N; i++) {
         const double *b = basis(c, i);
@@ -310,8 +311,8 @@ static int corr_all(omp_ctx *c)
     }
     rc = SISR_OK;
 done:
-    if (fw) fftw_destroy_plan(fw);
-    if (bw) fftw_destroy_plan(bw);
+    fft_destroy(fw);
+    fft_destroy(bw);
     fftw_free(in);
     fftw_free(out);
     fftw_free(rs);

@@ -36,6 +36,7 @@ void sisr_train_defaults(sisr_train_params *p)
     p->rho = 0.5;
     p->max_samples = 2048;
     p->seed = 1;
+    p->threads = 1;
 }
 
 typedef struct {

@@ -179,6 +179,8 @@ typedef struct {
     double rho;           /* activations per L samples (default 0.5) */
     uint64_t max_samples; /* training samples per clip at the normalised rate (0 = all) */
     uint64_t seed;        /* random initialisation (default 1) */
+    int threads;          /* threads for reading the clips and the sparse coding step
+                             (default 1; 0 = all cores); the result does not depend on it */
 } sisr_train_params;
 
 void sisr_train_defaults(sisr_train_params *p);
@@ -241,6 +243,29 @@ int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64
                                float *values);
 /* Bytes read from the file since sisr_archive_open (its own reads included). */
 uint64_t sisr_archive_bytes_read(const sisr_archive *a);
+
+/* Writing an archive (encoder library).  Clips come in as one-clip .sisr images, as
+ * sisr_compress_stream makes them (so they can be coded in parallel, one cctx per thread,
+ * and stored in order): each is stored under its relative path with its bytes unchanged but
+ * for the name and the index offsets.  The output is written front to back (a pipe is fine);
+ * on error, discard it. */
+typedef struct sisr_archive_writer_s sisr_archive_writer;
+
+sisr_archive_writer *sisr_archive_writer_create(FILE *out);
+void sisr_archive_writer_free(sisr_archive_writer *w);
+const char *sisr_archive_writer_message(const sisr_archive_writer *w);
+/* Embed a .sisd image (a DICTIONARY section), before any clip: the archive's clips that use
+ * it then decode without -D. */
+int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image, size_t len);
+/* Append mode: copy the dictionaries and every clip of an existing archive (or plain file)
+ * verbatim, first thing.  `old` must be seekable. */
+int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old);
+/* Store the one-clip .sisr image data[0..len) as the clip NAME (a relative path: '/'
+ * separated, no "." or ".." component, no backslash).  SISR_E_PARAM for a bad name or an
+ * image that is not one clip. */
+int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len, const char *name);
+/* Write the index and END.  SISR_E_PARAM if two clips have the same name. */
+int sisr_archive_writer_finish(sisr_archive_writer *w);
 
 #ifdef __cplusplus
 }

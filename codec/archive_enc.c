@@ -1,0 +1,251 @@
+/*
+ * archive_enc.c - the archive writer (sisr.h "Writing an archive", SPEC.md 14).
+ *
+ * A clip arrives as the image of a one-clip file.  Its group (CLIP ... CLIP_END) is stored
+ * with two changes only: the CLIP's name becomes the clip's path, and the CLIP_END's block
+ * offsets move with the group.  Offsets are absolute but coded as deltas (5.3), so only the
+ * first one changes.  The block sections are copied byte for byte: nothing is re-encoded,
+ * which is also how append works (the old groups keep their offsets because the file up to
+ * them is copied unchanged).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "archive.h"
+#include "clip.h"
+#include "container.h"
+#include "dict.h"
+#include "sisr.h"
+
+struct sisr_archive_writer_s {
+    FILE *out;
+    uint64_t pos;       /* bytes written so far = offset of the next section */
+    int started;        /* the file header is written */
+    int has_clips;      /* a clip (or a copied archive) is in: no more dictionaries */
+    archive_index ix;
+    char message[512];
+};
+
+static int wfail(sisr_archive_writer *w, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(w->message, sizeof w->message, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+sisr_archive_writer *sisr_archive_writer_create(FILE *out)
+{
+    sisr_archive_writer *w = calloc(1, sizeof *w);
+    if (w) w->out = out;
+    return w;
+}
+
+void sisr_archive_writer_free(sisr_archive_writer *w)
+{
+    if (!w) return;
+    archive_index_free(&w->ix);
+    free(w);
+}
+
+const char *sisr_archive_writer_message(const sisr_archive_writer *w) { return w ? w->message : ""; }
+
+static int start(sisr_archive_writer *w)
+{
+    if (w->started) return SISR_OK;
+    if (sisr_write_file_header(w->out)) return wfail(w, SISR_E_IO, "write error");
+    w->pos = SISR_FILE_HEADER_LEN;
+    w->started = 1;
+    return SISR_OK;
+}
+
+static int put_section(sisr_archive_writer *w, unsigned type, const void *p, size_t n)
+{
+    return sisr_write_section(w->out, type, 0, p, n, &w->pos) ? wfail(w, SISR_E_IO, "write error")
+                                                               : SISR_OK;
+}
+
+int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image, size_t len)
+{
+    if (w->has_clips) return wfail(w, SISR_E_PARAM, "a dictionary must come before the clips");
+    sisr_dict d;
+    int rc = sisr_dict_parse(image, len, &d);
+    sisr_dict_free(&d);
+    if (rc) return wfail(w, rc, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+    rc = start(w);
+    return rc ? rc : put_section(w, SISR_SEC_DICTIONARY, image, len);
+}
+
+/* Copies n bytes of f from offset off to the output. */
+static int copy_bytes(sisr_archive_writer *w, FILE *f, uint64_t off, uint64_t n)
+{
+    unsigned char buf[65536];
+    if (fseeko(f, (off_t)off, SEEK_SET) != 0) return wfail(w, SISR_E_IO, "read error");
+    while (n > 0) {
+        size_t k = n < sizeof buf ? (size_t)n : sizeof buf;
+        if (fread(buf, 1, k, f) != k) return wfail(w, SISR_E_IO, "read error");
+        if (fwrite(buf, 1, k, w->out) != k) return wfail(w, SISR_E_IO, "write error");
+        w->pos += k;
+        n -= k;
+    }
+    return SISR_OK;
+}
+
+int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old)
+{
+    if (w->started) return wfail(w, SISR_E_PARAM, "an archive to append to must come first");
+    sisr_archive *a;
+    int rc = sisr_archive_open(dctx, old, &a);
+    if (rc) return wfail(w, rc, "%s", sisr_dctx_message(dctx));
+    /* everything up to the end of the last group, byte for byte (its offsets stay true) */
+    uint64_t end = archive_reader_groups_end(a);
+    rc = copy_bytes(w, old, 0, end);
+    const archive_index *ix = archive_reader_index(a);
+    for (size_t i = 0; i < ix->n && rc == SISR_OK; i++)
+        if (archive_index_add(&w->ix, &ix->e[i])) rc = wfail(w, SISR_E_NOMEM, "out of memory");
+    sisr_archive_close(a);
+    if (rc) return rc;
+    w->started = 1;
+    w->has_clips = 1;
+    return SISR_OK;
+}
+
+/* One section of an in-memory image at *off: type, payload pointer and length, CRCs
+ * checked; *off moves past it. */
+static int mem_section(const unsigned char *p, size_t len, size_t *off, unsigned *type,
+                       const unsigned char **payload, size_t *plen)
+{
+    if (len - *off < SISR_SECTION_OVERHEAD) return SISR_E_TRUNCATED;
+    const unsigned char *h = p + *off;
+    uint32_t l = sisr_le32(h + 4);
+    if (sisr_le32(h + 8) != sisr_crc32(0, h, 8) || h[1] || h[2] || h[3]) return SISR_E_CORRUPT;
+    if (l > len - *off - SISR_SECTION_OVERHEAD) return SISR_E_TRUNCATED;
+    if (sisr_le32(h + 12 + l) != sisr_crc32(0, h + 12, l)) return SISR_E_CORRUPT;
+    *type = h[0];
+    *payload = h + 12;
+    *plen = l;
+    *off += SISR_SECTION_OVERHEAD + l;
+    return SISR_OK;
+}
+
+/* Offset of the name field in a CLIP payload (after frames, flags, method, block_frames and
+ * the dictionary ID: SPEC.md 5.1). */
+static int clip_name_field(const unsigned char *p, size_t len, size_t *name_at, size_t *after)
+{
+    sisr_rd r;
+    sisr_rd_init(&r, p, len);
+    sisr_rd_le64(&r);
+    sisr_rd_u8(&r);
+    sisr_rd_u8(&r);
+    sisr_rd_varint(&r);
+    sisr_rd_le32(&r);
+    *name_at = (size_t)(r.p - p);
+    size_t nl;
+    if (!sisr_rd_bytes(&r, &nl, SISR_LIMIT_NAME) || r.err) return SISR_E_CORRUPT;
+    *after = (size_t)(r.p - p);
+    return SISR_OK;
+}
+
+int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len, const char *name)
+{
+    const unsigned char *img = data;
+    size_t nlen = strlen(name);
+    if (!archive_name_ok(name, nlen))
+        return wfail(w, SISR_E_PARAM, "'%s': not a valid clip path (relative, '/' separated, "
+                     "no '.' or '..' component)", name);
+    if (len < SISR_FILE_HEADER_LEN + 3 * SISR_SECTION_OVERHEAD + SISR_END_PAYLOAD_LEN ||
+        memcmp(img, SISR_MAGIC, SISR_MAGIC_LEN) != 0)
+        return wfail(w, SISR_E_PARAM, "not a .sisr image");
+    /* END: one clip, whose CLIP_END it names */
+    size_t end_at = len - SISR_END_SECTION_LEN, off = end_at;
+    unsigned type;
+    const unsigned char *pl;
+    size_t plen;
+    int rc = mem_section(img, len, &off, &type, &pl, &plen);
+    if (rc || type != SISR_SEC_END || plen != SISR_END_PAYLOAD_LEN || sisr_le64(pl + 8) != 1)
+        return wfail(w, SISR_E_PARAM, "not a one-clip .sisr image");
+    size_t ce_at = (size_t)sisr_le64(pl);
+    /* CLIP first, right after the header */
+    off = SISR_FILE_HEADER_LEN;
+    const unsigned char *clip;
+    size_t clip_len;
+    rc = mem_section(img, len, &off, &type, &clip, &clip_len);
+    if (rc || type != SISR_SEC_CLIP || ce_at < off || ce_at >= end_at)
+        return wfail(w, SISR_E_PARAM, "not a one-clip .sisr image");
+    size_t blocks_at = off;
+    size_t ce_off = ce_at;
+    const unsigned char *cep;
+    size_t cel;
+    rc = mem_section(img, len, &ce_off, &type, &cep, &cel);
+    if (rc || type != SISR_SEC_CLIP_END || ce_off != end_at)
+        return wfail(w, SISR_E_PARAM, "not a one-clip .sisr image");
+    clip_info ci;
+    memset(&ci, 0, sizeof ci);
+    clip_end ce;
+    memset(&ce, 0, sizeof ce);
+    sisr_buf np = {0}, nce = {0};
+    size_t name_at, after;
+    rc = clip_info_read(&ci, clip, clip_len, UINT64_MAX);
+    if (rc == SISR_OK) rc = clip_end_read(&ce, cep, cel, UINT64_MAX);
+    if (rc == SISR_OK) rc = clip_name_field(clip, clip_len, &name_at, &after);
+    if (rc) {
+        rc = wfail(w, SISR_E_PARAM, "not a valid .sisr image (%s)", sisr_error_name(rc));
+        goto done;
+    }
+    if ((rc = start(w))) goto done;
+    /* the CLIP with the clip's path as its name */
+    sisr_buf_put(&np, clip, name_at);
+    sisr_buf_bytes(&np, name, nlen);
+    sisr_buf_put(&np, clip + after, clip_len - after);
+    if (np.oom) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
+    uint64_t clip_off = w->pos;
+    /* where the blocks land minus where they were */
+    int64_t shift = (int64_t)(clip_off + SISR_SECTION_OVERHEAD + np.len) - (int64_t)blocks_at;
+    for (size_t b = 0; b < ce.nblocks; b++) ce.blocks[b].offset = (uint64_t)((int64_t)ce.blocks[b].offset + shift);
+    if (clip_end_write(&ce, &nce)) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
+    w->has_clips = 1;
+    if ((rc = put_section(w, SISR_SEC_CLIP, np.data, np.len))) goto done;
+    if (fwrite(img + blocks_at, 1, ce_at - blocks_at, w->out) != ce_at - blocks_at) {
+        rc = wfail(w, SISR_E_IO, "write error");
+        goto done;
+    }
+    w->pos += ce_at - blocks_at;
+    uint64_t clip_end_off = w->pos;
+    if ((rc = put_section(w, SISR_SEC_CLIP_END, nce.data, nce.len))) goto done;
+    archive_entry e = {clip_off, clip_end_off, w->pos - clip_off, ce.frames, ce.original_size,
+                       ce.output_size, (uint32_t)ci.desc.nchannels, (char *)name, ci.frame_time_text};
+    if (archive_index_add(&w->ix, &e)) rc = wfail(w, SISR_E_NOMEM, "out of memory");
+done:
+    clip_info_free(&ci);
+    clip_end_free(&ce);
+    sisr_buf_free(&np);
+    sisr_buf_free(&nce);
+    return rc;
+}
+
+int sisr_archive_writer_finish(sisr_archive_writer *w)
+{
+    if (w->ix.n == 0) return wfail(w, SISR_E_PARAM, "an archive needs at least one clip");
+    int rc = archive_index_names_distinct(&w->ix);
+    if (rc == SISR_E_CORRUPT) return wfail(w, SISR_E_PARAM, "two clips have the same path");
+    if (rc) return wfail(w, rc, "out of memory");
+    sisr_buf b = {0};
+    if (archive_index_write(&w->ix, &b)) {
+        sisr_buf_free(&b);
+        return wfail(w, SISR_E_NOMEM, "out of memory");
+    }
+    uint64_t index_off = w->pos;
+    rc = put_section(w, SISR_SEC_ARCHIVE_INDEX, b.data, b.len);
+    sisr_buf_free(&b);
+    if (rc) return rc;
+    unsigned char endp[SISR_END_PAYLOAD_LEN];
+    sisr_put_le64(endp, index_off);
+    sisr_put_le64(endp + 8, w->ix.n);
+    if ((rc = put_section(w, SISR_SEC_END, endp, sizeof endp))) return rc;
+    return fflush(w->out) == 0 ? SISR_OK : wfail(w, SISR_E_IO, "write error");
+}
