@@ -127,6 +127,16 @@ static void write_clip(const cli_options *opt, const char *archive, sisr_archive
     free(path);
 }
 
+/* -C DIR: made if missing (its parent must exist), like zstd --output-dir-flat.  0 or -1. */
+static int make_dest(const cli_options *opt)
+{
+    if (opt->dir && mkdir(opt->dir, 0777) != 0 && errno != EEXIST) {
+        msg_error("%s: %s", opt->dir, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
 /* ------------------------------------------------------------------ all clips, -T threads */
 
 typedef struct {
@@ -209,11 +219,7 @@ static int take_decoded(void *vctx, size_t i, void *res, int stopping)
 
 static void all_clips(const cli_options *opt, sisrz_in *in, sisr_archive *a, sisr_dctx *d, int test)
 {
-    /* -C DIR: made if missing (its parent must exist), like zstd --output-dir-flat */
-    if (!test && opt->dir && mkdir(opt->dir, 0777) != 0 && errno != EEXIST) {
-        msg_error("%s: %s", opt->dir, strerror(errno));
-        return;
-    }
+    if (!test && make_dest(opt) != 0) return;
     all_ctx c = {opt, in->name, in->path, a, d, test, 0};
     int threads = opt->threads == 0 ? par_cores() : opt->threads;
     if (!in->path) threads = 1; /* stdin redirected from a file: one handle only */
@@ -268,6 +274,7 @@ static void one_clip(const cli_options *opt, sisrz_in *in, sisr_archive *a, sisr
         return;
     }
     if (!opt->to_stdout && !(opt->output && strcmp(opt->output, "-") == 0)) {
+        if (make_dest(opt) != 0) return;
         write_clip(opt, in->name, a, d, (size_t)i, NULL, 0);
         return;
     }

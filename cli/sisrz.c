@@ -535,9 +535,10 @@ int main(int argc, char **argv)
     nfiles = parse_args(argc, argv, &o, &m, files);
     o.mode = m.list ? MODE_LIST : m.test ? MODE_TEST : m.decompress ? MODE_DECOMPRESS : MODE_COMPRESS;
     /* -o NAME with several inputs, -r or --append: one archive of them all */
+    /* (--train -o NAME.sisd writes the dictionary alone; --train -o NAME.sisr an archive) */
     int archive = o.mode == MODE_COMPRESS && o.output && !o.explain_dir &&
-                  (nfiles > 1 || o.recursive || o.append ||
-                   (o.train && has_suffix(o.output, o.suffix)));
+                  (o.train ? has_suffix(o.output, o.suffix)
+                           : (nfiles > 1 || o.recursive || o.append));
     if (o.train && !archive) {
         if (o.mode != MODE_COMPRESS) die("--train cannot be combined with -d, -t or -l");
         o.mode = MODE_TRAIN;
@@ -547,7 +548,7 @@ int main(int argc, char **argv)
         die("--clip is for decompressing or testing one clip of an archive");
     if (o.dir && o.mode != MODE_DECOMPRESS) die("-C can only be used when decompressing an archive");
     if (o.dict_path) read_dictionary(&o);
-    if (o.train) {
+    if (o.train && !archive) {
         if (nfiles == 0) usage_error("--train needs BVH files to learn from");
         if (!o.output && !o.to_stdout) die("--train needs -o NAME.sisd (or -c)");
         msg_set_quiet(o.quiet);

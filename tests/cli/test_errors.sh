@@ -178,8 +178,8 @@ check "unsisrz -r: exit 0" rc_is 0
 check "unsisrz -r: every .sisr decompressed" test -s tree/a.bvh -a -s tree/sub/b.bvh -a -s tree/sub/deeper/c.bvh
 run "$SISRZ" -t -r tree
 check "-t -r tree" rc_is 0
-run "$SISRZ" -o x.sisr -r tree
-check "-o with -r refused" rc_is 1
+run "$UNSISRZ" -o x.bvh -r tree
+check "unsisrz -o with -r refused" rc_is 1
 
 # --- symbolic links, special files
 fresh special

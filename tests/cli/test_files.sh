@@ -84,9 +84,10 @@ check "-o FILE: no default name" test ! -e a.sisr
 run "$UNSISRZ" -o back.txt named.out
 check "unsisrz -o FILE" sh -c "[ $rc = 0 ] && test -s back.txt"
 run "$SISRZ" -o both.sisr a.bvh b.bvh
-check "-o with two inputs: exit 1" rc_is 1
-check "-o with two inputs: message" err_has "-o can only be used with one input file"
-check "-o with two inputs: nothing written" test ! -e both.sisr -a ! -e a.sisr -a ! -e b.sisr
+check "-o with two inputs: one archive" sh -c "[ $rc = 0 ] && test -s both.sisr -a ! -e a.sisr -a ! -e b.sisr"
+run "$UNSISRZ" -o both.bvh both.sisr a.sisr
+check "unsisrz -o with two inputs: exit 1" rc_is 1
+check "unsisrz -o with two inputs: message" err_has "-o can only be used with one input file"
 runin a.bvh "$SISRZ" -o fromstdin.sisr
 check "stdin with -o FILE" sh -c "[ $rc = 0 ] && test -s fromstdin.sisr"
 
