@@ -168,7 +168,9 @@ static void *decode_clip(void *vctx, size_t i)
         return r;
     }
     FILE *f = fopen(c->path, "rb");
-    sisr_dctx *d = f ? new_dctx(c->opt) : NULL;
+    cli_options one = *c->opt; /* a clip per thread: its blocks one by one */
+    one.threads = 1;
+    sisr_dctx *d = f ? new_dctx(&one) : NULL;
     sisr_archive *a = NULL;
     r->rc = !f ? SISR_E_IO : !d ? SISR_E_NOMEM : sisr_archive_open(d, f, &a);
     FILE *mem = NULL;

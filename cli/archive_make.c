@@ -393,6 +393,9 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
     }
     for (size_t i = 0; i < L.n; i++) c.in_total += (uint64_t)L.m[i].st.st_size;
     int threads = opt->threads == 0 ? par_cores() : opt->threads;
+    /* several clips: one clip per thread, each coding its blocks one by one; a single clip
+     * gets the threads for its blocks */
+    if (L.n > 1) o2.threads = 1;
     int before = msg_status();
     progress_start(out.name, c.in_total);
     if (par_run(L.n, threads, 2 * (size_t)threads, code_clip, take_clip, &c) != 0) {

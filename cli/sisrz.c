@@ -290,6 +290,7 @@ int cli_apply_cparams(sisr_cctx *cctx, const cli_options *o, const char **which)
     SET(o->lossless, "--lossless", SISR_P_LOSSLESS, 1.0);
     SET(o->block_frames > 0, "--block-frames", SISR_P_BLOCK_FRAMES, (double)o->block_frames);
     SET(o->method >= 0, "--method", SISR_P_METHOD, (double)o->method);
+    SET(o->threads != 1, "-T", SISR_P_THREADS, (double)o->threads);
 #undef SET
     if (rc == SISR_OK && o->dict_data) {
         *which = "-D";
@@ -307,7 +308,8 @@ int cli_apply_cdict(sisr_cctx *cctx, const cli_options *o)
 
 int cli_apply_ddict(sisr_dctx *dctx, const cli_options *o)
 {
-    int rc = o->dict_data ? sisr_dctx_load_dictionary(dctx, o->dict_data, o->dict_len) : SISR_OK;
+    int rc = o->threads != 1 ? sisr_dctx_set_threads(dctx, o->threads) : SISR_OK;
+    if (rc == SISR_OK && o->dict_data) rc = sisr_dctx_load_dictionary(dctx, o->dict_data, o->dict_len);
     if (rc != SISR_OK)
         msg_error("%s: %s", o->dict_path, sisr_dctx_message(dctx));
     return rc;

@@ -1,7 +1,16 @@
-/* api.c - version and error names (shared by encoder and decoder). */
+/* api.c - version, error names and the core count (shared by encoder and decoder). */
+#define _POSIX_C_SOURCE 200809L
+#include <unistd.h>
+
 #include "sisr.h"
 
 unsigned sisr_version_number(void) { return SISR_VERSION_NUMBER; }
+
+int sisr_cores(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+}
 const char *sisr_version_string(void) { return SISR_VERSION_STRING; }
 
 const char *sisr_error_name(int code)

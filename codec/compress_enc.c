@@ -20,6 +20,7 @@
 #include "clip.h"
 #include "container.h"
 #include "dict.h"
+#include "jobs.h"
 #include "model_enc.h"
 #include "segment.h"
 #include "sisr.h"
@@ -32,6 +33,7 @@ struct sisr_cctx_s {
     int level;
     double max_error, max_pos_error;
     int lossless, method;
+    int threads;          /* blocks coded at once (SISR_P_THREADS) */
     uint32_t block_frames;
     uint64_t input_size;
     sisr_message_fn msg;
@@ -56,6 +58,7 @@ sisr_cctx *sisr_cctx_create(void)
     c->level = DEFAULT_LEVEL;
     c->block_frames = 4096;
     c->method = SISR_METHOD_AUTO;
+    c->threads = 1;
     model_params_default(&c->mp);
     seg_params_default(&c->sp);
     c->sp.target_len = c->mp.inst_len;
@@ -172,6 +175,10 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         return SISR_OK;
     case SISR_P_MODEL_SHARED:
         c->mp.shared = v != 0;
+        return SISR_OK;
+    case SISR_P_THREADS:
+        if (!(v >= 0 && v <= 256) || v != floor(v)) return fail(c, SISR_E_PARAM, "threads must be 0..256");
+        c->threads = v == 0 ? sisr_cores() : (int)v;
         return SISR_OK;
     case SISR_P_MODEL_TARGET:
         if (!(v >= 0 && v <= 90)) return fail(c, SISR_E_PARAM, "model target must be in [0, 90]");
@@ -298,10 +305,10 @@ static void warn(sisr_cctx *c, const char *fmt, ...)
  * the block coded with the model (each channel keeping it only where estimated cheaper) and
  * without; the smaller is kept, so auto is never larger than predictive.  The chosen payload
  * and text end up in payload / out_text, the section type in *sec_type. */
-static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info *ci,
+static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const clip_info *ci,
                               const double *values, size_t n, uint64_t first, sisr_buf *payload,
                               block_text *out_text, sisr_buf *alt, block_text *alt_text,
-                              int *sec_type)
+                              int *sec_type, sisr_cstats *st)
 {
     const sisr_dict *dict = cctx_dict(c);
     seg_result sr;
@@ -317,9 +324,9 @@ static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info
     if (ci->method == SISR_METHOD_SISR) {
         rc = block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
         *sec_type = SISR_SEC_MODEL_BLOCK;
-        c->stats.model_blocks++;
-        c->stats.model_channels += mo.kept_channels;
-        c->stats.model_bytes += mo.model_bytes;
+        st->model_blocks++;
+        st->model_channels += mo.kept_channels;
+        st->model_bytes += mo.model_bytes;
     } else {
         rc = block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
         *sec_type = SISR_SEC_BLOCK;
@@ -334,13 +341,61 @@ static int encode_model_block(sisr_cctx *c, const bvh_header *h, const clip_info
             *out_text = *alt_text;
             *alt_text = tt;
             *sec_type = SISR_SEC_MODEL_BLOCK;
-            c->stats.model_blocks++;
-            c->stats.model_channels += mo.kept_channels;
-            c->stats.model_bytes += mo.model_bytes;
+            st->model_blocks++;
+            st->model_channels += mo.kept_channels;
+            st->model_bytes += mo.model_bytes;
         }
     }
     seg_result_free(&sr);
     return rc;
+}
+
+/* One block of a batch: its frames in, its payload and decoded text out.  The blocks of a
+ * batch are coded at once (jobs.h) and written in order. */
+typedef struct {
+    double *values;
+    bvh_block_text txt;
+    size_t n;
+    uint64_t first;
+    sisr_buf payload, alt;
+    block_text text, alt_text;
+    int sec_type, rc;
+    sisr_cstats st;
+} block_job;
+
+typedef struct {
+    const sisr_cctx *c;
+    const bvh_header *h;
+    const clip_info *ci;
+    block_job *jobs;
+} batch;
+
+static void code_block(void *arg, int j)
+{
+    batch *b = arg;
+    block_job *jb = &b->jobs[j];
+    jb->payload.len = 0;
+    jb->text.len = 0;
+    jb->sec_type = SISR_SEC_BLOCK;
+    memset(&jb->st, 0, sizeof jb->st);
+    jb->rc = b->ci->method == SISR_METHOD_PREDICTIVE
+                 ? block_encode(&b->ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
+                                jb->first, NULL, &jb->payload, &jb->text)
+                 : encode_model_block(b->c, b->h, b->ci, jb->values, jb->n, jb->first, &jb->payload,
+                                      &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
+}
+
+static void free_jobs(block_job *jobs, int n)
+{
+    for (int j = 0; jobs && j < n; j++) {
+        free(jobs[j].values);
+        bvh_block_text_free(&jobs[j].txt);
+        sisr_buf_free(&jobs[j].payload);
+        sisr_buf_free(&jobs[j].alt);
+        block_text_free(&jobs[j].text);
+        block_text_free(&jobs[j].alt_text);
+    }
+    free(jobs);
 }
 
 int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
@@ -357,12 +412,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     memset(&ci, 0, sizeof ci);
     clip_end ce;
     memset(&ce, 0, sizeof ce);
-    sisr_buf payload = {0}, clip_payload = {0}, alt_payload = {0};
-    block_text alt_text = {0};
-    bvh_block_text txt;
-    memset(&txt, 0, sizeof txt);
+    sisr_buf payload = {0}, clip_payload = {0};
     block_text out_text = {0};
-    double *values = NULL;
+    int nthreads = c->threads > 0 ? c->threads : 1;
+    block_job *jobs = NULL;
     uint64_t pos = 0, clip_pos = 0;
     off_t start = ftello(out);
 
@@ -374,8 +427,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     rc = build_clip(c, &h, in_name, &ci);
     if (rc) goto oom;
     size_t nval = (size_t)c->block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
-    values = malloc(nval * sizeof *values);
-    if (!values) goto oom;
+    jobs = calloc((size_t)nthreads, sizeof *jobs);
+    if (!jobs) goto oom;
+    for (int j = 0; j < nthreads; j++)
+        if (!(jobs[j].values = malloc(nval * sizeof *jobs[j].values))) goto oom;
     rc = sisr_write_file_header(out);
     if (rc) goto io;
     pos = SISR_FILE_HEADER_LEN;
@@ -386,41 +441,55 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     if (rc) goto io;
 
     uint64_t frames = 0;
-    for (;;) {
-        long got = bvh_read_frames(r, values, c->block_frames, c->lossless ? &txt : NULL);
-        if (got < 0) {
-            rc = (int)got;
-            fail(c, rc, "%s", bvh_reader_message(r));
-            goto done;
+    batch bt = {c, &h, &ci, jobs};
+    for (int at_end = 0; !at_end;) {
+        /* read up to nthreads blocks, code them at once, write them in order */
+        int nb = 0;
+        uint64_t next = frames;
+        while (nb < nthreads) {
+            block_job *jb = &jobs[nb];
+            long got = bvh_read_frames(r, jb->values, c->block_frames, c->lossless ? &jb->txt : NULL);
+            if (got < 0) {
+                rc = (int)got;
+                fail(c, rc, "%s", bvh_reader_message(r));
+                goto done;
+            }
+            if (got == 0) {
+                at_end = 1;
+                break;
+            }
+            jb->n = (size_t)got;
+            jb->first = next;
+            next += (uint64_t)got;
+            nb++;
         }
-        if (got == 0) break;
-        payload.len = 0;
-        out_text.len = 0;
-        int sec_type = SISR_SEC_BLOCK;
-        rc = ci.method == SISR_METHOD_PREDICTIVE
-                 ? block_encode(&ci.desc, values, c->lossless ? &txt : NULL, (size_t)got, frames,
-                                NULL, &payload, &out_text)
-                 : encode_model_block(c, &h, &ci, values, (size_t)got, frames, &payload,
-                                      &out_text, &alt_payload, &alt_text, &sec_type);
-        if (rc == SISR_E_LIMIT) {
-            fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
-            goto done;
+        jobs_run(nb, code_block, &bt);
+        for (int j = 0; j < nb; j++) {
+            block_job *jb = &jobs[j];
+            rc = jb->rc;
+            if (rc == SISR_E_LIMIT) {
+                fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
+                goto done;
+            }
+            if (rc == SISR_E_GENERIC) {
+                fail(c, rc, "%s: internal error: the error bound check failed; please report", name);
+                goto done;
+            }
+            if (rc) goto oom;
+            uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
+            ce.motion_crc = sisr_crc32_combine(ce.motion_crc, tcrc, jb->text.len);
+            ce.output_size += jb->text.len;
+            rc = clip_end_add(&ce, frames, (uint64_t)jb->n, pos, tcrc);
+            if (rc) goto oom;
+            rc = sisr_write_section(out, jb->sec_type, 0, jb->payload.data, jb->payload.len, &pos);
+            if (rc) goto io;
+            frames += (uint64_t)jb->n;
+            c->stats.blocks++;
+            c->stats.model_blocks += jb->st.model_blocks;
+            c->stats.model_channels += jb->st.model_channels;
+            c->stats.model_bytes += jb->st.model_bytes;
         }
-        if (rc == SISR_E_GENERIC) {
-            fail(c, rc, "%s: internal error: the error bound check failed; please report", name);
-            goto done;
-        }
-        if (rc) goto oom;
-        uint32_t tcrc = sisr_crc32(0, out_text.text, out_text.len);
-        ce.motion_crc = sisr_crc32_combine(ce.motion_crc, tcrc, out_text.len);
-        ce.output_size += out_text.len;
-        rc = clip_end_add(&ce, frames, (uint64_t)got, pos, tcrc);
-        if (rc) goto oom;
-        rc = sisr_write_section(out, sec_type, 0, payload.data, payload.len, &pos);
-        if (rc) goto io;
-        frames += (uint64_t)got;
-        c->stats.blocks++;
-        if (c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
+        if (nb && c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
             rc = fail(c, SISR_E_INTERRUPTED, "interrupted");
             goto done;
         }
@@ -476,12 +545,9 @@ io:
 oom:
     if (rc == SISR_OK || rc == SISR_E_NOMEM) rc = fail(c, SISR_E_NOMEM, "out of memory");
 done:
-    free(values);
-    sisr_buf_free(&alt_payload);
-    block_text_free(&alt_text);
+    free_jobs(jobs, nthreads);
     sisr_buf_free(&payload);
     sisr_buf_free(&clip_payload);
-    bvh_block_text_free(&txt);
     block_text_free(&out_text);
     clip_info_free(&ci);
     clip_end_free(&ce);

@@ -15,12 +15,16 @@
 
 #include "archive.h"
 #include "dctx.h"
+#include "jobs.h"
 #include "model.h"
 
 sisr_dctx *sisr_dctx_create(void)
 {
     sisr_dctx *d = calloc(1, sizeof *d);
-    if (d) d->memlimit = (uint64_t)512 << 20;
+    if (d) {
+        d->memlimit = (uint64_t)512 << 20;
+        d->threads = 1;
+    }
     return d;
 }
 
@@ -49,6 +53,16 @@ int sisr_dctx_load_dictionary(sisr_dctx *d, const void *data, size_t len)
         snprintf(d->message, sizeof d->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
     }
     return rc;
+}
+
+int sisr_dctx_set_threads(sisr_dctx *d, int threads)
+{
+    if (threads < 0 || threads > 256) {
+        snprintf(d->message, sizeof d->message, "threads must be 0..256");
+        return SISR_E_PARAM;
+    }
+    d->threads = threads == 0 ? sisr_cores() : threads;
+    return SISR_OK;
 }
 
 int sisr_dctx_set_memlimit(sisr_dctx *d, uint64_t bytes)
@@ -285,6 +299,31 @@ int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block
     return SISR_OK;
 }
 
+/* One block section of a batch (dctx_decode_group): decoded at once with the others. */
+typedef struct {
+    sisr_buf payload;
+    const block_model_opt *bo;
+    uint64_t first;
+    size_t n;
+    block_text text;
+    int rc;
+} dec_job;
+
+typedef struct {
+    const clip_info *ci;
+    const block_model_opt *mo;
+    dec_job *jobs;
+} dec_batch;
+
+static void decode_block_job(void *arg, int j)
+{
+    dec_batch *b = arg;
+    dec_job *jb = &b->jobs[j];
+    jb->text.len = 0;
+    jb->rc = block_decode(&b->ci->desc, jb->payload.data, jb->payload.len, b->ci->block_frames,
+                          jb->bo, &jb->first, &jb->n, &jb->text);
+}
+
 int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
                       clip_info *ci, clip_end *ce, uint64_t *ce_pos, const char **where)
 {
@@ -318,47 +357,67 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     uint64_t frames = 0, out_size = 0;
     uint32_t motion_crc = 0;
     size_t nblock = 0;
-    for (;;) {
+    /* blocks in flight: the threads asked for, as many as the memory limit allows */
+    uint64_t per_block = (uint64_t)ci->block_frames * (uint64_t)(ci->desc.nchannels + 1) * BYTES_PER_VALUE;
+    int nt = d->threads > 1 ? d->threads : 1;
+    if (per_block && (uint64_t)nt > d->memlimit / per_block) nt = (int)(d->memlimit / per_block);
+    if (nt < 1) nt = 1;
+    dec_batch bt = {ci, &mo, calloc((size_t)nt, sizeof(dec_job))};
+    if (!bt.jobs) { rc = SISR_E_NOMEM; goto done; }
+    for (int at_end = 0; !at_end;) {
+        /* read up to nt block sections, decode them at once, check and write them in order */
+        int nb = 0;
         sisr_section s;
-        *where = "block";
-        uint64_t at = *pos;
-        rc = dctx_next_section(d, in, &s, &buf, pos);
-        if (rc) goto done;
-        if (s.type == SISR_SEC_BLOCK || s.type == SISR_SEC_MODEL_BLOCK) {
-            uint64_t first;
-            size_t n;
-            const block_model_opt *bo;
-            text.len = 0;
-            rc = dctx_block_opt(&s, &mo, &bo);
-            if (rc) goto done;
-            rc = block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &first, &n, &text);
-            if (rc) goto done;
-            if (first != frames) { rc = SISR_E_CORRUPT; goto done; }
-            uint32_t tcrc = sisr_crc32(0, text.text, text.len);
-            if (idx && (nblock >= idx->nblocks || idx->blocks[nblock].text_crc != tcrc ||
-                        idx->blocks[nblock].nframes != n)) {
-                rc = SISR_E_CORRUPT;
-                goto done;
+        while (nb < nt) {
+            *where = "block";
+            rc = dctx_next_section(d, in, &s, &bt.jobs[nb].payload, pos);
+            if (rc) goto done_batch;
+            if (s.type != SISR_SEC_BLOCK && s.type != SISR_SEC_MODEL_BLOCK) {
+                at_end = 1;
+                break;
             }
-            motion_crc = sisr_crc32_combine(motion_crc, tcrc, text.len); /* one pass over the text */
-            out_size += text.len;
-            rc = write_out(mout, text.text, text.len);
-            if (rc) goto done;
-            frames += n;
-            nblock++;
-            if (d->progress && d->progress(d->opaque, *pos, 0)) {
-                rc = dctx_fail(d, SISR_E_INTERRUPTED, "interrupted");
-                goto done;
-            }
-            continue;
+            rc = dctx_block_opt(&s, &mo, &bt.jobs[nb].bo);
+            if (rc) goto done_batch;
+            nb++;
         }
-        if (s.type != SISR_SEC_CLIP_END) { rc = SISR_E_CORRUPT; goto done; }
-        *where = "index";
-        *ce_pos = at;
-        rc = clip_end_read(ce, buf.data, buf.len, d->memlimit);
-        if (rc) goto done;
-        break;
+        jobs_run(nb, decode_block_job, &bt);
+        for (int j = 0; j < nb; j++) {
+            dec_job *jb = &bt.jobs[j];
+            rc = jb->rc;
+            if (rc) goto done_batch;
+            if (jb->first != frames) { rc = SISR_E_CORRUPT; goto done_batch; }
+            uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
+            if (idx && (nblock >= idx->nblocks || idx->blocks[nblock].text_crc != tcrc ||
+                        idx->blocks[nblock].nframes != jb->n)) {
+                rc = SISR_E_CORRUPT;
+                goto done_batch;
+            }
+            motion_crc = sisr_crc32_combine(motion_crc, tcrc, jb->text.len); /* one pass over the text */
+            out_size += jb->text.len;
+            rc = write_out(mout, jb->text.text, jb->text.len);
+            if (rc) goto done_batch;
+            frames += jb->n;
+            nblock++;
+        }
+        if (nb && d->progress && d->progress(d->opaque, *pos, 0)) {
+            rc = dctx_fail(d, SISR_E_INTERRUPTED, "interrupted");
+            goto done_batch;
+        }
+        if (at_end) {
+            /* the section after the blocks: the clip's CLIP_END */
+            if (s.type != SISR_SEC_CLIP_END) { rc = SISR_E_CORRUPT; goto done_batch; }
+            *where = "index";
+            *ce_pos = *pos - SISR_SECTION_OVERHEAD - bt.jobs[nb].payload.len;
+            rc = clip_end_read(ce, bt.jobs[nb].payload.data, bt.jobs[nb].payload.len, d->memlimit);
+        }
     }
+done_batch:
+    for (int j = 0; j < nt; j++) {
+        sisr_buf_free(&bt.jobs[j].payload);
+        block_text_free(&bt.jobs[j].text);
+    }
+    free(bt.jobs);
+    if (rc) goto done;
     /* Everything the encoder computed must match what was decoded. */
     if (ce->frames != frames || ce->nblocks != nblock) { rc = SISR_E_CORRUPT; goto done; }
     if (ci->desc.lossless) {

@@ -29,6 +29,7 @@ struct sisr_dctx_s {
     sisr_dict user_dict; /* -D: loaded by sisr_dctx_load_dictionary (id 0: none) */
     sisr_dict file_dicts[DCTX_MAX_FILE_DICTS]; /* DICTIONARY sections of the current file */
     int nfile_dicts;
+    int threads;         /* blocks decoded at once (sisr_dctx_set_threads) */
 };
 
 #if defined(__GNUC__) || defined(__clang__)

@@ -32,6 +32,8 @@ extern "C" {
 #define SISR_FORMAT_VERSION 1
 
 unsigned sisr_version_number(void);
+/* Cores online (at least 1): what a thread count of 0 means. */
+int sisr_cores(void);
 const char *sisr_version_string(void);
 
 /* Error codes.  Values are pinned: they never change meaning. */
@@ -86,7 +88,10 @@ typedef enum {
     SISR_P_MODEL_TARGET = 14,  /* activation search stops at this RMS fit error, deg (0.05) */
     SISR_P_MODEL_FORM = 15,    /* 0 free weights, 1 the paper's Eq. 1 form, 2 per channel (2) */
     SISR_P_MODEL_RATE = 16,    /* 1: activations chosen by rate (bits saved vs cost) (1) */
-    SISR_P_MODEL_SHARED = 17   /* 1: a joint's channels share activation times (1) */
+    SISR_P_MODEL_SHARED = 17,  /* 1: a joint's channels share activation times (1) */
+    SISR_P_THREADS = 18        /* blocks coded at once, each in its own thread, 1..256; 0 = one
+                                  per core (default 1).  The output does not depend on it; memory
+                                  grows with it (one block of frames per thread) */
 } sisr_param;
 
 typedef enum {
@@ -126,6 +131,9 @@ typedef struct sisr_dctx_s sisr_dctx;
 
 sisr_dctx *sisr_dctx_create(void);
 void sisr_dctx_free(sisr_dctx *dctx);
+/* Blocks decoded at once, each in its own thread (1..256, 0 = one per core; default 1).  The
+ * output does not depend on it.  The memory limit applies per block in flight. */
+int sisr_dctx_set_threads(sisr_dctx *dctx, int threads);
 /* Upper bound on the memory the decoder may allocate for one file (bytes); default 512 MiB. */
 int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
 void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,

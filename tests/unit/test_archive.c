@@ -43,12 +43,13 @@ static FILE *mem_in(const void *p, size_t n)
     return f;
 }
 
-/* One-clip .sisr image of a BVH file. */
-static unsigned char *encode(const char *path, int block, int lossless, size_t *n)
+/* One-clip .sisr image of a BVH file (threads: SISR_P_THREADS). */
+static unsigned char *encode_t(const char *path, int block, int lossless, int threads, size_t *n)
 {
     sisr_cctx *c = sisr_cctx_create();
     FILE *in = fopen(path, "rb"), *out = tmpfile();
     int rc = in && out ? SISR_OK : SISR_E_IO;
+    if (!rc) rc = sisr_cctx_set_param(c, SISR_P_THREADS, threads);
     if (!rc && block) rc = sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, block);
     if (!rc && lossless) rc = sisr_cctx_set_param(c, SISR_P_LOSSLESS, 1);
     if (!rc) rc = sisr_compress_stream(c, in, path, out);
@@ -59,10 +60,16 @@ static unsigned char *encode(const char *path, int block, int lossless, size_t *
     return p;
 }
 
-/* The BVH text of a whole one-clip image. */
-static char *decode_image(const unsigned char *img, size_t n, size_t *len)
+static unsigned char *encode(const char *path, int block, int lossless, size_t *n)
+{
+    return encode_t(path, block, lossless, 1, n);
+}
+
+/* The BVH text of a whole one-clip image (threads: sisr_dctx_set_threads). */
+static char *decode_image_t(const unsigned char *img, size_t n, int threads, size_t *len)
 {
     sisr_dctx *d = sisr_dctx_create();
+    sisr_dctx_set_threads(d, threads);
     FILE *in = mem_in(img, n), *out = tmpfile();
     int rc = sisr_decompress_stream(d, in, out);
     char *t = rc ? NULL : (char *)slurp(out, len);
@@ -86,6 +93,35 @@ static size_t motion_lines(char *t, size_t len, char ***lines)
         p = strchr(p, '\n');
     }
     return n;
+}
+
+static char *decode_image(const unsigned char *img, size_t n, size_t *len)
+{
+    return decode_image_t(img, n, 1, len);
+}
+
+/* SISR_P_THREADS and sisr_dctx_set_threads: the same bytes for 1, 2, 3 threads, lossy (auto,
+ * sisr) and lossless, with 16-frame blocks so that batches end unevenly. */
+static void test_threads(void)
+{
+    int ok = 1;
+    for (int mode = 0; mode < 2; mode++) {
+        size_t n1, nt, l1, lt;
+        unsigned char *a = encode_t("corpus/bvh/run.bvh", 16, mode, 1, &n1);
+        char *t1 = a ? decode_image_t(a, n1, 1, &l1) : NULL;
+        for (int t = 2; t <= 3 && a && t1; t++) {
+            unsigned char *b = encode_t("corpus/bvh/run.bvh", 16, mode, t, &nt);
+            ok &= b && nt == n1 && memcmp(a, b, n1) == 0;
+            char *tt = decode_image_t(a, n1, t, &lt);
+            ok &= tt && lt == l1 && memcmp(t1, tt, l1) == 0;
+            free(b);
+            free(tt);
+        }
+        ok &= a && t1;
+        free(a);
+        free(t1);
+    }
+    CHECK(ok, "threads: 2 and 3 threads code and decode the same bytes as 1 (lossy, lossless)");
 }
 
 static size_t line_len(const char *l) { const char *e = strchr(l, '\n'); return e ? (size_t)(e - l) : strlen(l); }
@@ -208,6 +244,7 @@ static void test_ranges(sisr_archive *a, size_t i, clip *c, const char *label)
 int main(void)
 {
     test_names();
+    test_threads();
     clip c[3] = {{"corpus/bvh/walk.bvh", "a/walk.bvh", 0, 0, 0, 0},
                  {"corpus/bvh/run.bvh", "run.bvh", 0, 0, 0, 0},
                  {"corpus/bvh/jump.bvh", "b/c/jump.bvh", 0, 0, 0, 0}};
