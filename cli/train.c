@@ -29,6 +29,7 @@ void train_run(const cli_options *opt, char **files, int nfiles)
 {
     sisr_train_params tp;
     sisr_train_defaults(&tp);
+    tp.threads = opt->threads;
     for (int i = 0; i < nfiles; i++) {
         struct stat st;
         if (strcmp(files[i], "-") == 0) {

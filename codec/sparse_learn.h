@@ -54,6 +54,8 @@ typedef struct {
     uint64_t seed;      /* random initialisation of the dictionary */
     size_t max_atoms;   /* activation solver: budget per group (0 = no limit) */
     double target_rms;  /* activation solver: stop at this RMS residual */
+    int threads;        /* groups solved at once in the activation step (jobs.h); the result
+                         * does not depend on it (each group is solved on its own) */
 } sparse_learn_params;
 
 /* The paper's values (N 15, K 4, L 100, mu1 = mu2 = 0.5, lambda 1000, 12 alternations) and

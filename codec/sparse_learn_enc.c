@@ -17,6 +17,7 @@
  */
 #include "fft_enc.h"
 #include "sparse_learn.h"
+#include "jobs.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -46,6 +47,7 @@ void sparse_learn_defaults(sparse_learn_params *p)
     p->seed = 0x5157525350415253u; /* any fixed value: results must be reproducible */
     p->max_atoms = 0;
     p->target_rms = 0.0;
+    p->threads = 1;
 }
 
 static int pad_length(int len, int pad)
@@ -680,6 +682,38 @@ static double group_cost(const sparse_dict *d, const sparse_group *g,
     return fid + mu1 * l1a;
 }
 
+/* The activation step over the groups, shared by threads: thread t takes the groups
+ * k = t, t + nt, ...; each group's activations go to its own slots, so the result is the
+ * same for any thread count. */
+#define SOLVE_MAX_THREADS 64
+typedef struct {
+    sparse_activation_fn solve;
+    const sparse_dict *d;
+    const sparse_group *g;
+    size_t ng;
+    const sparse_omp_params *op;
+    sparse_atom **cand;
+    size_t *ncand;
+    int rc[SOLVE_MAX_THREADS];
+    int nt;
+} solve_all;
+
+static void solve_share(void *arg, int t)
+{
+    solve_all *sa = arg;
+    size_t off = 0;
+    sa->rc[t] = SISR_OK;
+    for (size_t k = 0; k < sa->ng; off += sa->g[k].m, k++) {
+        if (!sa->g[k].m || (int)(k % (size_t)sa->nt) != t) continue;
+        int rc = sa->solve(sa->d, sa->g[k].s, sa->g[k].m, sa->g[k].n, sa->op, sa->cand + off,
+                           sa->ncand + off, NULL);
+        if (rc) {
+            sa->rc[t] = rc;
+            return;
+        }
+    }
+}
+
 int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out)
@@ -729,12 +763,14 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
          * better makes this step a descent step whatever the solver does; the groups'
          * activation terms of Eq. 4 are separate, so choosing per group is at least as good
          * as choosing globally.  Iteration 0 has nothing to compare with. */
+        int nt = p->threads < 1 ? 1 : p->threads > SOLVE_MAX_THREADS ? SOLVE_MAX_THREADS : p->threads;
+        solve_all sa = {.solve = solve, .d = &d, .g = g, .ng = ng, .op = &op, .cand = cand,
+                        .ncand = ncand, .nt = nt};
+        jobs_run(nt, solve_share, &sa);
+        for (int t = 0; t < nt; t++)
+            if (sa.rc[t] && !rc) rc = sa.rc[t];
+        if (rc) goto out;
         size_t off = 0;
-        for (size_t k = 0; k < ng; off += g[k].m, k++) {
-            if (!g[k].m) continue;
-            rc = solve(&d, g[k].s, g[k].m, g[k].n, &op, cand + off, ncand + off, NULL);
-            if (rc) goto out;
-        }
         rc = sparse_objective(&d, g, ng, ccand, ncand, p->mu1, p->mu2, p->pad, &r.proposed);
         if (rc) goto out;
         off = 0;

@@ -226,6 +226,7 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
         lp.iterations = tp->iterations;
         lp.seed = tp->seed;
         lp.target_rms = 0.05;
+        lp.threads = tp->threads == 0 ? sisr_cores() : tp->threads;
         /* the activation budget of a group, as the encoder's (model_fit): rho per L samples */
         lp.max_atoms = (size_t)ceil(tp->rho * (double)(budget / G.ng) / (double)tp->len) + 1;
         if (msg) {

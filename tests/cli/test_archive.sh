@@ -7,7 +7,7 @@
 #   - -l lists every clip and a total, -t tests them all, --clip / --frames decode one clip or
 #     a frame range (equal to the same lines of the full clip);
 #   - --append adds clips without touching the others' bytes; a clip already in is refused;
-#   - --train embeds a dictionary: the archive decodes without -D;
+#   - --train embeds a dictionary: the archive decodes without -D; -T 2 trains the same one;
 #   - path traversal: a well-formed archive whose paths are "../x" or "/x" is refused with
 #     nothing written outside (or inside); a symbolic link in the destination is not followed;
 #   - errors: a bad clip abandons the archive (nothing written), -c on a many-clip archive, a
@@ -100,6 +100,11 @@ run "$SISRZ" -q -o p.sisr clips/walk.bvh
 run "$SISRZ" -q --append -o p.sisr clips/run.bvh
 run "$SISRZ" -l p.sisr
 check "--append to a plain one-clip file makes an archive of 2" sh -c "grep -q '(2 clips)' '$T/out'"
+
+# --train with threads: the same dictionary
+run "$SISRZ" -q --train clips/walk.bvh clips/run.bvh clips/sub/jump.bvh -o d1.sisd
+run "$SISRZ" -q -T 2 --train clips/walk.bvh clips/run.bvh clips/sub/jump.bvh -o d2.sisd
+check "--train -T 2: the same dictionary as -T 1" cmp -s d1.sisd d2.sisd
 
 # --train: the dictionary travels inside
 run "$SISRZ" -q --train --method sisr -r clips -o t.sisr
