@@ -15,7 +15,6 @@
 
 #include "archive.h"
 #include "dctx.h"
-#include "token.h"
 
 struct sisr_archive_s {
     sisr_dctx *d;
@@ -312,70 +311,11 @@ int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_
     if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
     if (rc == SISR_OK)
         rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, emit_text, out,
-                                &a->bytes_read, &where);
+                                NULL, &a->bytes_read, &where);
     if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
     block_text_free(&text);
     if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
     return rc;
-}
-
-/* 10^k for the decimals of a value token (exact as binary64 up to 10^22). */
-static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-
-/* The value of a token as strtod gives it, rounded to float.  Plain decimals of at most 15
- * digits are an exact integer over an exact power of ten: one correctly rounded division,
- * which is what strtod returns; anything else goes to strtod itself. */
-static float token_float(const char *s, size_t n)
-{
-    size_t i = 0;
-    int neg = 0;
-    if (i < n && (s[i] == '-' || s[i] == '+')) neg = s[i++] == '-';
-    uint64_t m = 0;
-    int digits = 0, dec = -1;
-    for (; i < n; i++) {
-        if (s[i] >= '0' && s[i] <= '9') {
-            m = m * 10 + (uint64_t)(s[i] - '0');
-            if (++digits > 15) break;
-            if (dec >= 0) dec++;
-        } else if (s[i] == '.' && dec < 0) {
-            dec = 0;
-        } else {
-            break;
-        }
-    }
-    if (i == n && digits > 0) {
-        double v = (double)m / POW10[dec > 0 ? dec : 0];
-        return (float)(neg ? -v : v);
-    }
-    char tmp[TOKEN_VERBATIM_MAX + 2];
-    size_t l = n < sizeof tmp - 1 ? n : sizeof tmp - 1;
-    memcpy(tmp, s, l);
-    tmp[l] = 0;
-    return (float)strtod(tmp, NULL);
-}
-
-typedef struct {
-    float *v;
-} float_sink;
-
-static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
-
-static int emit_floats(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
-                       uint64_t take)
-{
-    float_sink *fs = opaque;
-    int C = ci->desc.nchannels;
-    size_t i = 0;
-    for (uint64_t f = 0; f < skip + take; f++)
-        for (int c = 0; c < C; c++) {
-            while (i < t->len && is_space(t->text[i])) i++;
-            size_t s = i;
-            while (i < t->len && !is_space(t->text[i])) i++;
-            if (i == s) return SISR_E_CORRUPT;
-            if (f >= skip) *fs->v++ = token_float(t->text + s, i - s);
-        }
-    return SISR_OK;
 }
 
 int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
@@ -390,9 +330,8 @@ int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64
                          (unsigned long long)a->ce.frames);
     if (rc == SISR_OK) {
         clamp_range(a->ce.frames, &first, &count);
-        float_sink fs = {values};
-        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, emit_floats, &fs,
-                                &a->bytes_read, &where);
+        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, NULL, NULL,
+                                values, &a->bytes_read, &where);
     }
     if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
     return rc;

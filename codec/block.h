@@ -110,6 +110,14 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
                  size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
                  size_t *n, block_text *out);
 
+/* The same, but for a lossy block with vals set: no text; the numbers of frames
+ * [skip, skip + take) of the block, as its text would spell them, go to vals (take x C floats).
+ * SISR_E_LIMIT when a number is too large for that shortcut (then decode the text).  A
+ * lossless block, or vals NULL, gives the text as block_decode. */
+int block_decode_floats(const clip_desc *clip, const unsigned char *payload, size_t len,
+                        size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                        size_t *n, block_text *out, float *vals, size_t skip, size_t take);
+
 /* Shared helpers (block_common.c). */
 int block_text_reserve(block_text *t, size_t extra);
 /* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */

@@ -2,6 +2,7 @@
  * bounded before use and a coder that runs past its data marks the block corrupt. */
 #include "block.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -48,9 +49,37 @@ static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double
     }
 }
 
+/* The numbers of frames skip..skip+take of a decoded lossy block, as the text would spell
+ * them: round(o 10^d) / 10^d, one correctly rounded division while the integer is exact in
+ * binary64 (what strtod of the text gives), then rounded to float.  SISR_E_LIMIT if an
+ * integer is too large for that (the caller then parses the text). */
+static int lossy_floats(const clip_desc *clip, const double *fv, const block_branch *br,
+                        size_t n, size_t skip, size_t take, float *out)
+{
+    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    int C = clip->nchannels;
+    for (size_t t = skip; t < skip + take; t++)
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            double o = br->sigma[i] * fv[(size_t)c * n + t] + 180.0 * br->a[i];
+            unsigned d = clip->ch[c].out_dec;
+            double m = (double)llround(o * P10[d]);
+            if (m >= 9007199254740992.0 || m <= -9007199254740992.0) return SISR_E_LIMIT;
+            *out++ = (float)(m / P10[d]);
+        }
+    return SISR_OK;
+}
+
 int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
                  size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
                  size_t *n_out, block_text *out)
+{
+    return block_decode_floats(clip, payload, len, max_frames, mo, first_frame, n_out, out, NULL, 0, 0);
+}
+
+int block_decode_floats(const clip_desc *clip, const unsigned char *payload, size_t len,
+                        size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                        size_t *n_out, block_text *out, float *vals, size_t skip, size_t take)
 {
     sisr_rd rd;
     sisr_rd_init(&rd, payload, len);
@@ -157,6 +186,10 @@ int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len
         }
         free(work);
         free(y);
+    }
+    if (!clip->lossless && vals) {
+        rc = skip + take <= n ? lossy_floats(clip, fv, &br, n, skip, take, vals) : SISR_E_CORRUPT;
+        goto done;
     }
     if (!clip->lossless) {
         /* transpose channel-major q into frame-major for the renderer */

@@ -16,6 +16,7 @@
 #include "archive.h"
 #include "dctx.h"
 #include "jobs.h"
+#include "token.h"
 #include "model.h"
 
 sisr_dctx *sisr_dctx_create(void)
@@ -473,9 +474,64 @@ int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint6
     return SISR_OK;
 }
 
+/* 10^k for the decimals of a value token (exact as binary64 up to 10^22). */
+static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/* The value of a token as strtod gives it, rounded to float.  Plain decimals of at most 15
+ * digits are an exact integer over an exact power of ten: one correctly rounded division,
+ * which is what strtod returns; anything else goes to strtod itself. */
+static float token_float(const char *s, size_t n)
+{
+    size_t i = 0;
+    int neg = 0;
+    if (i < n && (s[i] == '-' || s[i] == '+')) neg = s[i++] == '-';
+    uint64_t m = 0;
+    int digits = 0, dec = -1;
+    for (; i < n; i++) {
+        if (s[i] >= '0' && s[i] <= '9') {
+            m = m * 10 + (uint64_t)(s[i] - '0');
+            if (++digits > 15) break;
+            if (dec >= 0) dec++;
+        } else if (s[i] == '.' && dec < 0) {
+            dec = 0;
+        } else {
+            break;
+        }
+    }
+    if (i == n && digits > 0) {
+        double v = (double)m / POW10[dec > 0 ? dec : 0];
+        return (float)(neg ? -v : v);
+    }
+    char tmp[TOKEN_VERBATIM_MAX + 2];
+    size_t l = n < sizeof tmp - 1 ? n : sizeof tmp - 1;
+    memcpy(tmp, s, l);
+    tmp[l] = 0;
+    return (float)strtod(tmp, NULL);
+}
+
+static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+/* The numbers of frames skip..skip+take of a block's text into v (take x C floats). */
+static int text_floats(const clip_info *ci, const block_text *t, uint64_t skip, uint64_t take,
+                       float *v)
+{
+    int C = ci->desc.nchannels;
+    size_t i = 0;
+    for (uint64_t f = 0; f < skip + take; f++)
+        for (int c = 0; c < C; c++) {
+            while (i < t->len && is_space(t->text[i])) i++;
+            size_t s = i;
+            while (i < t->len && !is_space(t->text[i])) i++;
+            if (i == s) return SISR_E_CORRUPT;
+            if (f >= skip) *v++ = token_float(t->text + s, i - s);
+        }
+    return SISR_OK;
+}
+
 int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                        const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
-                       void *opaque, uint64_t *bytes_read, const char **where)
+                       void *opaque, float *vals, uint64_t *bytes_read, const char **where)
 {
     sisr_buf buf = {0};
     block_text text = {0};
@@ -501,6 +557,20 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
         if (rc) break;
         uint64_t bf;
         size_t n;
+        uint64_t skip = first > e->first_frame ? first - e->first_frame : 0;
+        uint64_t take = (end < e->first_frame + e->nframes ? end : e->first_frame + e->nframes) -
+                        (e->first_frame + skip);
+        if (vals && !ci->desc.lossless) {
+            /* playback: the numbers without the text (the section CRC covers the bytes) */
+            rc = block_decode_floats(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n,
+                                     NULL, vals, (size_t)skip, (size_t)take);
+            if (rc == SISR_OK && (bf != e->first_frame || n != e->nframes)) rc = SISR_E_CORRUPT;
+            if (rc == SISR_OK) {
+                vals += take * (uint64_t)ci->desc.nchannels;
+                continue;
+            }
+            if (rc != SISR_E_LIMIT) break;
+        }
         text.len = 0;
         rc = block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n, &text);
         if (rc) break;
@@ -508,9 +578,12 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
             rc = SISR_E_CORRUPT;
             break;
         }
-        uint64_t skip = first > bf ? first - bf : 0;
-        uint64_t take = (end < bf + n ? end : bf + n) - (bf + skip);
-        rc = emit(opaque, ci, &text, skip, take);
+        if (vals) {
+            rc = text_floats(ci, &text, skip, take, vals);
+            vals += take * (uint64_t)ci->desc.nchannels;
+        } else {
+            rc = emit(opaque, ci, &text, skip, take);
+        }
     }
     sisr_buf_free(&buf);
     block_text_free(&text);

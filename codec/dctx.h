@@ -71,12 +71,15 @@ int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block
 
 /* Frames [first, first + count) of a clip through its index (seekable input): each block
  * needed is read, decoded and checked against its index CRC; emit receives the decoded text
- * of each with the frames to skip and to take.  *bytes_read adds the section bytes read. */
+ * of each with the frames to skip and to take.  *bytes_read adds the section bytes read.
+ * With vals (playback floats), a lossy block's numbers go straight there without its text
+ * (and without its text CRC: its section CRC is checked), and the numbers of the other
+ * blocks are parsed from their checked text; emit is then unused. */
 typedef int (*dctx_emit_fn)(void *opaque, const clip_info *ci, const block_text *t,
                             uint64_t skip, uint64_t take);
 int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                        const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
-                       void *opaque, uint64_t *bytes_read, const char **where);
+                       void *opaque, float *vals, uint64_t *bytes_read, const char **where);
 
 /* Canonical frame lines (tokens separated by single spaces) of frames skip..skip+take of a
  * decoded block: the text --frames writes. */

@@ -152,7 +152,7 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     rc = clip_lossy_header(&ci, count, &text);
     if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
     if (rc) goto done;
-    rc = dctx_decode_frames(d, in, &ci, &mo, &idx, first, count, emit_text, out, NULL, &where);
+    rc = dctx_decode_frames(d, in, &ci, &mo, &idx, first, count, emit_text, out, NULL, NULL, &where);
     if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
 done:
     if (rc && !d->message[0]) dctx_fail_code(d, rc, where);
