@@ -21,12 +21,19 @@
 #include "dict.h"
 #include "sisr.h"
 
+#include <zstd.h>
+
 struct sisr_archive_writer_s {
     FILE *out;
     uint64_t pos;       /* bytes written so far = offset of the next section */
     int started;        /* the file header is written */
     int has_clips;      /* a clip (or a copied archive) is in: no more dictionaries */
     archive_index ix;
+    /* the skeleton base (14.4): the last clip stored with its prefix alone; the next clips code
+     * theirs against it when that halves it */
+    uint64_t base_off;
+    char *base_prefix;
+    size_t base_len;
     char message[512];
 };
 
@@ -50,6 +57,7 @@ void sisr_archive_writer_free(sisr_archive_writer *w)
 {
     if (!w) return;
     archive_index_free(&w->ix);
+    free(w->base_prefix);
     free(w);
 }
 
@@ -133,6 +141,30 @@ static int mem_section(const unsigned char *p, size_t len, size_t *off, unsigned
     return SISR_OK;
 }
 
+/* The clip's prefix as a zstd frame coded against the base's prefix (a raw-content
+ * dictionary), into *out; SISR_OK or SISR_E_NOMEM. */
+static int prefix_against_base(const sisr_archive_writer *w, const clip_info *ci, sisr_buf *out)
+{
+    size_t cap = ZSTD_compressBound(ci->prefix_len);
+    void *z = malloc(cap ? cap : 1);
+    ZSTD_CCtx *cz = ZSTD_createCCtx();
+    int rc = SISR_E_NOMEM;
+    if (z && cz) {
+        size_t zn = ZSTD_compress_usingDict(cz, z, cap, ci->prefix, ci->prefix_len, w->base_prefix,
+                                            w->base_len, 19);
+        if (!ZSTD_isError(zn)) {
+            sisr_buf_varint(out, w->base_off);
+            sisr_buf_bytes(out, z, zn);
+            rc = out->oom ? SISR_E_NOMEM : SISR_OK;
+        } else {
+            rc = SISR_E_GENERIC;
+        }
+    }
+    ZSTD_freeCCtx(cz);
+    free(z);
+    return rc;
+}
+
 /* Offset of the name field in a CLIP payload (after frames, flags, method, block_frames and
  * the dictionary ID: SPEC.md 5.1). */
 static int clip_name_field(const unsigned char *p, size_t len, size_t *name_at, size_t *after)
@@ -191,6 +223,7 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
     sisr_buf np = {0}, nce = {0};
     size_t name_at, after;
     rc = clip_info_read(&ci, clip, clip_len, UINT64_MAX);
+    if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* an archive's clip, not a file's */
     if (rc == SISR_OK) rc = clip_end_read(&ce, cep, cel, UINT64_MAX);
     if (rc == SISR_OK) rc = clip_name_field(clip, clip_len, &name_at, &after);
     if (rc) {
@@ -198,12 +231,32 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
         goto done;
     }
     if ((rc = start(w))) goto done;
-    /* the CLIP with the clip's path as its name */
+    /* the CLIP with the clip's path as its name, and its prefix coded against the base's
+     * when that halves it (else it becomes the base) */
+    uint64_t clip_off = w->pos;
     sisr_buf_put(&np, clip, name_at);
     sisr_buf_bytes(&np, name, nlen);
-    sisr_buf_put(&np, clip + after, clip_len - after);
+    sisr_buf_put(&np, clip + after, ci.prefix_field - after);
+    size_t alone = clip_len - ci.prefix_field;
+    sisr_buf ref = {0};
+    if (w->base_prefix && (rc = prefix_against_base(w, &ci, &ref)) != SISR_OK) {
+        sisr_buf_free(&ref);
+        rc = wfail(w, rc, "out of memory");
+        goto done;
+    }
+    if (w->base_prefix && ref.len < alone / 2) {
+        np.data[8] |= SISR_CLIP_F_PREFIX_REF; /* the flags byte (5.1) */
+        sisr_buf_put(&np, ref.data, ref.len);
+    } else {
+        sisr_buf_put(&np, clip + ci.prefix_field, alone);
+        free(w->base_prefix);
+        w->base_prefix = ci.prefix;
+        w->base_len = ci.prefix_len;
+        w->base_off = clip_off;
+        ci.prefix = NULL;
+    }
+    sisr_buf_free(&ref);
     if (np.oom) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
-    uint64_t clip_off = w->pos;
     /* where the blocks land minus where they were */
     int64_t shift = (int64_t)(clip_off + SISR_SECTION_OVERHEAD + np.len) - (int64_t)blocks_at;
     for (size_t b = 0; b < ce.nblocks; b++) ce.blocks[b].offset = (uint64_t)((int64_t)ce.blocks[b].offset + shift);

@@ -48,6 +48,7 @@ static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *
     if (rc == SISR_OK) rc = dctx_section_at(d, a->in, at, &s, buf);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) rc = clip_info_read(&ci, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* a plain file has no other clip */
     if (rc == SISR_OK && (ce_off < at || ce_off + ce_len + SISR_END_SECTION_LEN != a->size))
         rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) {

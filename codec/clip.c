@@ -107,6 +107,12 @@ static int derive_triples(clip_desc *d)
 
 int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
 {
+    return clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
+}
+
+int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
+                       const char *ref_prefix, size_t ref_len)
+{
     memset(ci, 0, sizeof *ci);
     sisr_rd r;
     sisr_rd_init(&r, p, len);
@@ -166,15 +172,33 @@ int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t m
     int rc = derive_triples(&ci->desc);
     if (rc) return rc;
     uint64_t plen = sisr_rd_varint(&r), soff = sisr_rd_varint(&r), slen = sisr_rd_varint(&r);
+    ci->prefix_field = (size_t)(r.p - p);
+    if (ci->flags & SISR_CLIP_F_PREFIX_REF) {
+        ci->prefix_ref = sisr_rd_varint(&r);
+        if (r.err || ci->prefix_ref < SISR_FILE_HEADER_LEN) return SISR_E_CORRUPT;
+    }
     const unsigned char *z = sisr_rd_bytes(&r, &n, len);
     if (r.err || sisr_rd_left(&r) != 0) return SISR_E_CORRUPT;
     if (plen > BVH_MAX_HEADER || soff > plen || slen > plen - soff) return SISR_E_CORRUPT;
     if (plen > memlimit) return SISR_E_MEMLIMIT;
     unsigned long long fsz = ZSTD_getFrameContentSize(z, n);
     if (fsz != plen) return SISR_E_CORRUPT;
+    if ((ci->flags & SISR_CLIP_F_PREFIX_REF) && !ref_prefix) {
+        /* the caller reads the clip at prefix_ref and calls again with its prefix */
+        ci->prefix_len = plen;
+        return SISR_E_DICTIONARY;
+    }
     ci->prefix = malloc(plen ? plen : 1);
     if (!ci->prefix) return SISR_E_NOMEM;
-    size_t got = ZSTD_decompress(ci->prefix, plen, z, n);
+    size_t got;
+    if (ci->flags & SISR_CLIP_F_PREFIX_REF) {
+        ZSTD_DCtx *dz = ZSTD_createDCtx();
+        got = dz ? ZSTD_decompress_usingDict(dz, ci->prefix, plen, z, n, ref_prefix, ref_len) : 0;
+        ZSTD_freeDCtx(dz);
+        if (!dz) return SISR_E_NOMEM;
+    } else {
+        got = ZSTD_decompress(ci->prefix, plen, z, n);
+    }
     if (ZSTD_isError(got) || got != plen) return SISR_E_CORRUPT;
     ci->prefix_len = plen;
     ci->skeleton_off = soff;

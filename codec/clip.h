@@ -24,12 +24,21 @@ typedef struct {
     /* prefix of the original file (lossless output; holds the skeleton section) */
     char *prefix;
     size_t prefix_len, skeleton_off, skeleton_len;
+    /* archives (SPEC.md 5.1, 14): flag PREFIX_REF, the prefix was compressed with the prefix of
+     * the CLIP at this offset as its zstd dictionary (0: none) */
+    uint64_t prefix_ref;
+    size_t prefix_field;   /* where the prefix fields end in the payload (the writer splices) */
 } clip_info;
 
 void clip_info_free(clip_info *ci);
 /* Payload of a CLIP section; the 8-byte frames field is at offset 0 so it can be patched. */
 int clip_info_write(const clip_info *ci, sisr_buf *out);
 int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit);
+/* The same for a CLIP whose prefix names another clip's (flag PREFIX_REF): without
+ * ref_prefix it returns SISR_E_DICTIONARY with ci->prefix_ref set (everything else read), and
+ * the caller calls again with that clip's decoded prefix. */
+int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
+                       const char *ref_prefix, size_t ref_len);
 
 typedef struct {
     uint64_t first_frame, nframes, offset;

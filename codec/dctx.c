@@ -269,6 +269,34 @@ static int resolve_dict(sisr_dctx *d, const clip_info *ci, const sparse_dict **o
                      b ? (unsigned)b->id : 0u);
 }
 
+/* A CLIP (payload in buf, at offset at) whose prefix is coded against the prefix of the
+ * earlier CLIP at ci->prefix_ref (archives, SPEC.md 14.4): that one is read, then this one
+ * again with its prefix; the stream is left where it was. */
+static int read_with_ref(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t at)
+{
+    uint64_t ref = ci->prefix_ref;
+    off_t here = ftello(in);
+    if (here < 0) return SISR_E_CORRUPT;
+    if (ref >= at) return SISR_E_CORRUPT;
+    sisr_buf rb = {0};
+    clip_info rci;
+    memset(&rci, 0, sizeof rci);
+    sisr_section s;
+    int rc = dctx_section_at(d, in, ref, &s, &rb);
+    if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
+    if (rc == SISR_OK) rc = clip_info_read(&rci, rb.data, rb.len, d->memlimit);
+    if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* a reference never names another */
+    if (rc == SISR_OK) {
+        clip_info_free(ci);
+        rc = clip_info_read_ref(ci, buf->data, buf->len, d->memlimit, rci.prefix, rci.prefix_len);
+        if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT;
+    }
+    clip_info_free(&rci);
+    sisr_buf_free(&rb);
+    if (fseeko(in, here, SEEK_SET) != 0 && rc == SISR_OK) rc = SISR_E_IO;
+    return rc;
+}
+
 int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
                    block_model_opt *mo, int need_dict)
 {
@@ -284,6 +312,8 @@ int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_
     }
     if (s.type != SISR_SEC_CLIP) return SISR_E_CORRUPT;
     rc = clip_info_read(ci, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_E_DICTIONARY && ci->prefix_ref)
+        rc = read_with_ref(d, in, ci, buf, *pos - SISR_SECTION_OVERHEAD - buf->len);
     if (rc) return rc;
     rc = check_clip_memory(d, ci);
     if (rc) return rc;

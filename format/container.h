@@ -42,7 +42,8 @@ enum {
 #define SISR_CLIP_F_LOSSLESS 0x01
 #define SISR_CLIP_F_CRLF 0x02         /* motion lines end in CRLF (lossy output) */
 #define SISR_CLIP_F_FRAMES_EXACT 0x04 /* the frames field is the final count */
-#define SISR_CLIP_F_RESERVED 0xF8
+#define SISR_CLIP_F_PREFIX_REF 0x08   /* archives: the prefix is coded against another clip's */
+#define SISR_CLIP_F_RESERVED 0xF0
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */
 enum {
