@@ -245,8 +245,11 @@ int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out);
 /* Frames [first, first + count) of clip i (count 0 = to the end) as a complete BVH file. */
 int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out);
 /* Frames [first, first + count) of clip i into values (count x channels floats, frame-major,
- * the channels in the file's order): the numbers the BVH text of a full decode holds.  Only
- * the blocks holding those frames are read; each is checked against its index CRC. */
+ * the channels in the file's order): the numbers the BVH text of a full decode holds, each
+ * rounded to float.  For playback: only the blocks holding those frames are read and, in a
+ * lossy clip, their numbers are made without writing their text, so what is checked is the
+ * CRC of each section read (the compressed bytes); sisr_archive_decode (and -t) also checks
+ * the CRCs of the decoded text.  first + count beyond the clip is SISR_E_PARAM. */
 int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
                                float *values);
 /* Bytes read from the file since sisr_archive_open (its own reads included). */

@@ -36,6 +36,12 @@ else
 fi
 run "$SISRZ" -t a.sisr
 check "-t: the archive tests OK" rc_is 0
+single=0
+for f in clips/walk.bvh clips/run.bvh clips/sub/jump.bvh; do
+    single=$((single + $("$SISRZ" -c "$f" | wc -c)))
+done
+check "the archive ($(size_of a.sisr) bytes) is smaller than one file per clip ($single): shared skeleton" \
+    test "$(size_of a.sisr)" -lt "$single"
 run "$UNSISRZ" -C out a.sisr
 check "restore under -C: exit 0" rc_is 0
 ok=1
