@@ -87,13 +87,14 @@ static char *prepare_path(const char *dir, const char *name, const char *archive
     return path;
 }
 
-/* Writes a decoded clip (in memory, or decoded now when data is NULL) to its file. */
+/* Writes a decoded clip (in memory, or decoded now when data is NULL) to its file: its path
+ * under the destination, or `as` (-o FILE with --clip). */
 static void write_clip(const cli_options *opt, const char *archive, sisr_archive *a, sisr_dctx *d,
-                       size_t i, const char *data, size_t len)
+                       size_t i, const char *data, size_t len, const char *as)
 {
     sisr_clip_entry e;
     sisr_archive_entry(a, i, &e);
-    char *path = prepare_path(opt->dir ? opt->dir : ".", e.name, archive);
+    char *path = as ? strdup(as) : prepare_path(opt->dir ? opt->dir : ".", e.name, archive);
     if (!path) return;
     sisrz_out out;
     if (out_check(path, NULL, opt->force) != 0 || out_open_file(&out, path) != 0) {
@@ -201,7 +202,7 @@ static int take_decoded(void *vctx, size_t i, void *res, int stopping)
         c->failed = 1;
     } else if (r->direct) {
         int before = msg_status();
-        write_clip(c->opt, c->archive, c->a, c->d, i, NULL, 0);
+        write_clip(c->opt, c->archive, c->a, c->d, i, NULL, 0, NULL);
         if (msg_status() == EXIT_ERROR && before != EXIT_ERROR) c->failed = 1;
     } else if (r->rc != SISR_OK) {
         msg_lib_error(where, r->rc, r->msg, 0);
@@ -210,7 +211,7 @@ static int take_decoded(void *vctx, size_t i, void *res, int stopping)
         if (c->opt->verbose) fprintf(stderr, "%s: OK\n", where);
     } else {
         int before = msg_status();
-        write_clip(c->opt, c->archive, c->a, c->d, i, r->data ? r->data : "", r->len);
+        write_clip(c->opt, c->archive, c->a, c->d, i, r->data ? r->data : "", r->len, NULL);
         if (msg_status() == EXIT_ERROR && before != EXIT_ERROR) c->failed = 1;
     }
     if (r) free(r->data);
@@ -245,7 +246,7 @@ static void all_clips(const cli_options *opt, sisrz_in *in, sisr_archive *a, sis
                 }
             } else {
                 int before = msg_status();
-                write_clip(opt, in->name, a, d, i, NULL, 0);
+                write_clip(opt, in->name, a, d, i, NULL, 0, NULL);
                 if (msg_status() == EXIT_ERROR && before != EXIT_ERROR) c.failed = 1;
             }
             progress_callback(NULL, i + 1, n);
@@ -276,8 +277,8 @@ static void one_clip(const cli_options *opt, sisrz_in *in, sisr_archive *a, sisr
         return;
     }
     if (!opt->to_stdout && !(opt->output && strcmp(opt->output, "-") == 0)) {
-        if (make_dest(opt) != 0) return;
-        write_clip(opt, in->name, a, d, (size_t)i, NULL, 0);
+        if (!opt->output && make_dest(opt) != 0) return;
+        write_clip(opt, in->name, a, d, (size_t)i, NULL, 0, opt->output);
         return;
     }
     errno = 0;
@@ -323,12 +324,16 @@ int archive_handle(const cli_options *opt, sisrz_in *in)
     else if (opt->to_stdout || (opt->output && strcmp(opt->output, "-") == 0)) {
         if (sisr_archive_clips(a) == 1) {
             errno = 0;
-            rc = sisr_archive_decode(a, 0, stdout);
+            rc = opt->have_frames ? sisr_archive_decode_range(a, 0, opt->frame_first, opt->frame_count, stdout)
+                                  : sisr_archive_decode(a, 0, stdout);
             if (rc != SISR_OK) msg_lib_error(in->name, rc, sisr_dctx_message(d), errno);
         } else {
             msg_error("%s: an archive of %zu clips: name one with --clip to write it to standard "
                       "output, or restore them all without -c", in->name, sisr_archive_clips(a));
         }
+    } else if (opt->output) {
+        msg_error("%s: an archive of %zu clips: -o names one file; use --clip PATH -o FILE, or "
+                  "-C DIR to restore them all", in->name, sisr_archive_clips(a));
     } else {
         all_clips(opt, in, a, d, 0);
     }

@@ -271,6 +271,11 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
                 continue;
             }
             if (s.type == SISR_SEC_END) break;
+            if (s.type == SISR_SEC_CLIP || s.type == SISR_SEC_ARCHIVE_INDEX) {
+                rc = dctx_fail(d, SISR_E_PARAM, "an archive of several clips, read from a pipe: "
+                               "archives need a seekable input (a file)");
+                goto done;
+            }
             rc = SISR_E_CORRUPT;
             goto done;
         }

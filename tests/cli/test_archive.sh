@@ -75,6 +75,15 @@ check "-c on an archive of 3 clips: exit 1, says --clip" sh -c "[ $rc = 1 ] && g
 cat a.sisr | "$UNSISRZ" -c > /dev/null 2> "$T/err"
 rc=$?
 check "an archive from a pipe: exit 1, says seekable" sh -c "[ $rc = 1 ] && grep -q 'seekable' '$T/err'"
+run "$UNSISRZ" --clip clips/run.bvh -o named.bvh a.sisr
+check "--clip -o FILE: that clip in FILE" sh -c "[ $rc = 0 ] && cmp -s named.bvh out/clips/run.bvh"
+run "$UNSISRZ" -o all.bvh a.sisr
+check "-o FILE on an archive of 3 clips: exit 1, says --clip or -C" sh -c "[ $rc = 1 ] && grep -q -- '-C DIR' '$T/err' && test ! -e all.bvh"
+cat a.sisr | "$SISRZ" -l > /dev/null 2> "$T/err"
+rc=$?
+check "-l of an archive from a pipe: exit 1, says seekable" sh -c "[ $rc = 1 ] && grep -q 'seekable' '$T/err'"
+"$SISRZ" -q -r clips -o - > piped.sisr 2> "$T/err"
+check "-o - writes the archive to standard output, the same bytes" cmp -s piped.sisr a.sisr
 run "$UNSISRZ" --clip clips/walk.bvh -C one a.sisr
 check "--clip without -c: that clip only, at its path" sh -c "[ $rc = 0 ] && test -s one/clips/walk.bvh -a ! -e one/clips/run.bvh"
 
