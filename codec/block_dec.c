@@ -96,10 +96,13 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
     int has_model = 0;
     block_models *md = malloc(sizeof *md);
     block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
-    int64_t *q = malloc((N ? N : 1) * sizeof *q);
+    /* the integer mantissas, exponents and token styles exist only in lossless blocks (the
+     * lossy path does not touch them: not allocating them spares a playback decoder the page
+     * faults of 16 bytes per value) */
+    int64_t *q = clip->lossless ? malloc((N ? N : 1) * sizeof *q) : NULL;
     double *v = malloc((n ? n : 1) * sizeof *v);
-    int *x = malloc((N ? N : 1) * sizeof *x);
-    unsigned *style = malloc((N ? N : 1) * sizeof *style);
+    int *x = clip->lossless ? malloc((N ? N : 1) * sizeof *x) : NULL;
+    unsigned *style = clip->lossless ? malloc((N ? N : 1) * sizeof *style) : NULL;
     uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
     uint8_t *lvl = malloc(n ? n : 1);
     double *fv = clip->lossless ? NULL : malloc((N ? N : 1) * sizeof *fv);
@@ -110,9 +113,8 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
         voff = malloc((N + 1) * sizeof *voff);
         soff = malloc((N + 1) * 2 * sizeof *soff);
     }
-    if (!md || !br.a || !br.sigma || !q || !v || !x || !style || !idx || !lvl ||
-        (!clip->lossless && !fv) ||
-        (clip->lossless && (!voff || !soff)))
+    if (!md || !br.a || !br.sigma || !v || !idx || !lvl || (!clip->lossless && !fv) ||
+        (clip->lossless && (!q || !x || !style || !voff || !soff)))
         goto done;
     block_models_init(md);
     rc_dec d;
@@ -129,9 +131,6 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
         const clip_channel *ch = &clip->ch[c];
         int mode = (int)rc_dec_tree(&d, md->mode, PRED_MODE_BITS);
         if (mode >= PRED_MODES) goto done;
-        int64_t *m = q + (size_t)c * n; /* channel-major scratch, transposed at render */
-        int *xc = x + (size_t)c * n;
-        unsigned *sc = style + (size_t)c * n;
         if (!clip->lossless) {
             double *dv = fv + (size_t)c * n;
             if (mode == PRED_CONST) {
@@ -144,6 +143,9 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
             continue;
         }
         if (mode == PRED_CONST || !pred_mode_fits(mode, n)) goto done;
+        int64_t *m = q + (size_t)c * n; /* channel-major scratch, transposed at render */
+        int *xc = x + (size_t)c * n;
+        unsigned *sc = style + (size_t)c * n;
         int xref = 0;
         for (size_t t = 0; t < n && !d.over; t++) {
             size_t i = (size_t)c * n + t;
