@@ -333,6 +333,13 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
         goto fail;
     }
     int to_stdout = strcmp(opt->output, "-") == 0;
+    struct stat os;
+    if (!to_stdout && stat(opt->output, &os) == 0)
+        for (size_t i = 0; i < L.n; i++)
+            if (L.m[i].st.st_dev == os.st_dev && L.m[i].st.st_ino == os.st_ino) {
+                msg_error("%s: the output is one of the inputs (%s)", opt->output, L.m[i].path);
+                goto fail;
+            }
     /* --append: the existing archive is read, then replaced by the longer one */
     if (opt->append && !to_stdout && lstat(opt->output, &ost) == 0) {
         if (in_open(&old, opt->output, &ost, 0) != 0) goto fail;
