@@ -20,6 +20,7 @@ static void *run_one(void *p)
 
 void jobs_run(int n, job_fn fn, void *arg)
 {
+    if (n <= 0) return;
     if (n > JOBS_MAX) n = JOBS_MAX;
     pthread_t tid[JOBS_MAX];
     job jb[JOBS_MAX];
