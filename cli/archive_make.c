@@ -125,6 +125,7 @@ typedef struct {
     unsigned char *img;
     size_t len;
     int rc;
+    int open_failed;   /* err is a whole message (the path and the system's reason) */
     char err[1024];
     char *notes;       /* the library's messages: "L text\n" lines, replayed in order */
     size_t notes_len;
@@ -136,7 +137,8 @@ typedef struct {
     member_list *L;
     sisr_archive_writer *w;
     const char *out_name;
-    uint64_t in_total, in_done, out_before;
+    uint64_t in_total, in_done;
+    int failed;        /* a clip could not be stored: the archive is abandoned */
 } make_ctx;
 
 static void note(void *opaque, int level, const char *text)
@@ -179,6 +181,9 @@ static void *code_clip(void *vctx, size_t i)
     FILE *in = open_member(m, r->err, sizeof r->err);
     if (!in) {
         r->rc = SISR_E_IO;
+        r->open_failed = 1;
+        if (r->notes_fp) fclose(r->notes_fp);
+        r->notes_fp = NULL;
         return r;
     }
     /* A temporary file, not a memory stream: the encoder seeks back to patch the frame count
@@ -250,8 +255,8 @@ static int take_clip(void *vctx, size_t i, void *res, int stopping)
     }
     int stop = 0;
     if (r->rc != SISR_OK) {
-        /* BVH messages carry their own "file:line:col:" */
-        msg_lib_error(r->rc == SISR_E_IO && r->err[0] ? "" : m->path, r->rc, r->err, 0);
+        if (r->open_failed) msg_error("%s", r->err);
+        else msg_lib_error(m->path, r->rc, r->err, 0); /* BVH messages carry file:line:col */
         stop = 1;
     } else if (sisr_archive_writer_add(c->w, r->img, r->len, m->name) != SISR_OK) {
         msg_error("%s: %s", m->path, sisr_archive_writer_message(c->w));
@@ -267,6 +272,7 @@ static int take_clip(void *vctx, size_t i, void *res, int stopping)
         }
     }
     free_coded(r);
+    if (stop) c->failed = 1;
     return stop;
 }
 
@@ -319,6 +325,7 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
     sisr_dctx *dctx = NULL;
     struct stat ost;
 
+    int status_before = msg_status();
     for (int i = 0; i < noperands; i++) {
         if (strcmp(operands[i], "-") == 0) {
             msg_error("an archive stores files: standard input has no name (give files)");
@@ -327,6 +334,9 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
         }
         process_collect(opt, operands[i], collect, &L);
     }
+    /* an operand refused by the walk (a link, an unreadable folder) is an error: no archive
+     * with a clip missing (warnings, such as a folder without -r, are not) */
+    if (msg_status() == EXIT_ERROR && status_before != EXIT_ERROR) L.failed = 1;
     if (L.failed) goto fail;
     if (L.n == 0) {
         msg_error("%s: no BVH files to store", opt->output);
@@ -403,7 +413,6 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
     /* several clips: one clip per thread, each coding its blocks one by one; a single clip
      * gets the threads for its blocks */
     if (L.n > 1) o2.threads = 1;
-    int before = msg_status();
     progress_start(out.name, c.in_total);
     if (par_run(L.n, threads, 2 * (size_t)threads, code_clip, take_clip, &c) != 0) {
         progress_end();
@@ -411,7 +420,7 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
         goto fail;
     }
     progress_end();
-    if (msg_status() == EXIT_ERROR && before != EXIT_ERROR) goto fail;
+    if (c.failed) goto fail;
     if (sisr_archive_writer_finish(c.w) != SISR_OK) {
         msg_error("%s: %s", out.name, sisr_archive_writer_message(c.w));
         goto fail;

@@ -137,6 +137,10 @@ run "$SISRZ" -q -r clips -o bad.sisr
 check "a bad clip: exit 1, file:line:col, no archive" sh -c "[ $rc = 1 ] && grep -q 'bad.bvh:' '$T/err' && test ! -e bad.sisr"
 check "a bad clip: no temporaries" no_temps .
 rm clips/bad.bvh
+ln -s /nonexistent/x.bvh clips/dangling.bvh
+run "$SISRZ" -q -r clips -o link.sisr
+check "a symbolic link refused by the walk: exit 1, no archive" sh -c "[ $rc = 1 ] && test ! -e link.sisr"
+rm clips/dangling.bvh
 cp clips/walk.bvh w.bvh
 run "$SISRZ" -q -f -o w.bvh w.bvh clips/run.bvh
 check "-f -o naming one of the inputs: refused, the input kept" sh -c "[ $rc = 1 ] && cmp -s w.bvh clips/walk.bvh"
