@@ -1,6 +1,7 @@
 # Makefile - sisr: libsisr.a, the sisrz/unsisrz command line, tests and tools (GNU make).
 #
-#   make              libsisr.a sisrz unsisrz   (installs missing Debian packages first, as root)
+#   make              libsisr.a sisrz unsisrz sisr-analyze (installs missing Debian packages
+#                     first, as root)
 #   make test         everything, then tests/run.sh (V=1 shows all test output)
 #   make demo         round trip of corpus/bvh/*.bvh, or DEMO=path.bvh, with an error table
 #   make check-decoder  the decoder alone (library minus *_enc.c) must link
@@ -34,7 +35,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 .DELETE_ON_ERROR:
 .PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan fuzz
 
-all: libsisr.a sisrz unsisrz
+all: libsisr.a sisrz unsisrz sisr-analyze
 
 deps: $(DEPS_STAMP)
 $(DEPS_STAMP): tools/deps.sh
@@ -54,6 +55,23 @@ sisrz: $(CLI_OBJ) libsisr.a
 # One binary: it picks its behaviour from argv[0].
 unsisrz: sisrz
 	ln -sf sisrz $@
+
+# ---------------------------------------------------------------- sisr-analyze
+# analyze/: action analysis with the representation (issue 7), its own binary.  Everything but
+# the main goes into a library the unit tests link too; it uses the CLI's SVG and CSV writers.
+ANALYZE_SRC := $(sort $(wildcard analyze/*.c))
+ANALYZE_MAIN := $(BUILD)/analyze/sisr_analyze.o
+ANALYZE_LIB_OBJ := $(filter-out $(ANALYZE_MAIN),$(ANALYZE_SRC:%.c=$(BUILD)/%.o))
+ANALYZE_LIB = $(BUILD)/libsisranalyze.a
+$(BUILD)/analyze/%.o: INCS += -Icli
+
+$(ANALYZE_LIB): $(ANALYZE_LIB_OBJ)
+	@rm -f $@
+	$(AR) $(ARFLAGS) $@ $^
+
+sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) $(BUILD)/cli/svgplot.o $(BUILD)/cli/csvout.o libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(BUILD)/cli/svgplot.o $(BUILD)/cli/csvout.o \
+	    libsisr.a $(ALL_LIBS)
 
 # ---------------------------------------------------------------- benchmark harness
 # bench/src: the codecs behind one interface (bench.h), the metrics, and sisr-bench (issue 4).
@@ -154,11 +172,11 @@ corpus: $(BUILD)/gen_clips
 # ---------------------------------------------------------------- tests and demo
 
 # What tests/run.sh needs to build tests/unit/test_*.c (also printed by `make -s test-env`).
-TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) -Ibench/src' \
-	SISR_LDLIBS='$(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
+TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) -Ibench/src -Ianalyze' \
+	SISR_LDLIBS='$(ANALYZE_LIB) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
 	SISR_DECODER_ONLY='$(BUILD)/decoder_only'
 
-test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB)
+test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB) $(ANALYZE_LIB)
 	@$(TEST_ENV) V='$(V)' bash tests/run.sh
 
 # Decoded files in real readers: Blender's BVH importer and three.js's BVHLoader (installed if
@@ -166,7 +184,7 @@ test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB)
 test-clients: all
 	@SISR_BUILD='$(BUILD)' V='$(V)' bash tests/clients/run.sh
 
-test-env: $(BENCH_LIB) | $(DEPS_STAMP)
+test-env: $(BENCH_LIB) $(ANALYZE_LIB) | $(DEPS_STAMP)
 	@echo "export $(TEST_ENV)"
 
 demo: all $(BUILD)/bvhcmp
@@ -187,6 +205,8 @@ install: all $(BUILD)/sisr.pc
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR) \
 	    $(DESTDIR)$(PKGCONFIGDIR) $(DESTDIR)$(MANDIR)/man1
 	$(INSTALL) -m 755 sisrz $(DESTDIR)$(BINDIR)/sisrz
+	$(INSTALL) -m 755 sisr-analyze $(DESTDIR)$(BINDIR)/sisr-analyze
+	$(INSTALL) -m 644 analyze/sisr-analyze.1 $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1
 	ln -sf sisrz $(DESTDIR)$(BINDIR)/unsisrz
 	$(INSTALL) -m 644 libsisr.a $(DESTDIR)$(LIBDIR)/libsisr.a
 	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
@@ -198,13 +218,14 @@ install: all $(BUILD)/sisr.pc
 	else echo "install: cli/sisrz.1 not found, no man page installed"; fi
 
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz \
+	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz $(DESTDIR)$(BINDIR)/sisr-analyze \
+	    $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1 \
 	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(INCLUDEDIR)/sisr.h \
 	    $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc \
 	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
 
 clean:
-	rm -rf $(BUILD) libsisr.a sisrz unsisrz sisr-bench
+	rm -rf $(BUILD) libsisr.a sisrz unsisrz sisr-bench sisr-analyze
 
--include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(BUILD)/tests/decoder_only.d \
+-include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(ANALYZE_SRC:%.c=$(BUILD)/%.d) $(BUILD)/tests/decoder_only.d \
 	$(BUILD)/bvhcmp.d $(BUILD)/gen_clips.d

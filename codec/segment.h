@@ -64,6 +64,8 @@ typedef struct {
     double min_prominence; /* extremum prominence / peak value (default 0.1) */
     double target_len;     /* L, samples per action instance after resampling (default 100,
                               the paper's; sisr will likely use about 32) */
+    int keep_env;          /* 1: keep the filtered envelopes in the result (seg_result.env,
+                              .active) for plotting; 0 (default): the codec needs no copy */
 } seg_params;
 
 /* The documented defaults above. */
@@ -94,6 +96,9 @@ typedef struct {
     int nextrema;          /* extrema of the active series */
     seg_cluster *clusters; /* the clusters of at least two joints, by time */
     int nclusters;
+    double *env;           /* with keep_env: nseries * n filtered envelopes, env[s * n + t]
+                              (step 3), else NULL */
+    unsigned char *active; /* with keep_env: nseries flags, 1 for an active series (step 4) */
 } seg_result;
 
 void seg_result_free(seg_result *r); /* frees the members; accepts a zeroed struct */

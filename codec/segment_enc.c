@@ -45,6 +45,7 @@ void seg_params_default(seg_params *p)
     p->active_frac = 0.05;
     p->min_prominence = 0.1;
     p->target_len = 100.0;
+    p->keep_env = 0;
 }
 
 void seg_result_free(seg_result *r)
@@ -53,6 +54,8 @@ void seg_result_free(seg_result *r)
     free(r->cuts);
     free(r->segs);
     free(r->clusters);
+    free(r->env);
+    free(r->active);
     memset(r, 0, sizeof *r);
 }
 
@@ -630,9 +633,14 @@ int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double f
     ex = malloc((ns * (n / 2 + 1)) * sizeof *ex);
     if (!ex) goto done;
     int nex = 0;
+    if (p->keep_env) {
+        r->active = calloc(ns, 1);
+        if (!r->active) goto done;
+    }
     for (size_t s = 0; s < ns; s++) {
         if (!(maxmean > 0.0) || mean[s] < p->active_frac * maxmean) continue;
         r->nactive++;
+        if (r->active) r->active[s] = 1;
         nex += (int)find_maxima(env + s * n, n, p->min_prominence, (int)s, ex + nex);
     }
     r->nextrema = nex;
@@ -690,6 +698,10 @@ int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double f
     r->ncuts = nacc;
     qsort(r->cuts, (size_t)nacc, sizeof *r->cuts, int_cmp);
     rc = finish_result(r, n, p->target_len);
+    if (rc == SISR_OK && p->keep_env) {
+        r->env = env; /* handed over */
+        env = NULL;
+    }
 
 done:
     free(work);
