@@ -83,6 +83,20 @@ static void unwrap_channel(const double *frames, size_t n, int nc, int ch, doubl
     }
 }
 
+/* The RMS over the M samples of the segment of basis b placed at t (the part of it inside
+ * the segment): the activation's magnitude is its weight times this.  A weight alone is
+ * not comparable: OMP may place a basis mostly outside the segment (t < 0 or t + len > M)
+ * and fit a trend with its visible tail, at a weight many times the signal's amplitude. */
+static double visible_rms(const sparse_dict *d, int b, int t, int M)
+{
+    double e = 0.0;
+    for (int i = t < 0 ? 0 : t; i < M && i - t < d->len; i++) {
+        double v = d->b[(size_t)b * (size_t)d->len + (size_t)(i - t)];
+        e += v * v;
+    }
+    return sqrt(e / (double)M);
+}
+
 /* Decomposes joint j of one segment: sg->S holds the normalised signals. */
 static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *dc, int j,
                      an_segment *sg, double *resid)
@@ -118,7 +132,9 @@ static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *
         double *w = sg->w + (size_t)(jt->first_rot + k) * (size_t)nb;
         for (size_t a = 0; a < na[k]; a++) {
             if (p->atoms > 1 && atoms[k][a].t != best_t) continue; /* the strongest only */
-            for (int q = 0; q < atoms[k][a].nb; q++) w[dc->fpc > 1 ? atoms[k][a].basis[q] : 0] += atoms[k][a].w[q];
+            for (int q = 0; q < atoms[k][a].nb; q++)
+                w[dc->fpc > 1 ? atoms[k][a].basis[q] : 0] +=
+                    atoms[k][a].w[q] * visible_rms(d, atoms[k][a].basis[q], atoms[k][a].t, M);
         }
         free(atoms[k]);
     }

@@ -4,9 +4,14 @@
  * activation per joint (Eq. 9: coherent non-negative batch OMP, the joint's rotation
  * channels sharing the activation time, each channel with up to K bases of the shared
  * dictionary and non-negative weights).  The segment's feature is the magnitude of each
- * channel's activation, the sum of its (non-negative) weights: "only the magnitude of the
- * activations as the weights" (section 5.4).  per_basis keeps the weight of every basis
- * apart instead (channels x bases values), which measured worse (README).  The activation
+ * channel's activation ("only the magnitude of the activations as the weights", section
+ * 5.4): the RMS over the segment of what the activation adds to the channel, i.e. each
+ * weight times the RMS of the part of its basis that lies inside the segment, summed over
+ * the activation's bases (degrees).  The bare weight would not do: OMP may place a basis
+ * mostly outside the segment and fit a trend with its tail, at a weight far above the
+ * signal's amplitude, and a small change of the input then moves the feature a lot.
+ * per_basis keeps every basis apart instead (channels x bases values), which measured worse
+ * (README).  The activation
  * time is what the coordination measure of section 5.5 compares across joints.
  *
  * The input of a segment, which PCA and sparse PCA get too: each rotation channel of the
@@ -49,8 +54,8 @@ typedef struct {
     double *time;      /* njoints: the strongest activation's time in frames from the
                           clip's start (the first sample of its basis), NaN if none */
     double *w;         /* nrot * fpc, the feature: w[r] the magnitude of channel r's
-                          activation (fpc 1), or w[r * nbases + b] the weight of basis b in
-                          it (per_basis); 0 where there is none */
+                          activation (fpc 1), or w[r * nbases + b] that of basis b in it
+                          (per_basis); 0 where there is none */
     double *S;         /* nrot * M: the normalised signals (the PCA input) */
     double res2;       /* squared residual over the active joints' channels */
     double sig2;       /* squared signal over the same */
