@@ -12,7 +12,9 @@
  *             drawn at random; leave-one-out queries, hits in the top 12.
  *   kNN       k = 3 over the labelled items (labels.h) of classes with at least 2 items; in
  *             each of --splits random splits half of each class's items (rounded up) train
- *             and the rest are tested; accuracy per split, confusion summed over splits.
+ *             and the rest are tested (the paper's protocol: segments of one clip fall on
+ *             both sides); with --by-clip half of each class's clips train instead;
+ *             accuracy per split, confusion summed over splits.
  */
 #include <errno.h>
 #include <getopt.h>
@@ -53,6 +55,8 @@ static void help(void)
           "      --card F           non-zero fraction of a sparse PCA loading (default 0.1)\n"
           "      --splits N         random Bullseye draws and kNN splits (default 10)\n"
           "      --seed N           seed of the random choices (default 1)\n"
+          "      --by-clip          kNN splits deal out whole clips: no test segment has a\n"
+          "                         segment of its own clip among the training ones\n"
           "      --svg DIR          write the confusion matrices as DIR/confusion-GROUP-REP.svg\n"
           AN_COMMON_HELP
           "  -h, --help             display this help and exit\n", stdout);
@@ -68,6 +72,7 @@ typedef struct {
     long splits;
     unsigned long long seed;
     const char *svg_dir;
+    int by_clip;       /* 1: kNN splits deal out whole clips, not segments */
 } eval_opts;
 
 /* A representation of the group's items: N x D. */
@@ -157,16 +162,22 @@ done:
 /* kNN for every representation; prints accuracies and confusion matrices. */
 static int run_knn(const eval_opts *o, int group, const item *items, int N, rep *reps)
 {
+    /* the units a split deals out: segments, or with --by-clip whole clips (counted once) */
     int count[AN_NCLASSES] = {0}, map[AN_NCLASSES], nc = 0;
-    for (int i = 0; i < N; i++)
-        if (items[i].cls >= 0) count[items[i].cls]++;
+    for (int i = 0; i < N; i++) {
+        if (items[i].cls < 0) continue;
+        int first_of_clip = 1;
+        for (int k = 0; o->by_clip && k < i; k++) first_of_clip &= items[k].clip != items[i].clip;
+        count[items[i].cls] += first_of_clip;
+    }
     const char *names[AN_NCLASSES];
     for (int c = 0; c < AN_NCLASSES; c++) {
         map[c] = count[c] >= 2 ? nc : -1;
         if (count[c] >= 2) names[nc++] = an_class_names[c];
     }
+    const char *unit = o->by_clip ? "clips" : "segments";
     if (nc < 2) {
-        printf("kNN: needs 2 classes with at least 2 labelled segments, this group has %d\n", nc);
+        printf("kNN: needs 2 classes with at least 2 labelled %s, this group has %d\n", unit, nc);
         return 0;
     }
     int *label = malloc((size_t)N * sizeof *label), *train = malloc((size_t)N * sizeof *train);
@@ -184,14 +195,23 @@ static int run_knn(const eval_opts *o, int group, const item *items, int N, rep 
     for (long sp = 0; sp < o->splits; sp++) {
         int ntrain = 0, ntest = 0;
         for (int c = 0; c < nc; c++) {
+            /* cls_items: the class's units (item indices; with --by-clip the first item of
+             * each of its clips) */
             int m = 0;
-            for (int i = 0; i < N; i++)
-                if (label[i] == c) cls_items[m++] = i;
+            for (int i = 0; i < N; i++) {
+                if (label[i] != c) continue;
+                int first_of_clip = 1;
+                for (int k = 0; o->by_clip && k < m; k++) first_of_clip &= items[cls_items[k]].clip != items[i].clip;
+                if (first_of_clip) cls_items[m++] = i;
+            }
             an_shuffle(&rng, cls_items, m);
             int half = (m + 1) / 2;
-            for (int k = 0; k < m; k++) {
-                if (k < half) train[ntrain++] = cls_items[k];
-                else test[ntest++] = cls_items[k];
+            for (int i = 0; i < N; i++) {
+                if (label[i] != c) continue;
+                int k = 0;
+                while (k < m && (o->by_clip ? items[cls_items[k]].clip != items[i].clip : cls_items[k] != i)) k++;
+                if (k < half) train[ntrain++] = i;
+                else test[ntest++] = i;
             }
         }
         for (int r = 0; r < NREP; r++) {
@@ -207,8 +227,8 @@ static int run_knn(const eval_opts *o, int group, const item *items, int N, rep 
             acc[r * o->splits + sp] = ntest ? (double)right / ntest : 0.0;
         }
     }
-    printf("kNN (k = %d; %d classes with >= 2 segments; %ld random splits, half of each class trains):\n", KNN_K,
-           nc, o->splits);
+    printf("kNN (k = %d; %d classes with >= 2 %s; %ld random splits, half of each class's %s train):\n", KNN_K,
+           nc, unit, o->splits, unit);
     double mean_acc[NREP];
     for (int r = 0; r < NREP; r++) {
         double s = 0, lo = 1, hi = 0;
@@ -326,15 +346,16 @@ done:
 
 int cmd_eval(int argc, char **argv)
 {
-    enum { O_COMP = 2001, O_CARD, O_SPLITS, O_SEED, O_SVG };
+    enum { O_COMP = 2001, O_CARD, O_SPLITS, O_SEED, O_SVG, O_BYCLIP };
     static const struct option lo[] = {{"manifest", 1, 0, 'm'}, {"components", 1, 0, O_COMP},
                                        {"card", 1, 0, O_CARD},  {"splits", 1, 0, O_SPLITS},
                                        {"seed", 1, 0, O_SEED},  {"svg", 1, 0, O_SVG},
+                                       {"by-clip", 0, 0, O_BYCLIP},
                                        {"help", 0, 0, 'h'},     AN_COMMON_LONGOPTS,
                                        {0, 0, 0, 0}};
     an_common cm;
     an_common_init(&cm);
-    eval_opts o = {16, 0.1, 10, 1, NULL};
+    eval_opts o = {16, 0.1, 10, 1, NULL, 0};
     const char *manifest = NULL;
     long v;
     int opt;
@@ -363,6 +384,7 @@ int cmd_eval(int argc, char **argv)
             o.seed = (unsigned long long)v;
             break;
         case O_SVG: o.svg_dir = optarg; break;
+        case O_BYCLIP: o.by_clip = 1; break;
         case 'h': help(); return 0;
         default: return an_usage_error("eval", "bad option");
         }

@@ -114,6 +114,9 @@ if [ -n "${SISR_CORPUS_DIR:-}" ] && [ -f "$MANIFEST" ]; then
     cp "$T/out" "$T/eval1"
     run "$ANALYZE" eval --manifest "$MANIFEST" "$SISR_CORPUS_DIR"
     check "eval: the same seed gives the same report" cmp -s "$T/out" "$T/eval1"
+    run "$ANALYZE" eval --by-clip --splits 3 --seed 7 --manifest "$MANIFEST" "$SISR_CORPUS_DIR"
+    check "eval --by-clip: kNN splits deal out whole clips" \
+        sh -c "[ $rc = 0 ] && grep -q \"half of each class's clips train\" '$T/out' && grep -q '3 random draws' '$T/out'"
 else
     skip "eval on the corpus" "SISR_CORPUS_DIR or ../shared/corpus/MANIFEST.tsv missing"
 fi
