@@ -2,7 +2,7 @@
  * cmd_segments.c - sisr-analyze segments: the action segments of a clip found by the
  * jerk-envelope segmentation (codec/segment.h, paper section 4), as a table, and with --svg
  * a plot like the paper's Fig. 2: every active joint's jerk envelope (each scaled to its own
- * peak) with the cuts.
+ * peak away from the clip's ends; the plot is cut at 1.2) with the cuts.
  */
 #include <getopt.h>
 #include <stdlib.h>
@@ -41,12 +41,17 @@ static int write_svg(const char *path, const an_clip *c, const seg_result *r)
     for (int s = 0; s < r->nseries && rc == 0; s++) {
         if (!r->active[s]) continue;
         const double *e = r->env + (size_t)s * c->n;
+        /* scaled to the peak away from the clip's ends (where no cut can be, and where the
+         * T-pose first frame of many files makes a jerk far above the motion's) */
         double peak = 0;
-        for (size_t t = 0; t < c->n; t++)
+        size_t edge = (size_t)(0.25 / c->h.frame_time);
+        if (2 * edge >= c->n) edge = 0;
+        for (size_t t = edge; t < c->n - edge; t++)
             if (e[t] > peak) peak = e[t];
         for (size_t i = 0; i < m; i++) y[i] = peak > 0 ? e[i * step] / peak : 0;
         rc = svgplot_series(p, NULL, x, y, m, SVGPLOT_LINE);
     }
+    if (rc == 0) rc = svgplot_range(p, 0.0, (double)(c->n - 1) * c->h.frame_time, 0.0, 1.2);
     for (int k = 0; k < r->ncuts && rc == 0; k++)
         rc = svgplot_vline(p, r->cuts[k] * c->h.frame_time, k == 0 ? "cut" : NULL);
     an_out o;

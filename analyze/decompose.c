@@ -97,6 +97,18 @@ static double visible_rms(const sparse_dict *d, int b, int t, int M)
     return sqrt(e / (double)M);
 }
 
+/* Where basis b's energy is: sum_i i b_i^2 / sum_i b_i^2, in samples from its start. */
+static double basis_centroid(const sparse_dict *d, int b)
+{
+    double m = 0.0, e = 0.0;
+    for (int i = 0; i < d->len; i++) {
+        double v = d->b[(size_t)b * (size_t)d->len + (size_t)i];
+        m += (double)i * v * v;
+        e += v * v;
+    }
+    return e > 0.0 ? m / e : 0.0;
+}
+
 /* Decomposes joint j of one segment: sg->S holds the normalised signals. */
 static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *dc, int j,
                      an_segment *sg, double *resid)
@@ -125,9 +137,20 @@ static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *
                 have = 1;
             }
         }
+    /* the activation's time: where its bases put their energy (the weighted centroid of
+     * b^2 over the channels' bases at best_t), not where they start: bases differ in where
+     * their movement is, and a joint may pick another basis from one segment to the next */
+    double tc = 0.0, wsum = 0.0;
+    for (int k = 0; k < jt->nch; k++)
+        for (size_t a = 0; a < na[k]; a++)
+            if (atoms[k][a].t == best_t)
+                for (int q = 0; q < atoms[k][a].nb; q++) {
+                    tc += atoms[k][a].w[q] * ((double)best_t + basis_centroid(d, atoms[k][a].basis[q]));
+                    wsum += atoms[k][a].w[q];
+                }
     int len = sg->end - sg->start;
-    sg->time[j] = have ? (double)sg->start + (double)best_t * (M > 1 ? (double)(len - 1) / (double)(M - 1) : 0.0)
-                       : NAN;
+    sg->time[j] = have && wsum > 0.0 ? (double)sg->start + tc / wsum * (M > 1 ? (double)(len - 1) / (double)(M - 1) : 0.0)
+                                     : NAN;
     for (int k = 0; k < jt->nch; k++) {
         double *w = sg->w + (size_t)(jt->first_rot + k) * (size_t)nb;
         for (size_t a = 0; a < na[k]; a++) {

@@ -52,7 +52,7 @@ typedef struct {
 typedef struct {
     int start, end;    /* frames [start, end) */
     double *time;      /* njoints: the strongest activation's time in frames from the
-                          clip's start (the first sample of its basis), NaN if none */
+                          clip's start (the energy centroid of its bases), NaN if none */
     double *w;         /* nrot * fpc, the feature: w[r] the magnitude of channel r's
                           activation (fpc 1), or w[r * nbases + b] that of basis b in it
                           (per_basis); 0 where there is none */
