@@ -3,7 +3,7 @@
  *
  * Clips are grouped by skeleton (features of different skeletons are not comparable).  In
  * each group every whole action segment of every clip is an item, described three ways:
- *   sisr        its activation weights (decompose.h),
+ *   sisr        its activation magnitudes (decompose.h),
  *   sparse PCA  its scores on q sparse components of the length-normalised segments,
  *   PCA         its scores on q principal components of the same,
  * the components fitted on all items of the group (pca.h).  Then, for each representation
@@ -42,7 +42,7 @@ static void help(void)
 {
     fputs("Usage: sisr-analyze eval --manifest MANIFEST.tsv [OPTION]... SOURCE...\n"
           "The paper's retrieval and classification experiments (section 5.4) on the clips of\n"
-          "the SOURCEs, for sisr's activation weights, sparse PCA and PCA of the\n"
+          "the SOURCEs, for sisr's activation magnitudes, sparse PCA and PCA of the\n"
           "length-normalised segments, with the same distance and classifier for all:\n"
           "  Bullseye: 6 random segments of every clip with at least 6, each in turn the query\n"
           "            (leave-one-out), hits = segments of its clip among the 12 nearest;\n"

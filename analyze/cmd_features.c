@@ -1,6 +1,6 @@
 /*
  * cmd_features.c - sisr-analyze features: every segment of every clip decomposed with one
- * activation per joint (decompose.h), its activation weights written as one CSV row.
+ * activation per joint (decompose.h), its activation magnitudes written as one CSV row.
  */
 #include <getopt.h>
 #include <stdlib.h>

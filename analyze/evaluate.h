@@ -1,6 +1,6 @@
 /*
  * evaluate.h - the two experiments of paper section 5.4 on any representation (N items, one
- * D-vector each, Euclidean distance), so that sisr's activation weights, PCA and sparse PCA
+ * D-vector each, Euclidean distance), so that sisr's activation magnitudes, PCA and sparse PCA
  * are measured by exactly the same code.
  *
  * Bullseye (Ling and Jacobs, the paper's ref. [17]): the items come in groups of G (G
