@@ -7,7 +7,8 @@
 . "$(dirname "$0")/lib/common.sh"
 : "${ANALYZE:=$TOP/sisr-analyze}"
 C=$TOP/corpus/bvh
-MANIFEST=$TOP/../shared/corpus/MANIFEST.tsv
+# the corpus the run unpacked (make asan/ubsan run a copy of the tree elsewhere and say where)
+MANIFEST=${SISR_SHARED_CORPUS:-$TOP/../shared/corpus}/MANIFEST.tsv
 
 # ---------------------------------------------------------------- segments
 run "$ANALYZE" segments "$C/walk.bvh" --svg "$T/walk.svg"
