@@ -58,7 +58,7 @@ unsisrz: sisrz
 
 # ---------------------------------------------------------------- sisr-analyze
 # analyze/: action analysis with the representation (issue 7), its own binary.  Everything but
-# the main goes into a library the unit tests link too; it uses the CLI's SVG and CSV writers.
+# the main goes into a library the unit tests link too.
 ANALYZE_SRC := $(sort $(wildcard analyze/*.c))
 ANALYZE_MAIN := $(BUILD)/analyze/sisr_analyze.o
 ANALYZE_LIB_OBJ := $(filter-out $(ANALYZE_MAIN),$(ANALYZE_SRC:%.c=$(BUILD)/%.o))
@@ -69,9 +69,10 @@ $(ANALYZE_LIB): $(ANALYZE_LIB_OBJ)
 	@rm -f $@
 	$(AR) $(ARFLAGS) $@ $^
 
-sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) $(BUILD)/cli/svgplot.o $(BUILD)/cli/csvout.o libsisr.a
-	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(BUILD)/cli/svgplot.o $(BUILD)/cli/csvout.o \
-	    libsisr.a $(ALL_LIBS)
+# (with the CLI's SVG and CSV writers and its safe output files: fileio, msg, progress)
+ANALYZE_CLI_OBJ = $(addprefix $(BUILD)/cli/,svgplot.o csvout.o fileio.o msg.o progress.o)
+sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a $(ALL_LIBS)
 
 # ---------------------------------------------------------------- benchmark harness
 # bench/src: the codecs behind one interface (bench.h), the metrics, and sisr-bench (issue 4).

@@ -13,6 +13,7 @@
 #include "clips.h"
 #include "decompose.h"
 #include "dict.h"
+#include "fileio.h"
 
 int cmd_segments(int argc, char **argv);
 int cmd_features(int argc, char **argv);
@@ -62,14 +63,16 @@ int an_decompose_clip(const an_common *cm, const an_clip *c, an_decomp *dc);
 int an_parse_int(const char *s, long lo, long hi, long *out);
 int an_parse_double(const char *s, double lo, double hi, double *out);
 
-/* Writes to a temporary file beside `path` and renames it over path when complete, so that a
- * failed run leaves nothing behind (path "-" or NULL: stdout). */
+/* An output file, through sisrz's safe file handling (cli/fileio.h): the data goes to a
+ * temporary beside `path`, is flushed and fsync'ed, and is renamed over path only when
+ * complete; on an error or a signal the temporary is removed, so a failed run leaves nothing
+ * behind.  path "-" or NULL: stdout. */
 typedef struct {
+    sisrz_out out;
     FILE *f;
-    char *path, *tmp;
 } an_out;
 int an_out_open(an_out *o, const char *path);
-/* Closes (and renames); on a write error removes the temp file; 0 or -1 (message printed). */
+/* Closes and installs the file (replacing an older one); 0 or -1 (message printed). */
 int an_out_close(an_out *o);
 void an_out_abandon(an_out *o);
 

@@ -1,14 +1,11 @@
 /*
  * cmd_common.c - what the subcommands share (cmd.h).
  */
-#define _POSIX_C_SOURCE 200809L /* mkstemp, fdopen */
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "cmd.h"
 #include "sisr.h"
@@ -175,66 +172,23 @@ int an_decompose_clip(const an_common *cm, const an_clip *c, an_decomp *dc)
 int an_out_open(an_out *o, const char *path)
 {
     memset(o, 0, sizeof *o);
-    if (!path || strcmp(path, "-") == 0) {
-        o->f = stdout;
-        return 0;
-    }
-    size_t n = strlen(path) + 16;
-    o->path = malloc(n);
-    o->tmp = malloc(n);
-    if (!o->path || !o->tmp) {
-        an_error("out of memory");
-        an_out_abandon(o);
+    if (!path || strcmp(path, "-") == 0)
+        out_open_stdout(&o->out);
+    else if (out_open_file(&o->out, path) != 0)
         return -1;
-    }
-    snprintf(o->path, n, "%s", path);
-    snprintf(o->tmp, n, "%s.XXXXXX", path);
-    int fd = mkstemp(o->tmp);
-    if (fd < 0 || !(o->f = fdopen(fd, "w"))) {
-        an_error("%s: %s", path, strerror(errno));
-        if (fd >= 0) {
-            close(fd);
-            unlink(o->tmp);
-        }
-        free(o->tmp);
-        o->tmp = NULL;
-        an_out_abandon(o);
-        return -1;
-    }
-    mode_t mask = umask(0); /* mkstemp makes 0600: give the file the usual mode */
-    umask(mask);
-    (void)fchmod(fd, 0666 & ~mask);
+    o->f = o->out.fp;
     return 0;
 }
 
 int an_out_close(an_out *o)
 {
-    if (o->f == stdout) {
-        if (fflush(stdout) != 0 || ferror(stdout)) {
-            an_error("standard output: write error");
-            return -1;
-        }
-        return 0;
-    }
-    int bad = ferror(o->f) != 0;
-    bad |= fclose(o->f) != 0;
     o->f = NULL;
-    if (bad || rename(o->tmp, o->path) != 0) {
-        an_error("%s: %s", o->path, bad ? "write error" : strerror(errno));
-        an_out_abandon(o);
-        return -1;
-    }
-    free(o->tmp);
-    free(o->path);
-    o->tmp = o->path = NULL;
-    return 0;
+    if (out_close(&o->out, NULL, 0) != 0) return -1;
+    return out_commit(&o->out, 1);
 }
 
 void an_out_abandon(an_out *o)
 {
-    if (o->f && o->f != stdout) fclose(o->f);
-    if (o->tmp) unlink(o->tmp);
-    free(o->tmp);
-    free(o->path);
-    memset(o, 0, sizeof *o);
+    o->f = NULL;
+    out_abort(&o->out);
 }

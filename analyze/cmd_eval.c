@@ -162,31 +162,37 @@ done:
 /* kNN for every representation; prints accuracies and confusion matrices. */
 static int run_knn(const eval_opts *o, int group, const item *items, int N, rep *reps)
 {
-    /* the units a split deals out: segments, or with --by-clip whole clips (counted once) */
+    /* the units a split deals out: segments, or with --by-clip whole clips.  unit[i] is the
+     * first item of item i's unit (a clip's items are consecutive, eval_group adds them so) */
+    int *unit = malloc(((size_t)N + 1) * sizeof *unit);
+    if (!unit) {
+        an_error("out of memory");
+        return -1;
+    }
     int count[AN_NCLASSES] = {0}, map[AN_NCLASSES], nc = 0;
     for (int i = 0; i < N; i++) {
-        if (items[i].cls < 0) continue;
-        int first_of_clip = 1;
-        for (int k = 0; o->by_clip && k < i; k++) first_of_clip &= items[k].clip != items[i].clip;
-        count[items[i].cls] += first_of_clip;
+        unit[i] = o->by_clip && i > 0 && items[i - 1].clip == items[i].clip ? unit[i - 1] : i;
+        if (items[i].cls >= 0 && unit[i] == i) count[items[i].cls]++;
     }
     const char *names[AN_NCLASSES];
     for (int c = 0; c < AN_NCLASSES; c++) {
         map[c] = count[c] >= 2 ? nc : -1;
         if (count[c] >= 2) names[nc++] = an_class_names[c];
     }
-    const char *unit = o->by_clip ? "clips" : "segments";
+    const char *unit_name = o->by_clip ? "clips" : "segments";
     if (nc < 2) {
-        printf("kNN: needs 2 classes with at least 2 labelled %s, this group has %d\n", unit, nc);
+        printf("kNN: needs 2 classes with at least 2 labelled %s, this group has %d\n", unit_name, nc);
+        free(unit);
         return 0;
     }
     int *label = malloc((size_t)N * sizeof *label), *train = malloc((size_t)N * sizeof *train);
     int *test = malloc((size_t)N * sizeof *test), *pred = malloc((size_t)N * sizeof *pred);
     int *cls_items = malloc((size_t)N * sizeof *cls_items);
+    unsigned char *is_train = malloc((size_t)N + 1);
     long *conf = calloc((size_t)NREP * nc * nc, sizeof *conf);
     double *acc = calloc((size_t)NREP * (size_t)o->splits, sizeof *acc);
     int ret = -1;
-    if (!label || !train || !test || !pred || !cls_items || !conf || !acc) {
+    if (!label || !train || !test || !pred || !cls_items || !is_train || !conf || !acc) {
         an_error("out of memory");
         goto done;
     }
@@ -195,22 +201,15 @@ static int run_knn(const eval_opts *o, int group, const item *items, int N, rep 
     for (long sp = 0; sp < o->splits; sp++) {
         int ntrain = 0, ntest = 0;
         for (int c = 0; c < nc; c++) {
-            /* cls_items: the class's units (item indices; with --by-clip the first item of
-             * each of its clips) */
+            /* cls_items: the class's units; the first half of them, shuffled, trains */
             int m = 0;
-            for (int i = 0; i < N; i++) {
-                if (label[i] != c) continue;
-                int first_of_clip = 1;
-                for (int k = 0; o->by_clip && k < m; k++) first_of_clip &= items[cls_items[k]].clip != items[i].clip;
-                if (first_of_clip) cls_items[m++] = i;
-            }
+            for (int i = 0; i < N; i++)
+                if (label[i] == c && unit[i] == i) cls_items[m++] = i;
             an_shuffle(&rng, cls_items, m);
-            int half = (m + 1) / 2;
+            for (int k = 0; k < m; k++) is_train[cls_items[k]] = k < (m + 1) / 2;
             for (int i = 0; i < N; i++) {
                 if (label[i] != c) continue;
-                int k = 0;
-                while (k < m && (o->by_clip ? items[cls_items[k]].clip != items[i].clip : cls_items[k] != i)) k++;
-                if (k < half) train[ntrain++] = i;
+                if (is_train[unit[i]]) train[ntrain++] = i;
                 else test[ntest++] = i;
             }
         }
@@ -228,7 +227,7 @@ static int run_knn(const eval_opts *o, int group, const item *items, int N, rep 
         }
     }
     printf("kNN (k = %d; %d classes with >= 2 %s; %ld random splits, half of each class's %s train):\n", KNN_K,
-           nc, unit, o->splits, unit);
+           nc, unit_name, o->splits, unit_name);
     double mean_acc[NREP];
     for (int r = 0; r < NREP; r++) {
         double s = 0, lo = 1, hi = 0;
@@ -260,6 +259,8 @@ done:
     free(test);
     free(pred);
     free(cls_items);
+    free(is_train);
+    free(unit);
     free(conf);
     free(acc);
     return ret;

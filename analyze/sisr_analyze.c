@@ -8,6 +8,8 @@
 
 #include "blas_enc.h"
 #include "cmd.h"
+#include "fileio.h"
+#include "msg.h"
 #include "sisr.h"
 
 static void usage(FILE *out)
@@ -30,6 +32,8 @@ int main(int argc, char **argv)
 {
     /* one BLAS thread: the same input gives the same numbers on any machine load */
     sisr_blas_single_thread();
+    msg_set_progname("sisr-analyze");
+    fileio_init(); /* output temporaries are removed on SIGINT, SIGTERM, SIGHUP */
     if (argc < 2) {
         usage(stderr);
         return 1;

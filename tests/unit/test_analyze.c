@@ -148,7 +148,7 @@ static void test_speed(const sparse_dict *d)
         an_clip_feature(&a, fa);
         an_clip_feature(&b, fb);
         an_clip_feature(&o, fo);
-        double dab = sqrt(an_dist2(fa, fb, D)), dao = sqrt(an_dist2(fa, fo, D)), na = sqrt(an_dist2(fa, fa, 0));
+        double dab = sqrt(an_dist2(fa, fb, D)), dao = sqrt(an_dist2(fa, fo, D)), na = 0;
         for (int k = 0; k < D; k++) na += fa[k] * fa[k];
         na = sqrt(na);
         CHECKF(dab < 0.1 * na, "features of a clip at two speeds are close (distance %.3g, norm %.3g)", dab, na);
