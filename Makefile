@@ -22,8 +22,9 @@ CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/%.o)
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 # pkg-config is asked once, on first use (in a recipe, i.e. after tools/deps.sh has run).
-PKG_CFLAGS = $(eval PKG_CFLAGS := $$(shell $(PKG_CONFIG) --cflags $(PKGS)))$(PKG_CFLAGS)
+PKG_CFLAGS = $(eval PKG_CFLAGS := $$(shell $(PKG_CONFIG) --cflags $(PKGS) $(LA_PKGS)))$(PKG_CFLAGS)
 PKG_LIBS = $(eval PKG_LIBS := $$(shell $(PKG_CONFIG) --libs $(PKGS)))$(PKG_LIBS)
+LA_LIBS = $(eval LA_LIBS := $$(shell $(PKG_CONFIG) --libs $(LA_PKGS)))$(LA_LIBS)
 
 BASE_CFLAGS = $(CSTD) $(OPT) $(WARN) $(WERROR_FLAG) $(FP)
 ALL_CFLAGS = $(BASE_CFLAGS) $(INCS) $(PKG_CFLAGS) $(CPPFLAGS) $(CFLAGS)
@@ -72,7 +73,7 @@ $(ANALYZE_LIB): $(ANALYZE_LIB_OBJ)
 # (with the CLI's SVG and CSV writers and its safe output files: fileio, msg, progress)
 ANALYZE_CLI_OBJ = $(addprefix $(BUILD)/cli/,svgplot.o csvout.o fileio.o msg.o progress.o)
 sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a
-	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a $(ALL_LIBS)
+	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a $(ALL_LIBS) $(LA_LIBS)
 
 # ---------------------------------------------------------------- benchmark harness
 # bench/src: the codecs behind one interface (bench.h), the metrics, and sisr-bench (issue 4).
@@ -82,7 +83,7 @@ BENCH_MAIN := $(BUILD)/bench/src/sisr_bench.o
 # (with the CLI's SVG writer, which the report's plots use)
 BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o)) $(BUILD)/cli/svgplot.o
 BENCH_LIB = $(BUILD)/libsisrbench.a
-BENCH_LIBS = $(shell $(PKG_CONFIG) --libs liblzma zlib) -lzfp
+BENCH_LIBS = $(shell $(PKG_CONFIG) --libs liblzma zlib) -lzfp $(LA_LIBS)
 $(BUILD)/bench/%.o: INCS += -Ibench/src
 
 $(BENCH_LIB): $(BENCH_LIB_OBJ)
@@ -112,25 +113,33 @@ asan ubsan: | $(DEPS_STAMP)
 
 # ---------------------------------------------------------------- fuzzing
 # make fuzz FUZZ_SECONDS=N: each libFuzzer target of fuzz/ (clang, installed when missing,
-# with ASan and UBSan) for N seconds from its seeds, with the magic and BVH keywords as a
-# dictionary; a crash is saved as fuzz/crashes/TARGET-*, which `make test` then replays
-# forever (tests/cli/test_fuzz_replay.sh).  The corpora grow in build/fuzz/.
+# with ASan and UBSan) for N seconds from its seeds, with the magics, section types and BVH
+# keywords as a dictionary; FUZZ_RUNS=N runs each for N executions instead.  A crash is saved
+# as fuzz/crashes/TARGET-*, which `make test` then replays forever
+# (tests/cli/test_fuzz_replay.sh).  The corpora grow in build/fuzz/.  The targets that read
+# .sisr or .sisd bytes get fuzz/crc_repair.c, a custom mutator that puts the CRCs right after
+# each mutation (without it nearly every input dies at the first checksum).  One process per
+# target: on the 2-core machine a second worker would take the core the build and tests need.
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS = bvh container decode roundtrip
-FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+FUZZ_RUNS ?=
+FUZZ_TARGETS = bvh container decode roundtrip archive dict
+FUZZ_CRC_TARGETS = container decode archive dict
+FUZZ_FLAGS = -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -DSISR_LIBFUZZER
+FUZZ_LIMIT = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS),-max_total_time=$(FUZZ_SECONDS))
 fuzz: | $(DEPS_STAMP)
 	@command -v clang >/dev/null 2>&1 || { [ "$$(id -u)" = 0 ] && apt-get install -y --no-install-recommends clang; } || \
 	    { echo "fuzz: clang is needed (apt-get install clang)"; exit 1; }
 	@mkdir -p $(BUILD)/fuzz
 	@for t in $(FUZZ_TARGETS); do \
 	    echo "fuzz: building $$t"; \
-	    clang $(CSTD) $(FUZZ_FLAGS) $(FP) $(INCS) -Ifuzz $(PKG_CFLAGS) fuzz/fuzz_$$t.c $(LIB_SRC) \
+	    extra=; case " $(FUZZ_CRC_TARGETS) " in *" $$t "*) extra=fuzz/crc_repair.c;; esac; \
+	    clang $(CSTD) $(FUZZ_FLAGS) $(FP) $(INCS) -Ifuzz $(PKG_CFLAGS) fuzz/fuzz_$$t.c $$extra $(LIB_SRC) \
 	        -o $(BUILD)/fuzz/fuzz_$$t $(ALL_LIBS) || exit 1; \
 	done
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p $(BUILD)/fuzz/corpus_$$t; \
-	    echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -dict=fuzz/sisr.dict -rss_limit_mb=2048 \
+	    echo "fuzz: $$t, $(FUZZ_LIMIT)"; \
+	    $(BUILD)/fuzz/fuzz_$$t $(FUZZ_LIMIT) -dict=fuzz/sisr.dict -rss_limit_mb=2048 \
 	        -artifact_prefix=fuzz/crashes/$$t- $(BUILD)/fuzz/corpus_$$t fuzz/seeds/$$t 2>&1 | \
 	        grep -E "^(Done|==|SUMMARY|artifact_prefix)|Test unit written|#[0-9]+.*DONE" || true; \
 	done

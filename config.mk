@@ -22,8 +22,11 @@ ifeq ($(WERROR),1)
 WERROR_FLAG = -Werror
 endif
 
-# Libraries, through pkg-config.  OpenBLAS is built NO_LAPACKE on Debian: lapacke is separate.
-PKGS = fftw3 libzstd openblas lapacke
+# Libraries, through pkg-config.  The codec (libsisr, sisrz, unsisrz) needs FFTW and zstd
+# only; BLAS and LAPACK are for the analysis tool and the benchmark's baselines (PCA, SVD).
+# OpenBLAS is built NO_LAPACKE on Debian: lapacke is separate.
+PKGS = fftw3 libzstd
+LA_PKGS = openblas lapacke
 PKG_CONFIG ?= pkg-config
 
 PREFIX     ?= /usr/local

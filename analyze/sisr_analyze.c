@@ -6,7 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "blas_enc.h"
+#include <cblas.h>
+
 #include "cmd.h"
 #include "fileio.h"
 #include "msg.h"
@@ -30,8 +31,9 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
-    /* one BLAS thread: the same input gives the same numbers on any machine load */
-    sisr_blas_single_thread();
+    /* one BLAS thread (PCA): the same input gives the same numbers on any machine; set
+     * before any other thread exists */
+    openblas_set_num_threads(1);
     msg_set_progname("sisr-analyze");
     fileio_init(); /* output temporaries are removed on SIGINT, SIGTERM, SIGHUP */
     if (argc < 2) {

@@ -99,6 +99,13 @@ int block_render_lossy(const clip_desc *clip, const double *vals, const block_br
             size_t i = t * (size_t)C + (size_t)c;
             double o = br->sigma[i] * vals[i] + 180.0 * br->a[i];
             double s = o * P10D[dec[c]];
+            /* Only damaged data gets here with a value the text cannot hold (the encoder
+             * checks every value against its bound first): corrupt, never an abort. */
+            if (!(fabs(s) < BVH_MAX_FIXED)) {
+                free(mm);
+                free(dec);
+                return SISR_E_CORRUPT;
+            }
             mm[c] = (int64_t)llround(s);
         }
         out->len += bvh_format_frame(out->text + out->len, mm, dec, C, clip->crlf);

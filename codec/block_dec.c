@@ -172,6 +172,9 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
                 xref = xc[t];
             }
         }
+        /* a coder that ran out of data stopped the loop early: the exponents of the frames
+         * after it were never decoded, so nothing may read them */
+        if (d.over) goto done;
         voff[(size_t)c * n + n] = vb.len; /* end of the last verbatim token of the channel */
         decode_values(&d, md, mode, n, 1, 1.0, kind_class(ch), xc, sc, m, v, idx, lvl);
     }
@@ -227,11 +230,11 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
             size_t i = t * (size_t)C + (size_t)c, ci = (size_t)c * n + t;
             size_t sl = soff[2 * i + 1] - soff[2 * i];
             if (block_text_reserve(out, sl + TOKEN_VERBATIM_MAX + 1)) { rc = SISR_E_NOMEM; goto done; }
-            memcpy(out->text + out->len, sb.text + soff[2 * i], sl);
+            if (sl) memcpy(out->text + out->len, sb.text + soff[2 * i], sl);
             out->len += sl;
             if (style[ci] == TOKEN_VERBATIM) {
                 size_t end = voff[ci + 1]; /* channel-major: the next token's start */
-                memcpy(out->text + out->len, vb.text + voff[ci], end - voff[ci]);
+                if (end > voff[ci]) memcpy(out->text + out->len, vb.text + voff[ci], end - voff[ci]);
                 out->len += end - voff[ci];
                 continue;
             }

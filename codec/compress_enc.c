@@ -15,7 +15,6 @@
 #include <string.h>
 #include <sys/types.h>
 
-#include "blas_enc.h"
 #include "bvh.h"
 #include "clip.h"
 #include "container.h"
@@ -402,7 +401,6 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
 {
     c->message[0] = 0;
     memset(&c->stats, 0, sizeof c->stats);
-    sisr_blas_single_thread();
     const char *name = in_name ? in_name : "(stdin)";
     bvh_reader *r = bvh_reader_create(in, name);
     if (!r) return fail(c, SISR_E_NOMEM, "out of memory");

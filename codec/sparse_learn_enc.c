@@ -6,15 +6,15 @@
  * Linear algebra: the u-step matrix A^T A + lambda/2 I is the same for every Bregman
  * iteration of one basis update (the activations are fixed), so it is built directly from
  * the activations (A itself would be (total samples) x (N L)), Cholesky-factored once
- * (LAPACKE_dpotrf) and each iteration costs two triangular solves (LAPACKE_dpotrs) and 2 N
- * FFTs of length P.  Column-major LAPACKE calls: the matrix is symmetric, so no transposed
- * copy is needed (the row-major LAPACKE interface would make one of 18 MB at N L = 1500).
+ * (cholesky_enc.h, in place) and each iteration costs two triangular solves and 2 N FFTs of
+ * length P.
  *
  * FFTW: plans are made with FFTW_ESTIMATE (no measuring, deterministic) for one length-P
  * real transform each way and executed on private buffers; no wisdom is kept or exported.
  * FFTW's planner is not thread-safe: do not call these functions from several threads at
  * once unless the program has called fftw_make_planner_thread_safe().
  */
+#include "cholesky_enc.h"
 #include "fft_enc.h"
 #include "sparse_learn.h"
 #include "jobs.h"
@@ -24,7 +24,6 @@
 #include <string.h>
 
 #include <fftw3.h>
-#include <lapacke.h>
 
 #include "sisr.h"
 
@@ -443,7 +442,7 @@ static int bregman_init(bregman *w, const sparse_dict *dict, const sparse_group 
      * (A^T A + lambda/2 I) u = A^T s + lambda/2 F^H (d - p). */
     double half = 0.5 * p->lambda;
     for (size_t i = 0; i < w->nl; i++) w->G[i * w->nl + i] += half;
-    if (LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'L', (lapack_int)w->nl, w->G, (lapack_int)w->nl) != 0) {
+    if (chol_factor(w->G, w->nl) != 0) {
         bregman_free(w);
         return SISR_E_GENERIC; /* cannot happen for lambda > 0 unless the data has NaNs */
     }
@@ -488,8 +487,7 @@ static int bregman_step(bregman *w, const sparse_learn_params *p)
     memcpy(w->uprev, w->u, w->nl * sizeof *w->u);
     memcpy(w->u, w->rhs, w->nl * sizeof *w->u);
     /* cannot fail: the factor exists and the sizes are consistent */
-    (void)LAPACKE_dpotrs(LAPACK_COL_MAJOR, 'L', (lapack_int)w->nl, 1, w->G, (lapack_int)w->nl,
-                         w->u, (lapack_int)w->nl);
+    chol_solve(w->G, w->nl, w->u);
     double du = 0.0, un = 0.0, gap = 0.0, zn = 0.0;
     for (size_t i = 0; i < w->nl; i++) {
         double e = w->u[i] - w->uprev[i];

@@ -72,11 +72,11 @@
  * at which OpenBLAS starts threads.  FFTW's planner is not thread-safe: callers that run
  * several encoders in threads must serialise calls (or use fftw_make_planner_thread_safe).
  */
+#include "cholesky_enc.h"
 #include "fft_enc.h"
 #include "sparse_omp.h"
 
 #include <fftw3.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -413,8 +413,10 @@ static int solve_passive(omp_ctx *c, int p, const int *idx, int np)
             c->Gp[a * np + a] += ridge;
             c->z[a] = c->h[idx[a]];
         }
-        lapack_int info = LAPACKE_dposv_work(LAPACK_COL_MAJOR, 'U', np, 1, c->Gp, np, c->z, np);
-        if (info == 0) return 0;
+        if (chol_factor(c->Gp, (size_t)np) == 0) {
+            chol_solve(c->Gp, (size_t)np, c->z);
+            return 0;
+        }
     }
     return -1;
 }

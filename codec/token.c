@@ -11,6 +11,7 @@ static const double P10[TOKEN_MAX_X + 1] = {
 
 double token_value(int64_t m, int x)
 {
+    if (x < -TOKEN_MAX_X || x > TOKEN_MAX_X) return 0; /* never decoded: the caller rejects such x */
     /* Division by an exact power of ten is correctly rounded for |m| < 2^53 and x >= -22;
      * beyond that the result is still deterministic, which is all prediction needs. */
     if (x < 0) return (double)m / P10[-x];
@@ -19,6 +20,7 @@ double token_value(int64_t m, int x)
 
 double token_scale(double p, int x)
 {
+    if (x < -TOKEN_MAX_X || x > TOKEN_MAX_X) return 0;
     return x < 0 ? p * P10[-x] : p / P10[x];
 }
 

@@ -18,7 +18,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blas_enc.h"
 #include "bvh.h"
 #include "dict.h"
 #include "model_enc.h"
@@ -197,7 +196,6 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
 {
     char dummy[8];
     if (!err) { err = dummy; errlen = sizeof dummy; }
-    sisr_blas_single_thread();
     err[0] = 0;
     *out = NULL;
     *out_len = 0;

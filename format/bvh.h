@@ -130,9 +130,11 @@ size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decima
 size_t bvh_frame_bound(int nchannels);
 
 /* Writes `m / 10^d` in fixed point ("-12.3400", "0.5000", "-0.000" never: a zero is "0.000").
- * Returns bytes written (at most 21 + d + 1).  Range: |m| < 10^18, 0 <= d <= BVH_MAX_DECIMALS
- * (asserted). */
+ * Returns bytes written (at most 21).  Any int64 m; d is clamped to 0..BVH_MAX_DECIMALS.
+ * Never aborts: decoded values reach it. */
 #define BVH_MAX_DECIMALS 18
+/* Largest |value * 10^d| a caller may round to int64 and write (below 2^63). */
+#define BVH_MAX_FIXED 9.0e18
 size_t bvh_format_fixed(char *dst, int64_t m, int decimals);
 
 #endif /* SISR_BVH_H */

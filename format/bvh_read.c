@@ -947,7 +947,8 @@ static long finish(bvh_reader *r, bvh_block_text *t, size_t k, size_t sep_start)
         r->tail = malloc(n + 1);
         if (!r->tail)
             return nomem(r);
-        memcpy(r->tail, t->text + sep_start, n);
+        if (n)
+            memcpy(r->tail, t->text + sep_start, n);
         r->tail_len = n;
         t->text_len = sep_start;
     } else if (r->pend_total > PEND_MAX) {
@@ -957,7 +958,8 @@ static long finish(bvh_reader *r, bvh_block_text *t, size_t k, size_t sep_start)
         r->tail = malloc(r->pend_len + 1);
         if (!r->tail)
             return nomem(r);
-        memcpy(r->tail, r->pend, r->pend_len);
+        if (r->pend_len) /* pend is NULL when nothing followed the last value */
+            memcpy(r->tail, r->pend, r->pend_len);
         r->tail_len = r->pend_len;
     }
     r->values_total += k;

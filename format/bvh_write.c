@@ -5,14 +5,14 @@
  * printf happens here: digits are produced from the integer two at a time with a 100-entry
  * lookup table, right to left into a small scratch buffer, then copied.
  *
- * Range: |m| < 10^18 and 0 <= d <= BVH_MAX_DECIMALS (18), asserted.  INT64_MIN and the other
- * 19-digit values are not supported: callers round values of at most ~1e14 with <= 6 decimals.
+ * Range: any int64 m (INT64_MIN included) and 0 <= d <= BVH_MAX_DECIMALS (18); a decimals
+ * value outside that is clamped.  Nothing here may abort: the values come from decoded data,
+ * which callers check against BVH_MAX_FIXED before rounding.
  * A zero is written without a sign ("0.000"), a non-zero value always has a nonzero digit, so
  * "-0" can never be produced.
  */
 #include "bvh.h"
 
-#include <assert.h>
 #include <string.h>
 
 static const char digits2[201] = "00010203040506070809"
@@ -26,9 +26,7 @@ static const char digits2[201] = "00010203040506070809"
                                  "80818283848586878889"
                                  "90919293949596979899";
 
-#define M_LIMIT 1000000000000000000LL /* 10^18 */
-
-/* Writes the decimal digits of u (< 10^18) ending at end; returns the start. */
+/* Writes the decimal digits of u ending at end (at most 20); returns the start. */
 static inline char *utoa_rev(char *end, uint64_t u)
 {
     char *p = end;
@@ -52,14 +50,14 @@ static inline char *utoa_rev(char *end, uint64_t u)
 
 size_t bvh_format_fixed(char *dst, int64_t m, int decimals)
 {
-    assert(m > -M_LIMIT && m < M_LIMIT);
-    assert(decimals >= 0 && decimals <= BVH_MAX_DECIMALS);
+    if (decimals < 0) decimals = 0;
+    if (decimals > BVH_MAX_DECIMALS) decimals = BVH_MAX_DECIMALS;
     char tmp[24];
     char *o = dst;
     uint64_t u;
     if (m < 0) {
         *o++ = '-';
-        u = (uint64_t)(-m);
+        u = (uint64_t)0 - (uint64_t)m; /* also right for INT64_MIN */
     } else {
         u = (uint64_t)m;
     }

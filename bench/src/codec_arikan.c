@@ -81,10 +81,10 @@
 #include <string.h>
 
 #include <cblas.h>
+#include <pthread.h>
 #include <lapacke.h>
 
 #include "bench.h"
-#include "blas_enc.h"
 #include "intcode.h"
 #include "rc.h"
 #include "sisr.h"
@@ -1147,10 +1147,15 @@ static int group_choose(const amodel *m, agroup *g, const double *X, size_t N, s
     return SISR_OK;
 }
 
+/* One BLAS thread: a threaded BLAS may split a factorisation differently with another
+ * number of cores and so round differently; the benchmark's figures must not depend on it. */
+static pthread_once_t blas_once = PTHREAD_ONCE_INIT;
+static void blas_single_thread(void) { openblas_set_num_threads(1); }
+
 static int arikan_prepare(const bench_clip *const *clips, int nclips, const bench_setting *s,
                           void **ctx, size_t *shared_bytes)
 {
-    sisr_blas_single_thread();
+    pthread_once(&blas_once, blas_single_thread);
     amodel *m = calloc(1, sizeof *m);
     if (!m) return SISR_E_NOMEM;
     arikan_config_get(&m->cfg);
