@@ -32,6 +32,7 @@ static sisr_dctx *new_dctx(const cli_options *opt)
     sisr_dctx *d = sisr_dctx_create();
     if (!d) return NULL;
     if (opt->have_memlimit) sisr_dctx_set_memlimit(d, opt->memlimit);
+    sisr_dctx_set_max_output(d, opt->max_output);
     if (cli_apply_ddict(d, opt) != SISR_OK) {
         sisr_dctx_free(d);
         return NULL;
@@ -258,7 +259,7 @@ static void all_clips(const cli_options *opt, sisrz_in *in, sisr_archive *a, sis
     progress_end();
     if (!c.failed && opt->verbose)
         fprintf(stderr, "%s: %zu clip%s %s\n", in->name, n, n == 1 ? "" : "s", test ? "OK" : "restored");
-    if (!c.failed && !test && opt->rm && in->path) remove_input(in);
+    if (!c.failed && !test && opt->rm && in->path) remove_input(in, NULL);
 }
 
 /* ------------------------------------------------------------------ one clip */
@@ -306,6 +307,7 @@ int archive_handle(const cli_options *opt, sisrz_in *in)
         msg_error("%s: %s", in->name, sisr_error_name(SISR_E_NOMEM));
         return 1;
     }
+    sisr_dctx_set_callbacks(d, msg_lib_callback, NULL, (void *)in->name); /* range warnings */
     sisr_archive *a = NULL;
     int rc = sisr_archive_open(d, in->fp, &a);
     if (rc != SISR_OK || (!sisr_archive_indexed(a) && !opt->clip)) {

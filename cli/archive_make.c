@@ -44,6 +44,18 @@ typedef struct {
     int warned_strip;
 } member_list;
 
+/* Why PATH cannot be a clip path of SPEC.md 14.1 (which a decoder enforces so that no
+ * archive can name a file outside its destination), or NULL when it can. */
+static const char *unstorable(const char *name)
+{
+    if (strlen(name) > 4096) return "the path is longer than 4096 bytes";
+    for (const unsigned char *p = (const unsigned char *)name; *p; p++) {
+        if (*p == '\\') return "a clip path cannot hold a backslash (it is a separator elsewhere)";
+        if (*p < 0x20 || *p == 0x7F) return "a clip path cannot hold control characters";
+    }
+    return NULL;
+}
+
 /* The path of a file in the archive, or NULL (error printed) when it cannot have one. */
 static char *member_name(member_list *L, const char *path)
 {
@@ -94,6 +106,12 @@ static void collect(void *ctx, const char *path, const struct stat *st, int foll
     char *name = member_name(L, path);
     if (!name) {
         L->failed = 1;
+        return;
+    }
+    const char *why = unstorable(name);
+    if (why) { /* one odd name must not sink a whole tree: the others are stored (exit 2) */
+        msg_warning("%s: %s -- skipped, not in the archive (rename it to store it)", path, why);
+        free(name);
         return;
     }
     if (L->n == L->cap) {
@@ -253,13 +271,14 @@ static int take_clip(void *vctx, size_t i, void *res, int stopping)
         msg_lib_callback((void *)m->path, line[0] - '0', line + 2);
         line = nl ? nl + 1 : line + strlen(line);
     }
-    int stop = 0;
+    int stop = 0, wrc;
     if (r->rc != SISR_OK) {
         if (r->open_failed) msg_error("%s", r->err);
         else msg_lib_error(m->path, r->rc, r->err, 0); /* BVH messages carry file:line:col */
         stop = 1;
-    } else if (sisr_archive_writer_add(c->w, r->img, r->len, m->name) != SISR_OK) {
-        msg_error("%s: %s", m->path, sisr_archive_writer_message(c->w));
+    } else if ((wrc = sisr_archive_writer_add(c->w, r->img, r->len, m->name)) != SISR_OK) {
+        /* a write error is the archive's (a full disk), not the clip's */
+        msg_error("%s: %s", wrc == SISR_E_IO ? c->out_name : m->path, sisr_archive_writer_message(c->w));
         stop = 1;
     } else {
         c->in_done += (uint64_t)m->st.st_size;
@@ -354,6 +373,9 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
     if (opt->append && !to_stdout && lstat(opt->output, &ost) == 0) {
         if (in_open(&old, opt->output, &ost, 0) != 0) goto fail;
         have_old = 1;
+        /* held until the new archive is installed (in_close at the end): a concurrent
+         * --append waits, then extends ours instead of replacing it */
+        if (in_lock_current(&old, opt->output) != 0) goto fail;
         dctx = sisr_dctx_create();
         sisr_archive *a = NULL;
         int rc = dctx ? sisr_archive_open(dctx, old.fp, &a) : SISR_E_NOMEM;
@@ -435,6 +457,13 @@ void archive_make(const cli_options *opt, char **operands, int noperands)
         goto fail;
     }
     out_open = 0;
+    if (have_old && !in_is_current(&old, opt->output)) {
+        /* replaced meanwhile by a program that does not take the lock: installing ours would
+         * drop whatever it wrote */
+        msg_error("%s: replaced by another program while clips were being added", opt->output);
+        out_abort(&out);
+        goto fail;
+    }
     if (out_commit(&out, opt->force || have_old) != 0) goto fail_quiet;
     if (opt->verbose)
         msg_info("%s: %zu clip%s %s", out.name, L.n, L.n == 1 ? "" : "s", have_old ? "appended" : "stored");

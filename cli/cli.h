@@ -48,6 +48,7 @@ typedef struct {
     /* decompression */
     int have_memlimit;
     uint64_t memlimit;
+    uint64_t max_output;       /* --max-output: bytes one decode may write (0: no limit) */
     int have_frames;
     uint64_t frame_first, frame_count; /* count 0 = to the end */
 } cli_options;

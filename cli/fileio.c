@@ -15,6 +15,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -181,9 +182,41 @@ static int make_template(char *buf, size_t size, const char *final)
     return 0;
 }
 
+/* An existing device node, FIFO or socket: written in place.  A temporary renamed over it
+ * would replace /dev/null itself (as root) with a regular file. */
+static int is_special(const struct stat *st)
+{
+    return S_ISCHR(st->st_mode) || S_ISBLK(st->st_mode) || S_ISFIFO(st->st_mode) ||
+           S_ISSOCK(st->st_mode);
+}
+
+static int open_direct(sisrz_out *out, const char *final)
+{
+    int fd = open(final, O_WRONLY | O_NOCTTY);
+    if (fd < 0) {
+        msg_error("%s: %s", final, strerror(errno));
+        free(out->final);
+        out->final = NULL;
+        return -1;
+    }
+    out->direct = 1;
+    out->fd = fd;
+    out->fp = fdopen(fd, "wb");
+    if (!out->fp) {
+        msg_error("%s: %s", final, strerror(errno));
+        close(fd);
+        out->fd = -1;
+        free(out->final);
+        out->final = NULL;
+        return -1;
+    }
+    return 0;
+}
+
 int out_open_file(sisrz_out *out, const char *final)
 {
     sigset_t old;
+    struct stat st;
     int fd, err;
 
     memset(out, 0, sizeof *out);
@@ -195,6 +228,8 @@ int out_open_file(sisrz_out *out, const char *final)
         msg_error("%s: %s", final, strerror(ENOMEM));
         return -1;
     }
+    if (lstat(final, &st) == 0 && is_special(&st))
+        return open_direct(out, final);
 
     block_signals(&old);
     if (tmp_active) { /* one output at a time: a previous one was not cleaned up (a bug) */
@@ -311,6 +346,17 @@ int out_close(sisrz_out *out, const struct stat *meta, int keep_read)
         out_abort(out);
         return -1;
     }
+    if (out->direct) { /* a device or FIFO: no mode, times or fsync of ours to give it */
+        err = fclose(out->fp) != 0 ? errno : 0;
+        out->fp = NULL;
+        out->fd = -1;
+        if (err) {
+            out_report_write_error(out, err);
+            out_abort(out);
+            return -1;
+        }
+        return 0;
+    }
     copy_meta(out->fd, meta);
     if (fsync(out->fd) != 0 && errno != EINVAL && errno != EROFS) {
         err = errno;
@@ -398,6 +444,10 @@ int out_commit(sisrz_out *out, int force)
 
     if (!out->final)
         return 0;
+    if (out->direct) { /* written in place: nothing to install */
+        free_out(out);
+        return 0;
+    }
     block_signals(&old);
     if (force) {
         if (rename(tmp_path, out->final) != 0)
@@ -435,16 +485,22 @@ void out_abort(sisrz_out *out)
         close(out->fd);
     out->fp = NULL;
     out->fd = -1;
-    drop_tmp(out);
+    if (!out->direct) /* what went into a device or FIFO cannot be taken back */
+        drop_tmp(out);
     free_out(out);
 }
 
-int remove_input(const sisrz_in *in)
+int remove_input(const sisrz_in *in, const sisrz_out *out)
 {
     struct stat st;
 
     if (!in->path)
         return 0;
+    if (out && out->direct) {
+        msg_warning("%s: the output %s is not a regular file -- input not removed", in->path,
+                    out->name);
+        return -1;
+    }
     /* the link count now, not when we opened it */
     if (lstat(in->path, &st) != 0)
         st = in->st;
@@ -458,4 +514,43 @@ int remove_input(const sisrz_in *in)
         return -1;
     }
     return 0;
+}
+
+int in_is_current(const sisrz_in *in, const char *path)
+{
+    struct stat st;
+    return lstat(path, &st) == 0 && st.st_dev == in->st.st_dev && st.st_ino == in->st.st_ino;
+}
+
+int in_lock_current(sisrz_in *in, const char *path)
+{
+    for (int waited = 0;;) {
+        int fd = fileno(in->fp);
+        if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+            if (errno != EWOULDBLOCK && errno != EINTR) {
+                msg_error("%s: cannot lock: %s", path, strerror(errno));
+                return -1;
+            }
+            if (!waited && !msg_quiet()) {
+                msg_info("%s: waiting for another sisrz to finish with it", path);
+            }
+            waited = 1;
+            if (flock(fd, LOCK_EX) != 0 && errno != EINTR) {
+                msg_error("%s: cannot lock: %s", path, strerror(errno));
+                return -1;
+            }
+            continue; /* locked (or interrupted): check again */
+        }
+        if (in_is_current(in, path))
+            return 0;
+        /* the holder installed a new archive under PATH: that one is ours to extend */
+        struct stat st;
+        if (lstat(path, &st) != 0) {
+            msg_error("%s: %s", path, strerror(errno));
+            return -1;
+        }
+        in_close(in);
+        if (in_open(in, path, &st, 0) != 0)
+            return -1;
+    }
 }

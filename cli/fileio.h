@@ -32,6 +32,9 @@ typedef struct {
     FILE *fp;
     int fd;
     int read_fd;      /* after out_close(..., keep_read=1): the temporary, open for reading */
+    int direct;       /* the output is a device node, FIFO or socket that -f named: written
+                         in place (no temporary, no rename, no metadata), as zstd does; it
+                         can be neither verified nor removed, so --rm keeps the input */
 } sisrz_out;
 
 /* Install the signal handlers and remember the umask.  Call once at start. */
@@ -47,7 +50,9 @@ void in_close(sisrz_in *in);
  * exists; not overwritten"), or if it is the input itself. */
 int out_check(const char *path, const sisrz_in *in, int force);
 
-/* Create the temporary for FINAL.  Returns 0 or -1 (error printed). */
+/* Create the temporary for FINAL, or open FINAL itself when it is an existing special file
+ * (out->direct; the caller's out_check has required -f for it).  Returns 0 or -1 (error
+ * printed). */
 int out_open_file(sisrz_out *out, const char *final);
 void out_open_stdout(sisrz_out *out);
 
@@ -68,9 +73,20 @@ int out_commit(sisrz_out *out, int force);
 /* Abandon: close and remove the temporary (stdout: just flush).  Never fails. */
 void out_abort(sisrz_out *out);
 
-/* --rm: remove the input after success; refuses (warning) if it has other hard links.
- * Returns 0, or -1 after printing an error or warning. */
-int remove_input(const sisrz_in *in);
+/* --rm: remove the input after success; refuses (warning) if it has other hard links, or if
+ * the output went to a special file (out->direct; out may be NULL).  Returns 0, or -1 after
+ * printing an error or warning. */
+int remove_input(const sisrz_in *in, const sisrz_out *out);
+
+/* --append: hold an exclusive advisory lock (flock) on the archive IN opened from PATH, from
+ * reading it to installing its successor, so that concurrent appends take turns instead of
+ * one losing the other's clips.  Another process may have replaced PATH while we waited: then
+ * PATH is opened again (IN replaced) and locked anew.  0, or -1 after printing an error. */
+int in_lock_current(sisrz_in *in, const char *path);
+
+/* Whether PATH still names the file IN has open (the archive was not replaced behind the
+ * lock by a writer that does not lock). */
+int in_is_current(const sisrz_in *in, const char *path);
 
 /* Nonzero if fd is a terminal. */
 int is_tty(int fd);

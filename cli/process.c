@@ -252,7 +252,7 @@ static void compress_one(const cli_options *opt, sisrz_in *in)
                    &in_bytes, &out_bytes) != 0)
         goto done;
 
-    verify = opt->rm && final && in->path;
+    verify = opt->rm && final && in->path && !out.direct;
     if (out_close(&out, is_regular_file(in) ? &in->st : NULL, verify) != 0)
         goto done;
     if (verify && verify_output(opt, &out, in) != 0) {
@@ -263,8 +263,8 @@ static void compress_one(const cli_options *opt, sisrz_in *in)
         goto done;
     if (opt->verbose)
         report_sizes(in->name, in_bytes, out_bytes, final ? final : "(stdout)", 1);
-    if (verify)
-        remove_input(in);
+    if (verify || (opt->rm && out.direct))
+        remove_input(in, &out);
 done:
     sisr_cctx_free(cctx);
     free(final);
@@ -284,6 +284,7 @@ static sisr_dctx *make_dctx(const cli_options *opt, const sisrz_in *in)
         sisr_dctx_free(dctx);
         return NULL;
     }
+    sisr_dctx_set_max_output(dctx, opt->max_output);
     if (cli_apply_ddict(dctx, opt) != SISR_OK) {
         sisr_dctx_free(dctx);
         return NULL;
@@ -327,7 +328,7 @@ static void decompress_one(const cli_options *opt, sisrz_in *in)
     if (opt->verbose)
         report_sizes(in->name, in_bytes, out_bytes, final ? final : "(stdout)", 0);
     if (opt->rm && final && in->path)
-        remove_input(in);
+        remove_input(in, &out);
 done:
     sisr_dctx_free(dctx);
     free(final);

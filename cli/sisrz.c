@@ -43,7 +43,8 @@ enum {
     OPT_TRAIN,
     OPT_EXPLAIN,
     OPT_APPEND,
-    OPT_CLIP
+    OPT_CLIP,
+    OPT_MAX_OUTPUT
 };
 
 typedef struct {
@@ -72,6 +73,7 @@ static const long_option long_options[] = {
     { "explain", 1, OPT_EXPLAIN },
     { "threads", 1, 'T' },       { "append", 0, OPT_APPEND },
     { "clip", 1, OPT_CLIP },     { "directory", 1, 'C' },
+    { "max-output", 1, OPT_MAX_OUTPUT },
 };
 #define N_LONG (sizeof long_options / sizeof long_options[0])
 
@@ -141,6 +143,8 @@ static void help(void)
         "\n"
         "Decompression:\n"
         "      --memlimit=SIZE  refuse files needing more memory (suffix K, M, G / KiB, MiB, GiB)\n"
+        "      --max-output=SIZE  refuse files (or clips) that would decode to more than SIZE\n"
+        "                       bytes of BVH (default: no limit; -l shows the decoded size)\n"
         "      --frames=A:B     decode frames A to B-1 only (A: = to the end)\n"
         "\n"
         "Other:\n"
@@ -413,6 +417,7 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
         o->have_memlimit = 1;
         break;
     case OPT_FRAMES: parse_frames(o, arg); break;
+    case OPT_MAX_OUTPUT: o->max_output = parse_size(spelled, arg); break;
     case 'D': o->dict_path = arg; break;
     case OPT_TRAIN: o->train = 1; break;
     case OPT_APPEND: o->append = 1; break;

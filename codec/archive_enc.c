@@ -9,6 +9,7 @@
  * them is copied unchanged).
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,6 +47,13 @@ static int wfail(sisr_archive_writer *w, int code, const char *fmt, ...)
     return code;
 }
 
+/* A failed write of the archive, with the system's reason ("No space left on device"). */
+static int write_failed(sisr_archive_writer *w)
+{
+    int e = errno;
+    return e ? wfail(w, SISR_E_IO, "write error: %s", strerror(e)) : wfail(w, SISR_E_IO, "write error");
+}
+
 sisr_archive_writer *sisr_archive_writer_create(FILE *out)
 {
     sisr_archive_writer *w = calloc(1, sizeof *w);
@@ -66,7 +74,8 @@ const char *sisr_archive_writer_message(const sisr_archive_writer *w) { return w
 static int start(sisr_archive_writer *w)
 {
     if (w->started) return SISR_OK;
-    if (sisr_write_file_header(w->out)) return wfail(w, SISR_E_IO, "write error");
+    errno = 0;
+    if (sisr_write_file_header(w->out)) return write_failed(w);
     w->pos = SISR_FILE_HEADER_LEN;
     w->started = 1;
     return SISR_OK;
@@ -74,7 +83,8 @@ static int start(sisr_archive_writer *w)
 
 static int put_section(sisr_archive_writer *w, unsigned type, const void *p, size_t n)
 {
-    return sisr_write_section(w->out, type, 0, p, n, &w->pos) ? wfail(w, SISR_E_IO, "write error")
+    errno = 0;
+    return sisr_write_section(w->out, type, 0, p, n, &w->pos) ? write_failed(w)
                                                                : SISR_OK;
 }
 
@@ -89,18 +99,60 @@ int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image
     return rc ? rc : put_section(w, SISR_SEC_DICTIONARY, image, len);
 }
 
-/* Copies n bytes of f from offset off to the output. */
-static int copy_bytes(sisr_archive_writer *w, FILE *f, uint64_t off, uint64_t n)
+/* Copies the sections of the old archive f from the end of its header to offset end,
+ * checking each one's CRCs on the way (a damaged archive is refused, never extended), and
+ * that they are the dictionaries then the groups (CLIP, blocks, CLIP_END) and end exactly at
+ * `end`.  The file header was checked when f was opened. */
+static int copy_checked(sisr_archive_writer *w, FILE *f, uint64_t end)
 {
-    unsigned char buf[65536];
-    if (fseeko(f, (off_t)off, SEEK_SET) != 0) return wfail(w, SISR_E_IO, "read error");
-    while (n > 0) {
-        size_t k = n < sizeof buf ? (size_t)n : sizeof buf;
-        if (fread(buf, 1, k, f) != k) return wfail(w, SISR_E_IO, "read error");
-        if (fwrite(buf, 1, k, w->out) != k) return wfail(w, SISR_E_IO, "write error");
-        w->pos += k;
-        n -= k;
+    unsigned char h[SISR_FILE_HEADER_LEN], buf[65536];
+    if (fseeko(f, 0, SEEK_SET) != 0 || fread(h, 1, sizeof h, f) != sizeof h)
+        return wfail(w, SISR_E_IO, "read error");
+    errno = 0;
+    if (fwrite(h, 1, sizeof h, w->out) != sizeof h) return write_failed(w);
+    uint64_t at = SISR_FILE_HEADER_LEN;
+    int in_group = 0, seen_clip = 0;
+    while (at < end) {
+        unsigned char sh[SISR_SECTION_HEADER_LEN];
+        if (end - at < SISR_SECTION_OVERHEAD || fread(sh, 1, sizeof sh, f) != sizeof sh ||
+            sisr_le32(sh + 8) != sisr_crc32(0, sh, 8) || sh[1] || sh[2] || sh[3])
+            return wfail(w, SISR_E_CORRUPT, "the archive is damaged (section at offset %llu): not "
+                         "appended to; sisrz -t tells more", (unsigned long long)at);
+        unsigned type = sh[0];
+        uint64_t len = sisr_le32(sh + 4);
+        int order_ok = type == SISR_SEC_DICTIONARY ? !seen_clip
+                     : type == SISR_SEC_CLIP ? !in_group
+                     : type == SISR_SEC_BLOCK || type == SISR_SEC_MODEL_BLOCK || type == SISR_SEC_CLIP_END ? in_group
+                     : 0;
+        if (!order_ok || len > end - at - SISR_SECTION_OVERHEAD)
+            return wfail(w, SISR_E_CORRUPT, "the archive is damaged (section at offset %llu): not "
+                         "appended to; sisrz -t tells more", (unsigned long long)at);
+        in_group = type == SISR_SEC_CLIP ? 1 : type == SISR_SEC_CLIP_END ? 0 : in_group;
+        seen_clip |= type == SISR_SEC_CLIP;
+        errno = 0;
+        if (fwrite(sh, 1, sizeof sh, w->out) != sizeof sh) return write_failed(w);
+        uint32_t crc = 0;
+        for (uint64_t n = len; n > 0;) {
+            size_t k = n < sizeof buf ? (size_t)n : sizeof buf;
+            if (fread(buf, 1, k, f) != k) return wfail(w, SISR_E_IO, "read error");
+            crc = sisr_crc32(crc, buf, k);
+            errno = 0;
+            if (fwrite(buf, 1, k, w->out) != k) return write_failed(w);
+            n -= k;
+        }
+        unsigned char t[4];
+        if (fread(t, 1, 4, f) != 4) return wfail(w, SISR_E_IO, "read error");
+        if (sisr_le32(t) != crc)
+            return wfail(w, SISR_E_CORRUPT, "the archive is damaged (section at offset %llu): not "
+                         "appended to; sisrz -t tells more", (unsigned long long)at);
+        errno = 0;
+        if (fwrite(t, 1, 4, w->out) != 4) return write_failed(w);
+        at += SISR_SECTION_OVERHEAD + len;
     }
+    if (in_group)
+        return wfail(w, SISR_E_CORRUPT, "the archive is damaged (its last clip has no end): not "
+                     "appended to");
+    w->pos = at;
     return SISR_OK;
 }
 
@@ -112,7 +164,7 @@ int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old)
     if (rc) return wfail(w, rc, "%s", sisr_dctx_message(dctx));
     /* everything up to the end of the last group, byte for byte (its offsets stay true) */
     uint64_t end = archive_reader_groups_end(a);
-    rc = copy_bytes(w, old, 0, end);
+    rc = copy_checked(w, old, end);
     const archive_index *ix = archive_reader_index(a);
     for (size_t i = 0; i < ix->n && rc == SISR_OK; i++)
         if (archive_index_add(&w->ix, &ix->e[i])) rc = wfail(w, SISR_E_NOMEM, "out of memory");
@@ -263,8 +315,9 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
     if (clip_end_write(&ce, &nce)) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
     w->has_clips = 1;
     if ((rc = put_section(w, SISR_SEC_CLIP, np.data, np.len))) goto done;
+    errno = 0;
     if (fwrite(img + blocks_at, 1, ce_at - blocks_at, w->out) != ce_at - blocks_at) {
-        rc = wfail(w, SISR_E_IO, "write error");
+        rc = write_failed(w);
         goto done;
     }
     w->pos += ce_at - blocks_at;
@@ -300,5 +353,6 @@ int sisr_archive_writer_finish(sisr_archive_writer *w)
     sisr_put_le64(endp, index_off);
     sisr_put_le64(endp + 8, w->ix.n);
     if ((rc = put_section(w, SISR_SEC_END, endp, sizeof endp))) return rc;
-    return fflush(w->out) == 0 ? SISR_OK : wfail(w, SISR_E_IO, "write error");
+    errno = 0;
+    return fflush(w->out) == 0 ? SISR_OK : write_failed(w);
 }

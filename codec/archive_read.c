@@ -266,7 +266,9 @@ int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
     sisr_buf buf = {0};
     sisr_section s;
     uint64_t ce_pos = 0, pos = e->clip_off;
-    int rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
+    int rc = dctx_check_output(a->d, e->output_size, 0);
+    if (rc) return rc; /* the message is set */
+    rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP_END) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) rc = clip_end_read(&idx, buf.data, buf.len, a->d->memlimit);
     if (rc == SISR_OK && fseeko(a->in, (off_t)pos, SEEK_SET) != 0) rc = SISR_E_IO;
@@ -293,28 +295,13 @@ static void clamp_range(uint64_t frames, uint64_t *first, uint64_t *count)
     if (*count == 0 || *count > frames - *first) *count = frames - *first;
 }
 
-static int emit_text(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
-                     uint64_t take)
-{
-    return dctx_write_frames((FILE *)opaque, ci, t, skip, take);
-}
-
 int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out)
 {
     if (bad_clip(a, i)) return SISR_E_PARAM;
     const char *where = NULL;
     int rc = load(a, i, &where);
-    block_text text = {0};
-    if (rc == SISR_OK) {
-        clamp_range(a->ce.frames, &first, &count);
-        rc = clip_lossy_header(&a->ci, count, &text);
-    }
-    if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
     if (rc == SISR_OK)
-        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, emit_text, out,
-                                NULL, &a->bytes_read, &where);
-    if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
-    block_text_free(&text);
+        rc = dctx_range_text(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, out, &a->bytes_read, &where);
     if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
     return rc;
 }

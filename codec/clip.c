@@ -277,6 +277,21 @@ int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t mem
     return SISR_OK;
 }
 
+int clip_end_same(const clip_end *a, const clip_end *b)
+{
+    if (a->nblocks != b->nblocks || a->frames != b->frames || a->original_size != b->original_size ||
+        a->output_size != b->output_size || a->header_crc != b->header_crc ||
+        a->motion_crc != b->motion_crc || a->tail_len != b->tail_len ||
+        (a->tail_len && memcmp(a->tail, b->tail, a->tail_len) != 0))
+        return 0;
+    for (size_t i = 0; i < a->nblocks; i++)
+        if (a->blocks[i].first_frame != b->blocks[i].first_frame ||
+            a->blocks[i].nframes != b->blocks[i].nframes || a->blocks[i].offset != b->blocks[i].offset ||
+            a->blocks[i].text_crc != b->blocks[i].text_crc)
+            return 0;
+    return 1;
+}
+
 int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
 {
     const char *eol = ci->desc.crlf ? "\r\n" : "\n";

@@ -58,6 +58,9 @@ void clip_end_free(clip_end *ce);
 int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc);
 int clip_end_write(const clip_end *ce, sisr_buf *out);
 int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit);
+/* Whether two CLIP_ENDs say the same (the index read through END and the one met after the
+ * blocks). */
+int clip_end_same(const clip_end *a, const clip_end *b);
 
 /* Encoder (compress_enc.c): out_dec, bound and step of a lossy channel whose max error is e
  * (SPEC.md section 10). */

@@ -424,7 +424,14 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     }
     rc = build_clip(c, &h, in_name, &ci);
     if (rc) goto oom;
-    size_t nval = (size_t)c->block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
+    /* Blocks short enough that the decoder's default memory limit takes them (SPEC.md 8):
+     * only clips of more than about 1,300 channels are cut finer than asked. */
+    uint64_t per_frame = (uint64_t)(h.nchannels + 1) * SISR_BYTES_PER_VALUE;
+    uint64_t fit = SISR_DEFAULT_MEMLIMIT > h.prefix_len ? (SISR_DEFAULT_MEMLIMIT - h.prefix_len) / per_frame : 0;
+    if (fit < 1) fit = 1;
+    uint32_t block_frames = c->block_frames < fit ? c->block_frames : (uint32_t)fit;
+    ci.block_frames = block_frames;
+    size_t nval = (size_t)block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
     jobs = calloc((size_t)nthreads, sizeof *jobs);
     if (!jobs) goto oom;
     for (int j = 0; j < nthreads; j++)
@@ -446,7 +453,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         uint64_t next = frames;
         while (nb < nthreads) {
             block_job *jb = &jobs[nb];
-            long got = bvh_read_frames(r, jb->values, c->block_frames, c->lossless ? &jb->txt : NULL);
+            long got = bvh_read_frames(r, jb->values, block_frames, c->lossless ? &jb->txt : NULL);
             if (got < 0) {
                 rc = (int)got;
                 fail(c, rc, "%s", bvh_reader_message(r));

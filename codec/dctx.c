@@ -23,7 +23,7 @@ sisr_dctx *sisr_dctx_create(void)
 {
     sisr_dctx *d = calloc(1, sizeof *d);
     if (d) {
-        d->memlimit = (uint64_t)512 << 20;
+        d->memlimit = SISR_DEFAULT_MEMLIMIT;
         d->threads = 1;
     }
     return d;
@@ -64,6 +64,20 @@ int sisr_dctx_set_threads(sisr_dctx *d, int threads)
     }
     d->threads = threads == 0 ? sisr_cores() : threads;
     return SISR_OK;
+}
+
+int sisr_dctx_set_max_output(sisr_dctx *d, uint64_t bytes)
+{
+    d->max_output = bytes;
+    return SISR_OK;
+}
+
+int dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least)
+{
+    if (!d->max_output || bytes <= d->max_output) return SISR_OK;
+    return dctx_fail(d, SISR_E_LIMIT, "the decoded output would be %s%llu bytes, more than the "
+                     "output limit (%llu bytes)", at_least ? "at least " : "",
+                     (unsigned long long)bytes, (unsigned long long)d->max_output);
 }
 
 int sisr_dctx_set_memlimit(sisr_dctx *d, uint64_t bytes)
@@ -233,11 +247,26 @@ int dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf)
     }
 }
 
+/* What a clip needs before its first block: its prefix and one frame of channels.  Each
+ * block is checked again with its own frame count (block_fits_memory): the nominal
+ * block_frames of a short clip, or of a clip whose blocks the encoder made shorter, would
+ * refuse files that decode in a fraction of the limit. */
 static int check_clip_memory(sisr_dctx *d, const clip_info *ci)
 {
-    uint64_t need = (uint64_t)ci->block_frames * (uint64_t)(ci->desc.nchannels + 1) * BYTES_PER_VALUE +
-                    ci->prefix_len;
+    uint64_t need = dctx_block_memory(1, ci->desc.nchannels) + ci->prefix_len;
     return need > d->memlimit ? SISR_E_MEMLIMIT : SISR_OK;
+}
+
+/* The frames of a block payload (its second varint) against the memory limit. */
+static int block_fits_memory(const sisr_dctx *d, const clip_info *ci, const sisr_buf *payload)
+{
+    sisr_rd r;
+    sisr_rd_init(&r, payload->data, payload->len);
+    (void)sisr_rd_varint(&r);
+    uint64_t n = sisr_rd_varint(&r);
+    if (r.err || n == 0 || n > ci->block_frames) return SISR_E_CORRUPT;
+    return dctx_block_memory(n, ci->desc.nchannels) + ci->prefix_len > d->memlimit ? SISR_E_MEMLIMIT
+                                                                                     : SISR_OK;
 }
 
 /* The dictionary a clip names: the file's own, the user's (-D) or the built-in one, by ID. */
@@ -333,6 +362,7 @@ int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block
 /* One block section of a batch (dctx_decode_group): decoded at once with the others. */
 typedef struct {
     sisr_buf payload;
+    uint64_t offset;   /* of the block's section in the file */
     const block_model_opt *bo;
     uint64_t first;
     size_t n;
@@ -385,11 +415,13 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
         mout = spool;
     }
     if (rc) goto done;
+    /* a decompression bomb is refused before any block when the index says what it makes */
+    if (idx && (rc = dctx_check_output(d, idx->output_size, 0))) goto done;
     uint64_t frames = 0, out_size = 0;
     uint32_t motion_crc = 0;
     size_t nblock = 0;
     /* blocks in flight: the threads asked for, as many as the memory limit allows */
-    uint64_t per_block = (uint64_t)ci->block_frames * (uint64_t)(ci->desc.nchannels + 1) * BYTES_PER_VALUE;
+    uint64_t per_block = dctx_block_memory(ci->block_frames, ci->desc.nchannels);
     int nt = d->threads > 1 ? d->threads : 1;
     if (per_block && (uint64_t)nt > d->memlimit / per_block) nt = (int)(d->memlimit / per_block);
     if (nt < 1) nt = 1;
@@ -408,7 +440,9 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
                 break;
             }
             rc = dctx_block_opt(&s, &mo, &bt.jobs[nb].bo);
+            if (rc == SISR_OK) rc = block_fits_memory(d, ci, &bt.jobs[nb].payload);
             if (rc) goto done_batch;
+            bt.jobs[nb].offset = *pos - SISR_SECTION_OVERHEAD - bt.jobs[nb].payload.len;
             nb++;
         }
         jobs_run(nb, decode_block_job, &bt);
@@ -418,13 +452,16 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
             if (rc) goto done_batch;
             if (jb->first != frames) { rc = SISR_E_CORRUPT; goto done_batch; }
             uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
+            /* the index must be right for a random-access reader too: where each block is,
+             * not only what it holds */
             if (idx && (nblock >= idx->nblocks || idx->blocks[nblock].text_crc != tcrc ||
-                        idx->blocks[nblock].nframes != jb->n)) {
+                        idx->blocks[nblock].nframes != jb->n || idx->blocks[nblock].offset != jb->offset)) {
                 rc = SISR_E_CORRUPT;
                 goto done_batch;
             }
             motion_crc = sisr_crc32_combine(motion_crc, tcrc, jb->text.len); /* one pass over the text */
             out_size += jb->text.len;
+            if ((rc = dctx_check_output(d, out_size, 1))) goto done_batch; /* from a pipe */
             rc = write_out(mout, jb->text.text, jb->text.len);
             if (rc) goto done_batch;
             frames += jb->n;
@@ -449,8 +486,11 @@ done_batch:
     }
     free(bt.jobs);
     if (rc) goto done;
-    /* Everything the encoder computed must match what was decoded. */
+    /* Everything the encoder computed must match what was decoded, and the index a player
+     * would trust must agree with this CLIP_END field for field. */
     if (ce->frames != frames || ce->nblocks != nblock) { rc = SISR_E_CORRUPT; goto done; }
+    if ((ci->flags & SISR_CLIP_F_FRAMES_EXACT) && ci->frames != frames) { rc = SISR_E_CORRUPT; goto done; }
+    if (idx && !clip_end_same(idx, ce)) { rc = SISR_E_CORRUPT; goto done; }
     if (ci->desc.lossless) {
         motion_crc = sisr_crc32(motion_crc, ce->tail, ce->tail_len);
         out_size += ce->tail_len + ci->prefix_len;
@@ -474,6 +514,14 @@ done_batch:
     }
     if (ce->motion_crc != motion_crc || ce->header_crc != header_crc) {
         *where = "motion data";
+        rc = SISR_E_CORRUPT;
+        goto done;
+    }
+    /* the sizes -l shows and an output limit relies on */
+    *where = "index";
+    uint64_t header_len = ci->desc.lossless ? 0 : text.len; /* lossless: in out_size already */
+    if (ce->output_size != out_size + header_len ||
+        (ci->desc.lossless && ce->original_size != ce->output_size)) {
         rc = SISR_E_CORRUPT;
         goto done;
     }
@@ -502,6 +550,72 @@ int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint6
         if (f >= skip && write_out(out, eol, strlen(eol))) return SISR_E_IO;
     }
     return SISR_OK;
+}
+
+#if defined(__GNUC__) || defined(__clang__)
+static void warn(sisr_dctx *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+#endif
+static void warn(sisr_dctx *d, const char *fmt, ...)
+{
+    if (!d->msg) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    d->msg(d->opaque, 1, buf);
+}
+
+static int emit_text(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
+                     uint64_t take)
+{
+    return dctx_write_frames((FILE *)opaque, ci, t, skip, take);
+}
+
+int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+                    const clip_end *idx, uint64_t first, uint64_t count, FILE *out,
+                    uint64_t *bytes_read, const char **where)
+{
+    uint64_t frames = idx->frames;
+    /* count 0: to the end.  A range outside the clip is the caller's mistake, not data: a
+     * file with "Frames: 0" breaks the importers (Blender's, three.js's). */
+    uint64_t last = count == 0 || count > UINT64_MAX - first ? UINT64_MAX : first + count;
+    if (first >= frames) {
+        char asked[64];
+        if (count) snprintf(asked, sizeof asked, "%llu..%llu", (unsigned long long)first,
+                            (unsigned long long)(last - 1));
+        else snprintf(asked, sizeof asked, "%llu to the end", (unsigned long long)first);
+        if (frames == 0) return dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has no frames", asked);
+        return dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has %llu frame%s (0..%llu)", asked,
+                         (unsigned long long)frames, frames == 1 ? "" : "s",
+                         (unsigned long long)(frames - 1));
+    }
+    if (count && last > frames)
+        warn(d, "frames %llu..%llu asked, the clip ends at frame %llu: wrote frames %llu..%llu",
+             (unsigned long long)first, (unsigned long long)(last - 1),
+             (unsigned long long)(frames - 1), (unsigned long long)first,
+             (unsigned long long)(frames - 1));
+    if (last > frames) last = frames;
+    count = last - first;
+    block_text text = {0};
+    int rc = clip_lossy_header(ci, count, &text);
+    if (rc == SISR_OK && d->max_output) {
+        /* the clip's average line length, from its index: the exact size is known only after
+         * decoding, so the running count below is the hard stop */
+        uint64_t full_header = text.len, motion = idx->output_size > full_header ? idx->output_size - full_header : 0;
+        double est = (double)text.len + (double)motion * ((double)count / (double)frames);
+        if (est > (double)d->max_output) rc = dctx_check_output(d, (uint64_t)est, 0);
+    }
+    if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
+    uint64_t start = (uint64_t)(ftello(out) >= 0 ? ftello(out) : 0);
+    if (rc == SISR_OK)
+        rc = dctx_decode_frames(d, in, ci, mo, idx, first, count, emit_text, out, NULL, bytes_read, where);
+    if (rc == SISR_OK && d->max_output && ftello(out) >= 0 &&
+        (uint64_t)ftello(out) - start + text.len > d->max_output)
+        rc = dctx_check_output(d, (uint64_t)ftello(out) - start + text.len, 1);
+    if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
+    block_text_free(&text);
+    return rc;
 }
 
 /* 10^k for the decimals of a value token (exact as binary64 up to 10^22). */

@@ -14,8 +14,6 @@
 #include "dict.h"
 #include "sisr.h"
 
-/* Bytes of decoder memory per value of a block (values, branch state, grids, text). */
-#define BYTES_PER_VALUE 96
 /* DICTIONARY sections a file may carry (SPEC.md 8). */
 #define DCTX_MAX_FILE_DICTS 16
 
@@ -30,7 +28,18 @@ struct sisr_dctx_s {
     sisr_dict file_dicts[DCTX_MAX_FILE_DICTS]; /* DICTIONARY sections of the current file */
     int nfile_dicts;
     int threads;         /* blocks decoded at once (sisr_dctx_set_threads) */
+    uint64_t max_output; /* bytes of decoded text a decode may produce (0: no limit) */
 };
+
+/* Memory to decode a block of n frames of C channels (SPEC.md 8): checked against the limit
+ * with the block's real frame count, read before the block is decoded. */
+static inline uint64_t dctx_block_memory(uint64_t n, int C)
+{
+    return n * (uint64_t)(C + 1) * SISR_BYTES_PER_VALUE;
+}
+/* SISR_E_LIMIT (message set) when `bytes` of output exceed the context's output limit;
+ * at_least: the count so far of a decode that is not finished. */
+int dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least);
 
 #if defined(__GNUC__) || defined(__clang__)
 #define DCTX_PRINTF __attribute__((format(printf, 3, 4)))
@@ -81,14 +90,19 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
                        const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
                        void *opaque, float *vals, uint64_t *bytes_read, const char **where);
 
+/* A frame range as BVH text (the header with the range's frame count, then its frames):
+ * what --frames writes, for a plain file and an archive's clip alike.  An empty range (first
+ * at or past the end) is SISR_E_PARAM; a range running past the end is cut there, with a
+ * warning through the message callback; the output limit is checked before any output.
+ * *bytes_read as in dctx_decode_frames (may be NULL). */
+int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+                    const clip_end *idx, uint64_t first, uint64_t count, FILE *out,
+                    uint64_t *bytes_read, const char **where);
+
 /* Canonical frame lines (tokens separated by single spaces) of frames skip..skip+take of a
  * decoded block: the text --frames writes. */
 int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
                       uint64_t take);
-
-/* sisr_info of a clip from its CLIP (whose strings move to the context) and CLIP_END. */
-int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
-                   uint64_t compressed_size, sisr_info *info);
 
 /* sisr_info of a clip from its CLIP (whose strings move to the context) and CLIP_END. */
 int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,

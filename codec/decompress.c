@@ -16,9 +16,10 @@
 
 /* What the END section of a seekable input names: a plain clip (*idx read from its
  * CLIP_END), or an archive (*archive set). */
-static int read_index(sisr_dctx *d, FILE *in, clip_end *idx, int *archive, uint64_t *size)
+static int read_index(sisr_dctx *d, FILE *in, clip_end *idx, int *archive, uint64_t *size,
+                      uint64_t *idx_off)
 {
-    uint64_t off, nclips;
+    uint64_t off = 0, nclips;
     sisr_buf buf = {0};
     *archive = 0;
     int rc = dctx_read_end(d, in, &off, &nclips, size);
@@ -30,6 +31,7 @@ static int read_index(sisr_dctx *d, FILE *in, clip_end *idx, int *archive, uint6
         else if (rc == SISR_OK) rc = clip_end_read(idx, buf.data, buf.len, d->memlimit);
     }
     sisr_buf_free(&buf);
+    *idx_off = off;
     return rc;
 }
 
@@ -59,13 +61,13 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
     sisr_buf buf = {0};
     const char *where = NULL;
     int have_index = 0, archive = 0;
-    uint64_t size = 0, ce_pos = 0;
+    uint64_t size = 0, ce_pos = 0, idx_off = 0;
     int rc = sisr_read_file_header(in);
     if (rc) goto done;
     uint64_t pos = SISR_FILE_HEADER_LEN;
     if (dctx_seekable(in)) {
         where = "index";
-        rc = read_index(d, in, &idx, &archive, &size);
+        rc = read_index(d, in, &idx, &archive, &size, &idx_off);
         if (rc) goto done;
         if (archive) {
             sisr_archive *a;
@@ -81,6 +83,8 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
     }
     rc = dctx_decode_group(d, in, &pos, have_index ? &idx : NULL, out, &ci, &ce, &ce_pos, &where);
     if (rc) goto done;
+    where = "index";
+    if (have_index && ce_pos != idx_off) { rc = SISR_E_CORRUPT; goto done; } /* END names it */
     where = "end of file";
     sisr_section s;
     rc = dctx_next_section(d, in, &s, &buf, &pos);
@@ -105,12 +109,6 @@ done:
     return rc;
 }
 
-static int emit_text(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
-                     uint64_t take)
-{
-    return dctx_write_frames((FILE *)opaque, ci, t, skip, take);
-}
-
 int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count, FILE *out)
 {
     d->message[0] = 0;
@@ -122,7 +120,7 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     sisr_buf buf = {0};
     block_text text = {0};
     const char *where = NULL;
-    uint64_t pos = SISR_FILE_HEADER_LEN, size = 0;
+    uint64_t pos = SISR_FILE_HEADER_LEN, size = 0, idx_off = 0;
     int archive = 0;
     int rc = sisr_read_file_header(in);
     if (rc) goto done;
@@ -131,7 +129,7 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
         goto done;
     }
     where = "index";
-    rc = read_index(d, in, &idx, &archive, &size);
+    rc = read_index(d, in, &idx, &archive, &size, &idx_off);
     if (rc) goto done;
     if (archive) {
         sisr_archive *a;
@@ -147,12 +145,7 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     block_model_opt mo;
     rc = dctx_read_clip(d, in, &ci, &buf, &pos, &mo, 1);
     if (rc) goto done;
-    if (first > idx.frames) first = idx.frames;
-    if (count == 0 || count > idx.frames - first) count = idx.frames - first;
-    rc = clip_lossy_header(&ci, count, &text);
-    if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
-    if (rc) goto done;
-    rc = dctx_decode_frames(d, in, &ci, &mo, &idx, first, count, emit_text, out, NULL, NULL, &where);
+    rc = dctx_range_text(d, in, &ci, &mo, &idx, first, count, out, NULL, &where);
     if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
 done:
     if (rc && !d->message[0]) dctx_fail_code(d, rc, where);
@@ -234,7 +227,8 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     if (rc) goto done;
     if (dctx_seekable(in)) {
         where = "index";
-        rc = read_index(d, in, &ce, &archive, &size);
+        uint64_t ce_off;
+        rc = read_index(d, in, &ce, &archive, &size, &ce_off);
         if (rc) goto done;
         if (archive) {
             rc = archive_info(d, in, info);

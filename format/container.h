@@ -60,6 +60,11 @@ enum {
 #define SISR_LIMIT_BLOCK_FRAMES 65536
 #define SISR_LIMIT_NAME 4096
 #define SISR_LIMIT_SECTION (1u << 31)
+/* The decoder's default memory limit and its estimate per block (SPEC.md 8): bytes per value
+ * (frames x (channels + 1)) for values, branch state, grids and text.  The encoder keeps
+ * every block within the default, so that a file it writes always decodes with defaults. */
+#define SISR_DEFAULT_MEMLIMIT ((uint64_t)512 << 20)
+#define SISR_BYTES_PER_VALUE 96
 
 int sisr_write_file_header(FILE *out);
 /* SISR_OK, SISR_E_FORMAT (not .sisr), SISR_E_TRUNCATED, SISR_E_CORRUPT (header CRC),

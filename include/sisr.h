@@ -136,6 +136,12 @@ void sisr_dctx_free(sisr_dctx *dctx);
 int sisr_dctx_set_threads(sisr_dctx *dctx, int threads);
 /* Upper bound on the memory the decoder may allocate for one file (bytes); default 512 MiB. */
 int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
+/* Upper bound on the bytes of BVH text one decode may write (0, the default: none).  The
+ * size is known from a file's index (sisr_info.output_size), so a decompression bomb (a small
+ * file that decodes to gigabytes) is refused with SISR_E_LIMIT before any block is decoded;
+ * from a pipe, or for a frame range, the decode stops as soon as the limit is passed (what
+ * was written must then be discarded, as on any error). */
+int sisr_dctx_set_max_output(sisr_dctx *dctx, uint64_t bytes);
 void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,
                              void *opaque);
 const char *sisr_dctx_message(const sisr_dctx *dctx);
@@ -149,7 +155,9 @@ int sisr_dctx_load_dictionary(sisr_dctx *dctx, const void *data, size_t len);
 int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
 
 /* Decode only frames [first, first + count) (count 0 = to the end), seeking through the block
- * index when `in` is seekable.  The output is a complete BVH file holding those frames. */
+ * index (`in` must be seekable).  The output is a complete BVH file holding those frames.
+ * first at or past the clip's end is SISR_E_PARAM (nothing written); a range that runs past
+ * the end is cut there, with a warning through the message callback. */
 int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
 
 /* What -l shows of a one-clip file.  Strings point into the context and live until the next call on it. */
@@ -242,7 +250,8 @@ long sisr_archive_find(const sisr_archive *a, const char *name);
 uint64_t sisr_archive_overhead(const sisr_archive *a);
 /* Clip i as a whole BVH file (out NULL: decode and verify every checksum, as -t does). */
 int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out);
-/* Frames [first, first + count) of clip i (count 0 = to the end) as a complete BVH file. */
+/* Frames [first, first + count) of clip i (count 0 = to the end) as a complete BVH file; an
+ * empty or partly outside range as for sisr_decompress_range. */
 int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out);
 /* Frames [first, first + count) of clip i into values (count x channels floats, frame-major,
  * the channels in the file's order): the numbers the BVH text of a full decode holds, each
