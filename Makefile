@@ -237,5 +237,6 @@ uninstall:
 clean:
 	rm -rf $(BUILD) libsisr.a sisrz unsisrz sisr-bench sisr-analyze
 
--include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(ANALYZE_SRC:%.c=$(BUILD)/%.d) $(BUILD)/tests/decoder_only.d \
+-include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(ANALYZE_SRC:%.c=$(BUILD)/%.d) $(BENCH_SRC:%.c=$(BUILD)/%.d) \
+	$(BUILD)/tests/decoder_only.d \
 	$(BUILD)/bvhcmp.d $(BUILD)/gen_clips.d

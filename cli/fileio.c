@@ -45,6 +45,19 @@ static void on_signal(int sig)
     _exit(128 + sig);
 }
 
+/* A crash (a bug: no input may cause one) still removes the temporary, then dies of the same
+ * signal as it would have (SA_RESETHAND restored the default action), core dump and all. */
+#if !defined(__SANITIZE_ADDRESS__)
+static const int crash_signals[] = { SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL };
+
+static void on_crash(int sig)
+{
+    if (tmp_active)
+        unlink(tmp_path);
+    raise(sig);
+}
+#endif
+
 void fileio_init(void)
 {
     size_t i;
@@ -63,6 +76,16 @@ void fileio_init(void)
             sigaddset(&sa.sa_mask, handled_signals[j]);
         sigaction(handled_signals[i], &sa, NULL);
     }
+#if !defined(__SANITIZE_ADDRESS__) /* AddressSanitizer reports crashes itself */
+    for (i = 0; i < sizeof crash_signals / sizeof crash_signals[0]; i++) {
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_crash;
+        sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+        sigemptyset(&sa.sa_mask);
+        sigaction(crash_signals[i], &sa, NULL);
+    }
+#endif
 }
 
 static void block_signals(sigset_t *old)

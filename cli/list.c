@@ -1,8 +1,11 @@
 /*
  * list.c - sisrz -l (see list.h).
  *
- *   frames joints channels    fps duration  original compressed   ratio mode                    name
- *      120      3       15 120.00     1.00     12345       2345   5.26:1 max 0.1 deg, 0.05 units clip.sisr
+ *   frames joints channels    fps duration  original  decoded compressed  ratio mode          name
+ *      120      3       15 120.00     1.00     12345    11734       2345 5.26:1 max 0.1 deg, ... clip.sisr
+ *
+ * "decoded" is the size of the BVH file unsisrz writes (the index knows it before decoding:
+ * what --max-output compares).
  *
  * -lv adds, under each line, what the header says beyond the table: frame time as written,
  * End Sites, blocks, checksum, the bounds and the stored original name.
@@ -18,13 +21,23 @@
 
 static unsigned listed;
 static int force_total;
-static uint64_t tot_frames, tot_orig, tot_comp;
+static uint64_t tot_frames, tot_orig, tot_comp, tot_dec;
 static double tot_duration;
 
 static void header(void)
 {
-    printf("%8s %6s %8s %8s %10s %12s %12s %9s  %-26s %s\n", "frames", "joints", "channels", "fps",
-           "duration", "original", "compressed", "ratio", "mode", "name");
+    printf("%8s %6s %8s %8s %10s %12s %12s %12s %9s  %-26s %s\n", "frames", "joints", "channels",
+           "fps", "duration", "original", "decoded", "compressed", "ratio", "mode", "name");
+}
+
+/* Seconds or frames per second in the table: two decimals, or 4 significant digits once that
+ * would not fit the column (a Frame Time: of 1e300 is a valid, if odd, header). */
+static void table_number(char *buf, size_t size, double v)
+{
+    if (v < 1e7)
+        snprintf(buf, size, "%.2f", v);
+    else
+        snprintf(buf, size, "%.4g", v);
 }
 
 static void ratio_text(char *buf, size_t size, uint64_t orig, uint64_t comp)
@@ -42,9 +55,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     double duration;
 
     if (info->frame_time > 0 && isfinite(info->frame_time)) {
-        snprintf(fps, sizeof fps, "%.2f", 1.0 / info->frame_time);
+        table_number(fps, sizeof fps, 1.0 / info->frame_time);
         duration = (double)info->frames * info->frame_time;
-        snprintf(dur, sizeof dur, "%.2f", duration);
+        table_number(dur, sizeof dur, duration);
     } else {
         snprintf(fps, sizeof fps, "-");
         snprintf(dur, sizeof dur, "-");
@@ -58,8 +71,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
 
     if (listed == 0)
         header();
-    printf("%8llu %6u %8u %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)info->frames,
-           info->joints, info->channels, fps, dur, (unsigned long long)info->original_size,
+    printf("%8llu %6u %8u %8s %10s %12llu %12llu %12llu %9s  %-26s %s\n",
+           (unsigned long long)info->frames, info->joints, info->channels, fps, dur,
+           (unsigned long long)info->original_size, (unsigned long long)info->output_size,
            (unsigned long long)info->compressed_size, ratio, mode, name);
     if (opt->verbose) {
         printf("    format version:  %u\n", info->format_version);
@@ -85,6 +99,7 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     tot_frames += info->frames;
     tot_orig += info->original_size;
     tot_comp += info->compressed_size;
+    tot_dec += info->output_size;
     tot_duration += duration;
 }
 
@@ -142,10 +157,10 @@ void list_finish(const cli_options *opt)
     (void)opt;
     if (listed < 2 && !force_total)
         return;
-    snprintf(dur, sizeof dur, "%.2f", tot_duration);
+    table_number(dur, sizeof dur, tot_duration);
     ratio_text(ratio, sizeof ratio, tot_orig, tot_comp);
     snprintf(files, sizeof files, "(%u clips)", listed);
-    printf("%8llu %6s %8s %8s %10s %12llu %12llu %9s  %-26s %s\n", (unsigned long long)tot_frames, "",
-           "", "", dur, (unsigned long long)tot_orig, (unsigned long long)tot_comp, ratio, files,
-           "(total)");
+    printf("%8llu %6s %8s %8s %10s %12llu %12llu %12llu %9s  %-26s %s\n",
+           (unsigned long long)tot_frames, "", "", "", dur, (unsigned long long)tot_orig,
+           (unsigned long long)tot_dec, (unsigned long long)tot_comp, ratio, files, "(total)");
 }

@@ -94,7 +94,7 @@ int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image
     sisr_dict d;
     int rc = sisr_dict_parse(image, len, &d);
     sisr_dict_free(&d);
-    if (rc) return wfail(w, rc, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+    if (rc) return wfail(w, rc, "%s", sisr_dict_error(rc));
     rc = start(w);
     return rc ? rc : put_section(w, SISR_SEC_DICTIONARY, image, len);
 }

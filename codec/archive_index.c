@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "archive.h"
+#include "clip.h"
 #include "container.h"
 #include "sisr.h"
 
@@ -151,6 +152,7 @@ int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, ui
         e->frame_time_text = dup_text((const char *)ft, fl);
         ix->n++;
         if (!e->name || !e->frame_time_text) { rc = SISR_E_NOMEM; break; }
+        if (!clip_frame_time_ok(e->frame_time_text)) { rc = SISR_E_CORRUPT; break; }
     }
     if (rc == SISR_OK && sisr_rd_left(&r) != 0) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) rc = archive_index_names_distinct(ix);

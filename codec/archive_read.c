@@ -49,8 +49,19 @@ static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) rc = clip_info_read(&ci, buf->data, buf->len, d->memlimit);
     if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* a plain file has no other clip */
-    if (rc == SISR_OK && (ce_off < at || ce_off + ce_len + SISR_END_SECTION_LEN != a->size))
+    if (rc == SISR_OK && (ce_off < at || ce_off + ce_len + SISR_END_SECTION_LEN > a->size))
         rc = SISR_E_CORRUPT;
+    /* between CLIP_END and END only sections a reader may skip (SPEC.md 4, 11) */
+    uint64_t p = ce_off + ce_len;
+    if (rc == SISR_OK && p + SISR_END_SECTION_LEN < a->size && fseeko(a->in, (off_t)p, SEEK_SET) != 0)
+        rc = SISR_E_IO;
+    while (rc == SISR_OK && p + SISR_END_SECTION_LEN < a->size) {
+        rc = sisr_read_section(a->in, &s, buf, 0, &p);
+        if (rc == SISR_OK && sisr_section_known(s.type)) rc = SISR_E_CORRUPT;
+        if (rc == SISR_OK && !(s.flags & SISR_SECTION_F_OPTIONAL)) rc = SISR_E_UNSUPPORTED;
+        if (rc == SISR_E_TRUNCATED || rc == SISR_E_MEMLIMIT) rc = SISR_E_CORRUPT;
+    }
+    if (rc == SISR_OK && p + SISR_END_SECTION_LEN != a->size) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) {
         archive_entry e = {at, ce_off, ce_off + ce_len - at, ce.frames, ce.original_size,
                            ce.output_size, (uint32_t)ci.desc.nchannels, ci.name, ci.frame_time_text};

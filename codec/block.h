@@ -38,7 +38,7 @@ typedef struct {
 
 typedef struct {
     int lossless;
-    int crlf;
+    int eol;               /* BVH_EOL_*: the line ending of lossy motion lines */
     int nchannels;
     clip_channel *ch;
 } clip_desc;

@@ -108,7 +108,7 @@ int block_render_lossy(const clip_desc *clip, const double *vals, const block_br
             }
             mm[c] = (int64_t)llround(s);
         }
-        out->len += bvh_format_frame(out->text + out->len, mm, dec, C, clip->crlf);
+        out->len += bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
     }
     free(mm);
     free(dec);

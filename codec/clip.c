@@ -105,6 +105,19 @@ static int derive_triples(clip_desc *d)
     return next == SISR_ROLE_TRIPLE_1 ? SISR_OK : SISR_E_CORRUPT; /* no triple left open */
 }
 
+/* The frame-time text goes verbatim into the header a decoder writes: it must be what an
+ * encoder can have stored, one decimal number token (SPEC.md 5.1), never text that would
+ * forge lines ("0.03\nHIERARCHY"). */
+int clip_frame_time_ok(const char *s)
+{
+    if (!*s) return 0;
+    for (const char *p = s; *p; p++)
+        if (!strchr("0123456789+-.eE", *p)) return 0;
+    char *end;
+    double v = strtod(s, &end);
+    return *end == 0 && isfinite(v);
+}
+
 int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
 {
     return clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
@@ -133,6 +146,7 @@ int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64
     unsigned ncls = sisr_rd_u8(&r);
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
+    if (!clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
     if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
     if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
@@ -157,7 +171,8 @@ int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64
     ci->njoints = (unsigned)nj;
     ci->nend_sites = (unsigned)ne;
     ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
-    ci->desc.crlf = !!(ci->flags & SISR_CLIP_F_CRLF);
+    if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
+    ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;
     ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
     if (!ci->desc.ch) return SISR_E_NOMEM;
@@ -294,7 +309,7 @@ int clip_end_same(const clip_end *a, const clip_end *b)
 
 int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
 {
-    const char *eol = ci->desc.crlf ? "\r\n" : "\n";
+    const char *eol = bvh_eol_text(ci->desc.eol);
     size_t need = ci->skeleton_len + strlen(ci->frame_time_text) + 80;
     if (block_text_reserve(out, need)) return SISR_E_NOMEM;
     memcpy(out->text + out->len, ci->prefix + ci->skeleton_off, ci->skeleton_len);

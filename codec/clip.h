@@ -61,6 +61,8 @@ int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t mem
 /* Whether two CLIP_ENDs say the same (the index read through END and the one met after the
  * blocks). */
 int clip_end_same(const clip_end *a, const clip_end *b);
+/* Whether a stored Frame Time: text is one decimal number (as any encoder stores it). */
+int clip_frame_time_ok(const char *s);
 
 /* Encoder (compress_enc.c): out_dec, bound and step of a lossy channel whose max error is e
  * (SPEC.md section 10). */

@@ -77,7 +77,7 @@ int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
     int rc = sisr_dict_parse(data, len, &c->user_dict);
     if (rc) {
         sisr_dict_free(&c->user_dict);
-        snprintf(c->message, sizeof c->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+        snprintf(c->message, sizeof c->message, "%s", sisr_dict_error(rc));
     }
     return rc;
 }
@@ -249,9 +249,10 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
     ci->njoints = (unsigned)h->njoints;
     ci->nend_sites = (unsigned)(h->nnodes - h->njoints);
     ci->desc.lossless = c->lossless;
-    ci->desc.crlf = h->eol_crlf;
+    ci->desc.eol = h->eol;
     ci->desc.nchannels = h->nchannels;
-    ci->flags = (c->lossless ? SISR_CLIP_F_LOSSLESS : 0) | (h->eol_crlf ? SISR_CLIP_F_CRLF : 0);
+    ci->flags = (c->lossless ? SISR_CLIP_F_LOSSLESS : 0) | (h->eol == BVH_EOL_CRLF ? SISR_CLIP_F_CRLF : 0) |
+                (h->eol == BVH_EOL_CR && !c->lossless ? SISR_CLIP_F_CR : 0);
 
     double e = c->max_error > 0 ? c->max_error : LEVEL_MAX_ERROR[c->level];
     double ep = c->max_pos_error;
@@ -286,6 +287,27 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
                 ci->desc.ch[rot[k]].triple = rot[0];
             }
     }
+    return SISR_OK;
+}
+
+/* Lossy coding needs every value's text round(v 10^d) exact in binary64 (below 2^52, with
+ * margin for the quantiser) and |v| < 1e9 (the coder's range): the reader checks each value
+ * against its channel's limit as it parses it, so a value out of reach is reported with its
+ * file:line:col instead of failing the encoder's own bound check later.  *out holds the C
+ * limits then the C bounds (freed by the caller). */
+static int set_value_limits(bvh_reader *r, const clip_info *ci, double **out)
+{
+    int C = ci->desc.nchannels;
+    double *lim = malloc(2 * (size_t)(C ? C : 1) * sizeof *lim);
+    if (!lim) return SISR_E_NOMEM;
+    for (int k = 0; k < C; k++) {
+        const clip_channel *ch = &ci->desc.ch[k];
+        double exact = 4503599627370496.0 / pow(10.0, ch->out_dec); /* 2^52 / 10^d */
+        lim[k] = exact < 1e9 ? exact : 1e9;
+        lim[C + k] = ch->bound;
+    }
+    bvh_reader_set_limits(r, lim, lim + C);
+    *out = lim;
     return SISR_OK;
 }
 
@@ -414,6 +436,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     block_text out_text = {0};
     int nthreads = c->threads > 0 ? c->threads : 1;
     block_job *jobs = NULL;
+    double *limits = NULL;
     uint64_t pos = 0, clip_pos = 0;
     off_t start = ftello(out);
 
@@ -431,6 +454,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     if (fit < 1) fit = 1;
     uint32_t block_frames = c->block_frames < fit ? c->block_frames : (uint32_t)fit;
     ci.block_frames = block_frames;
+    if (!c->lossless) {
+        rc = set_value_limits(r, &ci, &limits);
+        if (rc) goto oom;
+    }
     size_t nval = (size_t)block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
     jobs = calloc((size_t)nthreads, sizeof *jobs);
     if (!jobs) goto oom;
@@ -499,7 +526,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             goto done;
         }
     }
-    if (h.frames_declared != (long long)frames)
+    if (h.frames_declared < 0)
+        warn(c, "Frames: says '%s', which is not a frame count; the file has %llu frames, the data "
+             "is trusted", h.frames_text, (unsigned long long)frames);
+    else if (h.frames_declared != (long long)frames)
         warn(c, "Frames: says %lld but the file has %llu frames; the data is trusted",
              h.frames_declared, (unsigned long long)frames);
     ce.frames = frames;
@@ -532,8 +562,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     sisr_put_le64(endp + 8, 1);
     rc = sisr_write_section(out, SISR_SEC_END, 0, endp, sizeof endp, &pos);
     if (rc) goto io;
-    /* Patch the final frame count into CLIP when the output can seek. */
-    if (start >= 0 && fflush(out) == 0 && fseeko(out, start + (off_t)clip_pos, SEEK_SET) == 0) {
+    /* Patch the final frame count into CLIP when the output can seek.  (A failed flush is
+     * a write error, a full disk, and must not be cleared below with a failed seek's.) */
+    if (fflush(out) != 0) goto io;
+    if (start >= 0 && fseeko(out, start + (off_t)clip_pos, SEEK_SET) == 0) {
         sisr_put_le64(clip_payload.data, frames);
         clip_payload.data[8] |= SISR_CLIP_F_FRAMES_EXACT;
         rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, NULL);
@@ -550,6 +582,7 @@ io:
 oom:
     if (rc == SISR_OK || rc == SISR_E_NOMEM) rc = fail(c, SISR_E_NOMEM, "out of memory");
 done:
+    free(limits);
     free_jobs(jobs, nthreads);
     sisr_buf_free(&payload);
     sisr_buf_free(&clip_payload);

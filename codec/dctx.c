@@ -51,7 +51,7 @@ int sisr_dctx_load_dictionary(sisr_dctx *d, const void *data, size_t len)
     int rc = sisr_dict_parse(data, len, &d->user_dict);
     if (rc) {
         sisr_dict_free(&d->user_dict);
-        snprintf(d->message, sizeof d->message, "not a valid .sisd dictionary (%s)", sisr_error_name(rc));
+        snprintf(d->message, sizeof d->message, "%s", sisr_dict_error(rc));
     }
     return rc;
 }
@@ -205,11 +205,7 @@ int dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, ui
     for (;;) {
         int rc = sisr_read_section(in, s, buf, d->memlimit, pos);
         if (rc) return rc;
-        if (s->type == SISR_SEC_CLIP || s->type == SISR_SEC_BLOCK ||
-            s->type == SISR_SEC_MODEL_BLOCK || s->type == SISR_SEC_CLIP_END ||
-            s->type == SISR_SEC_END || s->type == SISR_SEC_DICTIONARY ||
-            s->type == SISR_SEC_ARCHIVE_INDEX)
-            return SISR_OK;
+        if (sisr_section_known(s->type)) return SISR_OK;
         if (!(s->flags & SISR_SECTION_F_OPTIONAL)) return SISR_E_UNSUPPORTED;
     }
 }
@@ -247,13 +243,15 @@ int dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf)
     }
 }
 
-/* What a clip needs before its first block: its prefix and one frame of channels.  Each
- * block is checked again with its own frame count (block_fits_memory): the nominal
- * block_frames of a short clip, or of a clip whose blocks the encoder made shorter, would
- * refuse files that decode in a fraction of the limit. */
+/* What a clip needs, checked before any output: its prefix and the largest block it can
+ * have, block_frames or, when the CLIP's frame count is exact, the clip's frames (the nominal
+ * 4096 of a 100-frame clip of 1,400 channels would refuse a file that decodes in a fifth of
+ * the limit).  Each block is checked again with its own frame count (block_fits_memory). */
 static int check_clip_memory(sisr_dctx *d, const clip_info *ci)
 {
-    uint64_t need = dctx_block_memory(1, ci->desc.nchannels) + ci->prefix_len;
+    uint64_t n = ci->block_frames;
+    if ((ci->flags & SISR_CLIP_F_FRAMES_EXACT) && ci->frames < n) n = ci->frames ? ci->frames : 1;
+    uint64_t need = dctx_block_memory(n, ci->desc.nchannels) + ci->prefix_len;
     return need > d->memlimit ? SISR_E_MEMLIMIT : SISR_OK;
 }
 
@@ -391,6 +389,7 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     sisr_buf buf = {0};
     block_text text = {0};
     FILE *spool = NULL;
+    uint64_t *offsets = NULL; /* of the blocks met, for the CLIP_END read after them (pipes) */
     *where = "clip header";
     block_model_opt mo;
     int rc = dctx_read_clip(d, in, ci, &buf, pos, &mo, 1);
@@ -419,7 +418,7 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     if (idx && (rc = dctx_check_output(d, idx->output_size, 0))) goto done;
     uint64_t frames = 0, out_size = 0;
     uint32_t motion_crc = 0;
-    size_t nblock = 0;
+    size_t nblock = 0, offcap = 0;
     /* blocks in flight: the threads asked for, as many as the memory limit allows */
     uint64_t per_block = dctx_block_memory(ci->block_frames, ci->desc.nchannels);
     int nt = d->threads > 1 ? d->threads : 1;
@@ -459,6 +458,14 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
                 rc = SISR_E_CORRUPT;
                 goto done_batch;
             }
+            if (nblock == offcap) {
+                size_t nc = offcap ? 2 * offcap : 64;
+                uint64_t *no = realloc(offsets, nc * sizeof *no);
+                if (!no) { rc = SISR_E_NOMEM; goto done_batch; }
+                offsets = no;
+                offcap = nc;
+            }
+            offsets[nblock] = jb->offset;
             motion_crc = sisr_crc32_combine(motion_crc, tcrc, jb->text.len); /* one pass over the text */
             out_size += jb->text.len;
             if ((rc = dctx_check_output(d, out_size, 1))) goto done_batch; /* from a pipe */
@@ -489,6 +496,8 @@ done_batch:
     /* Everything the encoder computed must match what was decoded, and the index a player
      * would trust must agree with this CLIP_END field for field. */
     if (ce->frames != frames || ce->nblocks != nblock) { rc = SISR_E_CORRUPT; goto done; }
+    for (size_t b = 0; b < nblock; b++)
+        if (ce->blocks[b].offset != offsets[b]) { rc = SISR_E_CORRUPT; goto done; }
     if ((ci->flags & SISR_CLIP_F_FRAMES_EXACT) && ci->frames != frames) { rc = SISR_E_CORRUPT; goto done; }
     if (idx && !clip_end_same(idx, ce)) { rc = SISR_E_CORRUPT; goto done; }
     if (ci->desc.lossless) {
@@ -526,6 +535,7 @@ done_batch:
         goto done;
     }
 done:
+    free(offsets);
     if (spool) fclose(spool);
     sisr_buf_free(&buf);
     block_text_free(&text);
@@ -535,7 +545,7 @@ done:
 int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
                       uint64_t count)
 {
-    const char *eol = ci->desc.crlf ? "\r\n" : "\n";
+    const char *eol = bvh_eol_text(ci->desc.eol);
     int C = ci->desc.nchannels;
     size_t i = 0;
     for (uint64_t f = 0; f < skip + count; f++) {

@@ -144,3 +144,14 @@ const sisr_dict *sisr_dict_builtin(void)
     pthread_once(&builtin_once, parse_builtin);
     return builtin_ok ? &builtin : NULL;
 }
+
+const char *sisr_dict_error(int rc)
+{
+    switch (rc) {
+    case SISR_E_FORMAT: return "not a .sisd dictionary (wrong magic)";
+    case SISR_E_CORRUPT: return "corrupt .sisd dictionary (checksum or field mismatch, or cut short)";
+    case SISR_E_TRUNCATED: return "truncated .sisd dictionary";
+    case SISR_E_UNSUPPORTED: return ".sisd dictionary of an unsupported version";
+    default: return sisr_error_name(rc);
+    }
+}

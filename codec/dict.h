@@ -34,6 +34,11 @@ typedef struct {
  * overwritten; free with sisr_dict_free (also after an error). */
 int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out);
 
+/* What a sisr_dict_parse error means for a .sisd image, in words ("not a .sisd dictionary",
+ * "damaged .sisd dictionary (checksum mismatch)", ...): the .sisr wording of
+ * sisr_error_name would name the wrong format. */
+const char *sisr_dict_error(int rc);
+
 /* The content ID of n bases of len samples given as binary32 values (SPEC.md 13). */
 uint32_t sisr_dict_content_id(int n, int len, const float *b);
 

@@ -66,9 +66,18 @@ typedef struct {
     char *frame_time_text; /* the token after "Frame Time:", verbatim, NUL-terminated */
     double frame_time;     /* seconds */
     long long frames_declared; /* the number after "Frames:" (-1 if unparseable) */
+    char frames_text[40];  /* that word as written (cut at 32 bytes), for messages */
     int has_bom;
     int eol_crlf;          /* 1 if the line holding "Frame Time:" ends in CRLF */
+    int eol;               /* that line's ending: BVH_EOL_LF, _CRLF or _CR (CR-only files) */
 } bvh_header;
+
+/* Line endings of the canonical motion lines: those of the input's Frame Time: line. */
+enum { BVH_EOL_LF = 0, BVH_EOL_CRLF = 1, BVH_EOL_CR = 2 };
+static inline const char *bvh_eol_text(int eol)
+{
+    return eol == BVH_EOL_CRLF ? "\r\n" : eol == BVH_EOL_CR ? "\r" : "\n";
+}
 
 void bvh_header_free(bvh_header *h); /* frees the members; accepts a zeroed struct */
 
@@ -113,6 +122,11 @@ long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block
  * read with text == NULL and the tail is longer, this returns NULL with *len = its length.) */
 const char *bvh_reader_tail(const bvh_reader *r, size_t *len);
 
+/* Refuse (SISR_E_LIMIT, "name:line:col: ... too large ...") any motion value whose magnitude
+ * is not below max_abs[c] for its channel c; bound[c] is named in the message.  Both arrays
+ * (nchannels entries, or NULL for none) are the caller's and must outlive the reading. */
+void bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound);
+
 /* Bytes consumed so far (for progress). */
 uint64_t bvh_reader_position(const bvh_reader *r);
 
@@ -124,9 +138,10 @@ const char *bvh_reader_message(const bvh_reader *r);
 /* Canonical motion line writer.  Values are given as integers m with a per-channel number of
  * decimals d (value = m / 10^d), so no floating-point formatting happens on the hot path:
  * the caller rounds once.  Writes the C values of one frame, separated by one space, ended
- * by "\n" or "\r\n".  dst must have room for bvh_frame_bound(C) bytes.  Returns bytes written. */
+ * by the line ending eol (BVH_EOL_*).  dst must have room for bvh_frame_bound(C) bytes.
+ * Returns bytes written. */
 size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
-                        int crlf);
+                        int eol);
 size_t bvh_frame_bound(int nchannels);
 
 /* Writes `m / 10^d` in fixed point ("-12.3400", "0.5000", "-0.000" never: a zero is "0.000").

@@ -93,6 +93,7 @@ struct bvh_reader {
     char *tail;
     size_t tail_len;
     int tail_lost;
+    const double *max_abs, *bound; /* bvh_reader_set_limits: per channel, or NULL */
 
     char msg[1024];
 };
@@ -648,14 +649,44 @@ static const char *body_expect(unsigned flags)
     return "JOINT, End Site or }";
 }
 
+/* What a file that does not start with HIERARCHY looks like, when it is recognisably not BVH
+ * text at all (a .sisr file renamed .bvh, UTF-16 text, a compressed file): NULL otherwise.
+ * Only the first buffer is looked at, while it still holds the file's first bytes. */
+static const char *not_bvh_text(const bvh_reader *r)
+{
+    static const struct { const char *magic; size_t len; const char *what; } kinds[] = {
+        { "\x89SISR\r\n\x1a", 8, "a .sisr file (compressed motion), not BVH text: decompress it with unsisrz" },
+        { "\x89SISD\r\n\x1a", 8, "a .sisd dictionary, not BVH text" },
+        { "\xff\xfe", 2, "UTF-16 text; BVH is read as UTF-8 or ASCII: convert it first (iconv -f UTF-16 -t UTF-8)" },
+        { "\xfe\xff", 2, "UTF-16 text; BVH is read as UTF-8 or ASCII: convert it first (iconv -f UTF-16 -t UTF-8)" },
+        { "\x1f\x8b", 2, "gzip-compressed data: gunzip it first" },
+        { "\xfd" "7zXZ", 6, "xz-compressed data: unxz it first" },
+        { "\x28\xb5\x2f\xfd", 4, "zstd-compressed data: unzstd it first" },
+    };
+    if (r->base != 0) return NULL;
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+        if (r->len >= kinds[i].len && memcmp(r->buf, kinds[i].magic, kinds[i].len) == 0)
+            return kinds[i].what;
+    size_t n = r->len < 512 ? r->len : 512;
+    if (n >= 2 && memchr(r->buf, 0, n)) /* "H\0I\0" is UTF-16 without a BOM */
+        return r->buf[1] == 0 || r->buf[0] == 0
+                   ? "UTF-16 text (or binary data); BVH is read as UTF-8 or ASCII: convert it first (iconv -f UTF-16 -t UTF-8)"
+                   : "binary data, not BVH text";
+    return NULL;
+}
+
 static int parse_hierarchy(bvh_reader *r)
 {
     bvh_header *h = r->h;
     int sp = 0;
     if (read_word(r, 1) < 0)
         return r->err;
-    if (!word_is(r, "hierarchy"))
+    if (!word_is(r, "hierarchy")) {
+        const char *what = not_bvh_text(r);
+        if (what)
+            return fail_at(r, SISR_E_BVH_SYNTAX, 1, 1, "expected HIERARCHY: this is %s", what);
         return fail_word(r, SISR_E_BVH_SYNTAX, "HIERARCHY");
+    }
     for (;;) {
         if (read_word(r, 1) < 0)
             return r->err;
@@ -714,6 +745,7 @@ static int parse_motion_header(bvh_reader *r)
         r->wlen -= k;
     }
     h->frames_declared = -1;
+    snprintf(h->frames_text, sizeof h->frames_text, "%.32s%s", r->word, r->wlen > 32 || r->wlong ? "..." : "");
     if (r->wlen > 0 && r->wlen <= 18 && !r->wlong) {
         long long v = 0;
         size_t i = 0;
@@ -756,11 +788,12 @@ static int parse_motion_header(bvh_reader *r)
     /* end of the Frame Time line: CRLF? */
     if (skip_ws(r, 0) < 0)
         return r->err;
+    h->eol = BVH_EOL_LF;
     if (hpeek(r) == '\r') {
         if (hadv(r) < 0)
             return r->err;
-        if (hpeek(r) == '\n')
-            h->eol_crlf = 1;
+        h->eol_crlf = hpeek(r) == '\n';
+        h->eol = h->eol_crlf ? BVH_EOL_CRLF : BVH_EOL_CR;
     }
     return skip_ws(r, 1);
 }
@@ -970,6 +1003,35 @@ static long finish(bvh_reader *r, bvh_block_text *t, size_t k, size_t sep_start)
     return C ? (long)(k / C) : 0;
 }
 
+static int is_pad(unsigned char c) { return c == 0 || c == 0x1A; }
+
+/* At a NUL or Ctrl-Z byte where a value would start: the padding some tools and old file
+ * systems leave after the last line (sectors filled with NUL, DOS's end-of-file ^Z).  If
+ * only padding and whitespace follow up to the end of the file, they are the tail (kept
+ * byte for byte by lossless coding); anything else is an error at the first padding byte. */
+static long padding_to_end(bvh_reader *r, bvh_block_text *t, size_t k, size_t sep_start)
+{
+    uint64_t line = r->line, col = cur_col(r);
+    for (;;) {
+        size_t s = r->pos;
+        while (r->pos < r->len && (is_pad(r->buf[r->pos]) || cls[r->buf[r->pos]] != 0))
+            r->pos++;
+        size_t n = r->pos - s;
+        if (n && (t ? text_append(r, t, r->buf + s, n) : pend_append(r, r->buf + s, n)) < 0)
+            return r->err;
+        if (r->pos < r->len)
+            return fail_at(r, SISR_E_BVH_VALUE, line, col,
+                           "expected a number, found a %s byte (only padding may follow the last "
+                           "frame)", r->buf[s] == 0 ? "NUL" : "Ctrl-Z");
+        if (r->eof)
+            return finish(r, t, k, sep_start);
+        if (refill(r) < 0)
+            return r->err;
+        if (r->pos == r->len && r->eof)
+            return finish(r, t, k, sep_start);
+    }
+}
+
 long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block_text *t)
 {
     if (r->state == ST_ERROR)
@@ -1048,6 +1110,8 @@ long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block
         if (!r->eof && r->len - r->pos <= BVH_MAX_TOKEN && refill(r) < 0)
             return r->err;
         const unsigned char *p = buf + r->pos;
+        if (is_pad(*p))
+            return padding_to_end(r, t, k, sep_start);
         double v = 0;
         int st;
         const unsigned char *q = scan_number(p, &v, &st);
@@ -1077,6 +1141,15 @@ long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block
                            ex);
         }
         size_t n = (size_t)(q - p);
+        if (r->max_abs && !(fabs(v) < r->max_abs[k % C])) {
+            char ex[64];
+            excerpt(ex, sizeof ex, p, n);
+            return fail_at(r, SISR_E_LIMIT, r->line, cur_col(r),
+                           "%s is too large for lossy coding with this channel's bound of %g: "
+                           "the values must stay below %g (a binary64 number holds about 15 "
+                           "digits); use a coarser bound or --lossless",
+                           ex, r->bound[k % C], r->max_abs[k % C]);
+        }
         values[k] = v;
         if (t) {
             if (k >= t->tok_cap && grow_tok(r, t, k + 1, nmax) < 0)
@@ -1104,6 +1177,12 @@ const char *bvh_reader_tail(const bvh_reader *r, size_t *len)
     if (r->tail_lost)
         return NULL;
     return r->tail ? r->tail : "";
+}
+
+void bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound)
+{
+    r->max_abs = max_abs;
+    r->bound = bound;
 }
 
 uint64_t bvh_reader_position(const bvh_reader *r)

@@ -95,7 +95,7 @@ size_t bvh_frame_bound(int nchannels)
 }
 
 size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
-                        int crlf)
+                        int eol)
 {
     char *o = dst;
     for (int i = 0; i < nchannels; i++) {
@@ -103,8 +103,9 @@ size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decima
             *o++ = ' ';
         o += bvh_format_fixed(o, m[i], decimals[i]);
     }
-    if (crlf)
+    if (eol != BVH_EOL_LF)
         *o++ = '\r';
-    *o++ = '\n';
+    if (eol != BVH_EOL_CR)
+        *o++ = '\n';
     return (size_t)(o - dst);
 }

@@ -63,6 +63,34 @@ int sisr_write_section(FILE *out, unsigned type, unsigned flags, const void *pay
     return rc;
 }
 
+int sisr_section_known(unsigned type)
+{
+    switch (type) {
+    case SISR_SEC_CLIP: case SISR_SEC_BLOCK: case SISR_SEC_CLIP_END: case SISR_SEC_MODEL_BLOCK:
+    case SISR_SEC_DICTIONARY: case SISR_SEC_ARCHIVE_INDEX: case SISR_SEC_END:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+/* The payload and CRC of an unknown optional section, read in pieces and checked. */
+static int skip_payload(FILE *in, const sisr_section *s)
+{
+    unsigned char buf[16384], t[4];
+    uint32_t crc = 0;
+    for (uint64_t n = s->len; n > 0;) {
+        size_t k = n < sizeof buf ? (size_t)n : sizeof buf;
+        int rc = read_all(in, buf, k);
+        if (rc) return rc;
+        crc = sisr_crc32(crc, buf, k);
+        n -= k;
+    }
+    int rc = read_all(in, t, 4);
+    if (rc) return rc;
+    return sisr_le32(t) == crc ? SISR_OK : SISR_E_CORRUPT;
+}
+
 int sisr_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max_len,
                       uint64_t *pos)
 {
@@ -75,8 +103,13 @@ int sisr_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max
     s->len = sisr_le32(h + 4);
     if ((s->flags & SISR_SECTION_F_RESERVED) || h[2] || h[3]) return SISR_E_UNSUPPORTED;
     if (s->len > SISR_LIMIT_SECTION) return SISR_E_CORRUPT;
-    if (s->len > max_len) return SISR_E_MEMLIMIT;
     payload->len = 0;
+    if ((s->flags & SISR_SECTION_F_OPTIONAL) && !sisr_section_known(s->type)) {
+        rc = skip_payload(in, s);
+        if (rc == SISR_OK && pos) *pos += SISR_SECTION_OVERHEAD + (uint64_t)s->len;
+        return rc;
+    }
+    if (s->len > max_len) return SISR_E_MEMLIMIT;
     if (sisr_buf_reserve(payload, (size_t)s->len + 4)) return SISR_E_NOMEM;
     rc = read_all(in, payload->data, (size_t)s->len + 4);
     if (rc) return rc;

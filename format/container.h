@@ -43,7 +43,8 @@ enum {
 #define SISR_CLIP_F_CRLF 0x02         /* motion lines end in CRLF (lossy output) */
 #define SISR_CLIP_F_FRAMES_EXACT 0x04 /* the frames field is the final count */
 #define SISR_CLIP_F_PREFIX_REF 0x08   /* archives: the prefix is coded against another clip's */
-#define SISR_CLIP_F_RESERVED 0xF0
+#define SISR_CLIP_F_CR 0x10           /* lossy motion lines end in CR alone (CR-only files) */
+#define SISR_CLIP_F_RESERVED 0xE0
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */
 enum {
@@ -83,8 +84,14 @@ typedef struct {
 /* Reads the next section into payload (grown; its len is set).  max_len bounds the payload
  * (memory limit).  Returns SISR_OK, SISR_E_TRUNCATED (end of input, also at a section
  * boundary: a file must end with END), SISR_E_CORRUPT, SISR_E_UNSUPPORTED, SISR_E_MEMLIMIT,
- * SISR_E_NOMEM, SISR_E_IO.  *pos is advanced. */
+ * SISR_E_NOMEM, SISR_E_IO.  *pos is advanced.  A section of a type this version does not
+ * know that has the optional flag is read through without being kept (its CRC checked, so
+ * its size is not bounded by max_len: SPEC.md 4 says such a section is skipped): *s tells
+ * its type and payload->len is 0. */
 int sisr_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max_len,
                       uint64_t *pos);
+
+/* Whether this version of the format knows the section type. */
+int sisr_section_known(unsigned type);
 
 #endif

@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 1
+#define SISR_VERSION_MINOR 2
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.1.0"
+#define SISR_VERSION_STRING "0.2.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 

@@ -345,7 +345,7 @@ static int write_bvh(const bvh_header *h, const double *p, size_t m, double fram
                      unsigned char **out, size_t *out_len)
 {
     int C = h->nchannels;
-    const char *eol = h->eol_crlf ? "\r\n" : "\n";
+    const char *eol = bvh_eol_text(h->eol);
     char head[160];
     int hl = snprintf(head, sizeof head, "MOTION%sFrames: %zu%sFrame Time: %.9g%s", eol, m, eol,
                       frame_time, eol);
@@ -367,7 +367,7 @@ static int write_bvh(const bvh_header *h, const double *p, size_t m, double fram
             if (!(fabs(x) < 9e17)) { rc = SISR_E_LIMIT; break; }
             q[j] = (int64_t)llround(x);
         }
-        len += bvh_format_frame((char *)t + len, q, dec, C, h->eol_crlf);
+        len += bvh_format_frame((char *)t + len, q, dec, C, h->eol);
     }
     free(q);
     free(dec);

@@ -96,8 +96,9 @@ check "-l: channels column = 18" test "${3:-}" = 18
 check "-l: fps column = 120.00" test "${4:-}" = 120.00
 check "-l: duration column = 10.00" test "${5:-}" = 10.00
 check "-l: original size column = input size" test "${6:-}" = "$(size_of clip.bvh)"
-check "-l: compressed size column = file size" test "${7:-}" = "$(size_of ll.sisr)"
-check "-l: ratio column N.NN:1" sh -c "echo '${8:-}' | grep -qE '^[0-9]+\.[0-9]{2}:1$'"
+check "-l: decoded size column = the size of what unsisrz writes" test "${7:-}" = "$("$UNSISRZ" -c ll.sisr | wc -c | tr -d ' ')"
+check "-l: compressed size column = file size" test "${8:-}" = "$(size_of ll.sisr)"
+check "-l: ratio column N.NN:1" sh -c "echo '${9:-}' | grep -qE '^[0-9]+\.[0-9]{2}:1$'"
 check "-l: mode lossless" sh -c "echo '$line' | grep -q lossless"
 check "-l: name column" sh -c "echo '$line' | grep -q 'll.sisr\$'"
 run "$SISRZ" -l m.sisr ll.sisr

@@ -55,9 +55,13 @@ if [ -n "${SISR_CORPUS_DIR:-}" ] && [ -f "$SISR_CORPUS_DIR/cmu_daz/13_18.bvh" ];
     "$SISRZ" -c "$SISR_CORPUS_DIR/cmu_daz/13_18.bvh" > big.sisr 2> /dev/null
     limit "$UNSISRZ" --memlimit 16MiB -c big.sisr
     check "--memlimit 16MiB: refused before decoding (exit 1, 'memory than the limit')" sh -c "[ $rc = 1 ] && grep -q 'memory than the limit' '$T/err' && [ ! -s '$T/out' ]"
+    # --block-frames 65536 on 132 channels would need 830 MiB a block: the encoder cuts the
+    # blocks to what the default 512 MiB takes, so its own default decoder reads the file
     "$SISRZ" --block-frames 65536 -c "$SISR_CORPUS_DIR/cmu_daz/13_18.bvh" > huge.sisr 2> /dev/null
     limit "$UNSISRZ" -c huge.sisr
-    check "a 65536-frame block of 132 channels (830 MiB > the default 512 MiB): refused" sh -c "[ $rc = 1 ] && grep -q 'memory than the limit' '$T/err'"
+    check "--block-frames 65536 on 132 channels: blocks cut to the default memory limit, decodes with defaults" sh -c "[ $rc = 0 ] && [ -s '$T/out' ]"
+    limit "$UNSISRZ" --memlimit 32MiB -c huge.sisr
+    check "... and a smaller --memlimit still refuses it before any output" sh -c "[ $rc = 1 ] && grep -q 'memory than the limit' '$T/err' && [ ! -s '$T/out' ]"
 else
     skip ".sisr memory limit" "SISR_CORPUS_DIR not set"
 fi

@@ -1,0 +1,244 @@
+#!/usr/bin/env python3
+"""make.py - regenerate the conformance files of tests/conformance (developers only: the
+files are committed, and `make test` does not run this).
+
+    python3 tests/conformance/make.py [SISRZ]      (default ./sisrz, run from the top)
+
+Every file is made from the project's own sample clips (corpus/bvh), cut to a few frames,
+by the encoder, and for the bad and unsupported ones by byte surgery after which every
+section CRC is recomputed: a decoder must find the damage by its consistency checks, not by
+a checksum.  README.md in this folder says what each file exercises and what a decoder must
+do with it; tests/cli/test_conformance.sh checks that unsisrz does exactly that.
+"""
+import os, struct, subprocess, sys, tempfile, zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TOP = os.path.dirname(os.path.dirname(HERE))
+SISRZ = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(TOP, 'sisrz'))
+
+# ----------------------------------------------------------------- the container (SPEC 2-5)
+
+def crc(b):
+    return zlib.crc32(bytes(b)) & 0xFFFFFFFF
+
+def fix_crcs(b):
+    """Recompute the file header CRC and every section's header and payload CRC."""
+    b = bytearray(b)
+    struct.pack_into('<I', b, 12, crc(b[0:12]))
+    p = 16
+    while p + 16 <= len(b):
+        struct.pack_into('<I', b, p + 8, crc(b[p:p + 8]))
+        n = struct.unpack_from('<I', b, p + 4)[0]
+        if p + 16 + n > len(b):
+            break
+        struct.pack_into('<I', b, p + 12 + n, crc(b[p + 12:p + 12 + n]))
+        p += 16 + n
+    return bytes(b)
+
+def sections(b):
+    """[(offset, type, payload length)] of a file's sections."""
+    out, p = [], 16
+    while p + 16 <= len(b):
+        n = struct.unpack_from('<I', b, p + 4)[0]
+        out.append((p, b[p], n))
+        p += 16 + n
+    return out
+
+def section(b, kind, k=0):
+    return [s for s in sections(b) if s[1] == kind][k]
+
+def varint(b, p):
+    v = s = 0
+    while True:
+        c = b[p]; p += 1
+        v |= (c & 0x7F) << s; s += 7
+        if not c & 0x80:
+            return v, p
+
+def put_varint(v):
+    o = bytearray()
+    while v >= 0x80:
+        o.append((v & 0x7F) | 0x80); v >>= 7
+    o.append(v)
+    return bytes(o)
+
+def patch(b, start, end, new):
+    """b with bytes [start, end) of one section's payload replaced by new: that section's
+    length follows, and if it is the CLIP, so do the offsets after it (the first block's
+    delta in CLIP_END and END's offset of the CLIP_END); CRCs are left to fix_crcs."""
+    sec = [s for s in sections(b) if s[0] + 12 <= start <= s[0] + 12 + s[2]][0]
+    grow = len(new) - (end - start)
+    b = bytearray(b[:start] + new + b[end:])
+    struct.pack_into('<I', b, sec[0] + 4, sec[2] + grow)
+    if sec[1] == 1 and grow:
+        e = clip_end_fields(b)
+        q, r = e['blocks'][0]
+        b = bytearray(b[:q] + put_varint(varint(b, q)[0] + grow) + b[r:])
+        ce = section(b, 3)
+        struct.pack_into('<I', b, ce[0] + 4, ce[2] + (len(put_varint(varint(b, q)[0])) - (r - q)))
+        end_off = sections(b)[-1][0]
+        struct.pack_into('<Q', b, end_off + 12, section(b, 3)[0])
+    return bytes(b)
+
+def clip_fields(b):
+    """Absolute offsets of the CLIP fields a file here changes."""
+    p0 = section(b, 1)[0] + 12
+    f = {'frames': p0, 'flags': p0 + 8}
+    p = p0 + 10
+    _, p = varint(b, p); p += 4
+    n, p = varint(b, p); p += n
+    f['ftt'] = p
+    n, p = varint(b, p); f['ftt_end'] = p + n; p += n
+    _, p = varint(b, p); _, p = varint(b, p); p += 16
+    _, p = varint(b, p)
+    k = b[p]; p += 1
+    f['classes'] = [p + 17 * i for i in range(k)]
+    return f
+
+def clip_end_fields(b):
+    """Offsets in the CLIP_END: each block's offset delta varint, then frames, sizes."""
+    s = section(b, 3)
+    p = s[0] + 12
+    nb, p = varint(b, p)
+    f = {'blocks': []}
+    for _ in range(nb):
+        _, p = varint(b, p)
+        q = p
+        _, p = varint(b, p)
+        f['blocks'].append((q, p))
+        p += 4
+    f['frames'] = p
+    _, p = varint(b, p)
+    f['original'] = p
+    _, p = varint(b, p)
+    f['output'] = p
+    _, f['output_end'] = varint(b, p)
+    return f
+
+# ----------------------------------------------------------------- making the files
+
+def run(*args, stdin=None):
+    r = subprocess.run([SISRZ] + list(args), input=stdin, capture_output=True)
+    if r.returncode not in (0, 2):
+        sys.exit('make.py: sisrz %s: %s' % (' '.join(args), r.stderr.decode()))
+    return r.stdout
+
+def cut(path, frames):
+    """The clip at path with only its first `frames` frames (one frame per line)."""
+    text = open(path, 'rb').read().decode()
+    head, motion = text.split('MOTION', 1)
+    lines = motion.split('\n')
+    body = [l for l in lines[3:] if l.strip()][:frames]
+    return (head + 'MOTION\nFrames: %d\n%s\n' % (frames, lines[2].strip()) + '\n'.join(body) + '\n').encode()
+
+def write(name, data):
+    path = os.path.join(HERE, name)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    open(path, 'wb').write(data)
+
+def good(name, bvh, *opts):
+    """A file the encoder writes, with the BVH the decoder must write from it."""
+    with tempfile.TemporaryDirectory() as d:
+        src, out = os.path.join(d, 'clip.bvh'), os.path.join(d, 'clip.sisr')
+        open(src, 'wb').write(bvh)
+        run('-q', '-o', out, *opts, src)  # a seekable output: FRAMES_EXACT is set
+        data = open(out, 'rb').read()
+    write('good/' + name + '.sisr', data)
+    with tempfile.NamedTemporaryFile(suffix='.sisr') as t:
+        t.write(data); t.flush()
+        r = subprocess.run([SISRZ, '-d', '-c', t.name], capture_output=True)
+    write('good/' + name + '.bvh', r.stdout)
+    return data
+
+def main():
+    run_bvh = cut(os.path.join(TOP, 'corpus/bvh/run.bvh'), 40)
+    walk_bvh = cut(os.path.join(TOP, 'corpus/bvh/walk.bvh'), 24)
+    lossy = good('lossy', run_bvh)
+    lossless = good('lossless-b16', run_bvh, '--lossless', '--block-frames', '16')
+    blocks = good('lossy-b16', run_bvh, '--block-frames', '16')
+    good('model', walk_bvh, '--method', 'sisr')
+    good('crlf', run_bvh.replace(b'\n', b'\r\n'))
+    good('cr-only', run_bvh.replace(b'\n', b'\r'))
+    with tempfile.TemporaryDirectory() as d:
+        for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
+            open(os.path.join(d, n), 'wb').write(t)
+        subprocess.run([SISRZ, '-q', '-o', os.path.join(d, 'x.sisr'), 'a.bvh', 'b.bvh'], cwd=d, check=True)
+        write('good/archive.sisr', open(os.path.join(d, 'x.sisr'), 'rb').read())
+        for n in ('a.bvh', 'b.bvh'):
+            r = subprocess.run([SISRZ, '-d', '-c', '--clip', n, os.path.join(d, 'x.sisr')],
+                               capture_output=True, check=True)
+            write('good/archive.' + n, r.stdout)
+
+    # an unknown optional section of 1.2 MB after CLIP_END: skipped, even under a 1 MiB limit
+    ce = section(lossy, 3)
+    at = ce[0] + 16 + ce[2]
+    payload = bytes(1200000)
+    hdr = struct.pack('<BBHI', 0x40, 1, 0, len(payload))
+    opt = hdr + struct.pack('<I', crc(hdr)) + payload + struct.pack('<I', crc(payload))
+    write('good/optional-section.sisr', lossy[:at] + opt + lossy[at:])
+
+    # ---- bad: consistency checks past valid CRCs
+    f = clip_fields(lossy)
+    b = bytearray(lossy)
+    b[f['classes'][0]] = 9                                  # 9 decimals ...
+    struct.pack_into('<d', b, f['classes'][0] + 9, 9.9e8)   # ... of steps of 9.9e8
+    write('bad/lossy-value-out-of-range.sisr', fix_crcs(b))
+
+    ftt = put_varint(len(b'0.0333333\nHIERARCHY')) + b'0.0333333\nHIERARCHY'
+    write('bad/frame-time-not-a-number.sisr', fix_crcs(patch(lossy, f['ftt'], f['ftt_end'], ftt)))
+
+    b = bytearray(lossy)
+    struct.pack_into('<Q', b, f['frames'], 10 ** 18)        # FRAMES_EXACT is set
+    write('bad/clip-frames-1e18.sisr', fix_crcs(b))
+
+    e = clip_end_fields(blocks)
+    clip_off, clip_end_off = section(blocks, 1)[0], section(blocks, 3)[0]
+    q, r = e['blocks'][0]
+    def with_offset(off):
+        # the first block's absolute offset (its delta) moved; the others follow by delta
+        return fix_crcs(patch(blocks, q, r, put_varint(off)))
+    write('bad/index-block-at-clip.sisr', with_offset(clip_off))
+    # the last block pointing at the CLIP_END itself
+    q2, r2 = e['blocks'][-1]
+    prev = sum(varint(blocks, x[0])[0] for x in e['blocks'][:-1])
+    write('bad/index-block-at-clip-end.sisr', fix_crcs(patch(blocks, q2, r2, put_varint(clip_end_off - prev))))
+    write('bad/index-block-past-end.sisr', fix_crcs(patch(blocks, q2, r2, put_varint(len(blocks) * 4))))
+    write('bad/index-output-size-2e63.sisr',
+          fix_crcs(patch(blocks, e['output'], e['output_end'], put_varint(2 ** 63))))
+
+    # lossless: the coder runs out of data inside a channel's exponents (the decoder once
+    # read the exponents it had not decoded): the first block's coded bytes cut short
+    s = sections(lossless)[1]
+    assert s[1] == 2
+    p = s[0] + 12
+    _, p = varint(lossless, p); _, p = varint(lossless, p)
+    cutlen = (s[0] + 12 + s[2]) - (p + 40)
+    b = lossless[:p + 40] + lossless[s[0] + 12 + s[2]:]
+    b = bytearray(b)
+    struct.pack_into('<I', b, s[0] + 4, s[2] - cutlen)
+    b = fix_crcs(b)
+    # the later index offsets are now wrong too: a decoder must stop at the first block
+    write('bad/lossless-coder-runs-out.sisr', b)
+
+    # the fuzzer's first find past the CRCs (fuzz/crashes/decode-crash-8cd5...): a lossless
+    # block whose coder fails inside a channel's exponents
+    crash = os.path.join(TOP, 'fuzz/crashes/decode-crash-8cd51688eadeffbc2787bd848521a517cc8b2845')
+    write('bad/lossless-exponents-never-decoded.sisr', open(crash, 'rb').read())
+
+    # truncated, and not .sisr at all
+    write('bad/truncated.sisr', lossy[:len(lossy) // 2])
+    write('bad/not-sisr.sisr', run_bvh[:200])
+
+    # ---- unsupported: a reserved CLIP flag, a newer version, an unknown critical section
+    b = bytearray(lossy); b[f['flags']] |= 0x80
+    write('unsupported/clip-flag-reserved.sisr', fix_crcs(b))
+    b = bytearray(lossy); b[8] = 2
+    write('unsupported/version-2.sisr', fix_crcs(b))
+    hdr = struct.pack('<BBHI', 0x41, 0, 0, 4)
+    crit = hdr + struct.pack('<I', crc(hdr)) + b'abcd' + struct.pack('<I', crc(b'abcd'))
+    ce = section(lossy, 3)
+    at = ce[0] + 16 + ce[2]  # after CLIP_END: END still names it
+    write('unsupported/critical-section.sisr', lossy[:at] + crit + lossy[at:])
+
+if __name__ == '__main__':
+    main()
