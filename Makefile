@@ -4,20 +4,36 @@
 #                     first, as root)
 #   make test         everything, then tests/run.sh (V=1 shows all test output)
 #   make demo         round trip of corpus/bvh/*.bvh, or DEMO=path.bvh, with an error table
-#   make check-decoder  the decoder alone (library minus *_enc.c) must link
+#   make check-decoder  the decoder alone (lib/common, bvh writer, decompress, archive
+#                     reading) must link without FFTW, BLAS or ZSTD_compress
 #   make corpus       regenerate corpus/bvh with tools/gen_clips
 #   make install PREFIX=/usr/local DESTDIR=    make uninstall    make clean
 # Settings live in config.mk.  CI=true (or WERROR=1) adds -Werror.
 
 include config.mk
 
-# Library and CLI sources are picked up by wildcard: a new file is built without editing here.
-LIB_SRC := $(sort $(wildcard format/*.c codec/*.c))
+# The library, by dependency (README "Layout"): lib/common (container framing, the range
+# decoder, integer and token models, predictors, branch state, dictionary images, model
+# reconstruction, jobs), lib/bvh (the BVH reader and writer), lib/decompress, lib/compress,
+# lib/dictbuilder (training) and lib/archive.  Sources are picked up by wildcard: a new file
+# is built without editing here.
+LIB_DIRS = common bvh decompress compress dictbuilder archive
+LIB_SRC := $(sort $(foreach d,$(LIB_DIRS),$(wildcard lib/$(d)/*.c)))
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
-# The decoder-only library: every library file except the encoder-only parts (*_enc.c).
-DEC_OBJ := $(filter-out %_enc.o,$(LIB_OBJ))
-CLI_SRC := $(sort $(wildcard cli/*.c))
-CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/%.o)
+LIB_INCS = $(addprefix -Ilib/,$(LIB_DIRS))
+$(BUILD)/lib/%.o: INCS += $(LIB_INCS)
+# The decoder-only library: what reading a file needs, nothing of the encoder.
+DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
+	lib/archive/archive_index.c lib/archive/archive_read.c
+DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
+
+# The programs: programs/common (what several tools share), programs/sisrz,
+# programs/analyze, programs/bench.
+PROG_COMMON_SRC := $(sort $(wildcard programs/common/*.c))
+PROG_COMMON_OBJ := $(PROG_COMMON_SRC:%.c=$(BUILD)/%.o)
+$(BUILD)/programs/%.o: INCS += -Iprograms/common $(LIB_INCS)
+CLI_SRC := $(sort $(wildcard programs/sisrz/*.c))
+CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/%.o) $(PROG_COMMON_OBJ)
 
 DEPS_STAMP := $(BUILD)/.deps-ok
 
@@ -58,33 +74,29 @@ unsisrz: sisrz
 	ln -sf sisrz $@
 
 # ---------------------------------------------------------------- sisr-analyze
-# analyze/: action analysis with the representation (issue 7), its own binary.  Everything but
-# the main goes into a library the unit tests link too.
-ANALYZE_SRC := $(sort $(wildcard analyze/*.c))
-ANALYZE_MAIN := $(BUILD)/analyze/sisr_analyze.o
-ANALYZE_LIB_OBJ := $(filter-out $(ANALYZE_MAIN),$(ANALYZE_SRC:%.c=$(BUILD)/%.o))
+# programs/analyze: action analysis with the representation (issue 7), its own binary.
+# Everything but the main goes into a library the unit tests link too.
+ANALYZE_SRC := $(sort $(wildcard programs/analyze/*.c))
+ANALYZE_MAIN := $(BUILD)/programs/analyze/sisr_analyze.o
+ANALYZE_LIB_OBJ := $(filter-out $(ANALYZE_MAIN),$(ANALYZE_SRC:%.c=$(BUILD)/%.o)) $(PROG_COMMON_OBJ)
 ANALYZE_LIB = $(BUILD)/libsisranalyze.a
-$(BUILD)/analyze/%.o: INCS += -Icli
 
 $(ANALYZE_LIB): $(ANALYZE_LIB_OBJ)
 	@rm -f $@
 	$(AR) $(ARFLAGS) $@ $^
 
-# (with the CLI's SVG and CSV writers and its safe output files: fileio, msg, progress)
-ANALYZE_CLI_OBJ = $(addprefix $(BUILD)/cli/,svgplot.o csvout.o fileio.o msg.o progress.o)
-sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a
-	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) $(ANALYZE_CLI_OBJ) libsisr.a $(ALL_LIBS) $(LA_LIBS)
+sisr-analyze: $(ANALYZE_MAIN) $(ANALYZE_LIB) libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(ANALYZE_MAIN) $(ANALYZE_LIB) libsisr.a $(ALL_LIBS) $(LA_LIBS)
 
 # ---------------------------------------------------------------- benchmark harness
-# bench/src: the codecs behind one interface (bench.h), the metrics, and sisr-bench (issue 4).
-# Everything but sisr_bench.c goes into a library the unit tests link too.
-BENCH_SRC := $(sort $(wildcard bench/src/*.c))
-BENCH_MAIN := $(BUILD)/bench/src/sisr_bench.o
-# (with the CLI's SVG writer, which the report's plots use)
-BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o)) $(BUILD)/cli/svgplot.o
+# programs/bench: the codecs behind one interface (bench.h), the metrics, and sisr-bench
+# (issue 4); bench/ keeps the scripts and the results.  Everything but sisr_bench.c goes into
+# a library the unit tests link too (with programs/common's SVG writer for the plots).
+BENCH_SRC := $(sort $(wildcard programs/bench/*.c))
+BENCH_MAIN := $(BUILD)/programs/bench/sisr_bench.o
+BENCH_LIB_OBJ := $(filter-out $(BENCH_MAIN),$(BENCH_SRC:%.c=$(BUILD)/%.o)) $(BUILD)/programs/common/svgplot.o
 BENCH_LIB = $(BUILD)/libsisrbench.a
 BENCH_LIBS = $(shell $(PKG_CONFIG) --libs liblzma zlib) -lzfp $(LA_LIBS)
-$(BUILD)/bench/%.o: INCS += -Ibench/src
 
 $(BENCH_LIB): $(BENCH_LIB_OBJ)
 	@rm -f $@
@@ -133,7 +145,7 @@ fuzz: | $(DEPS_STAMP)
 	@for t in $(FUZZ_TARGETS); do \
 	    echo "fuzz: building $$t"; \
 	    extra=; case " $(FUZZ_CRC_TARGETS) " in *" $$t "*) extra=fuzz/crc_repair.c;; esac; \
-	    clang $(CSTD) $(FUZZ_FLAGS) $(FP) $(INCS) -Ifuzz $(PKG_CFLAGS) fuzz/fuzz_$$t.c $$extra $(LIB_SRC) \
+	    clang $(CSTD) $(FUZZ_FLAGS) $(FP) $(INCS) $(LIB_INCS) -Ifuzz $(PKG_CFLAGS) fuzz/fuzz_$$t.c $$extra $(LIB_SRC) \
 	        -o $(BUILD)/fuzz/fuzz_$$t $(ALL_LIBS) || exit 1; \
 	done
 	@for t in $(FUZZ_TARGETS); do \
@@ -145,25 +157,32 @@ fuzz: | $(DEPS_STAMP)
 	done
 
 # ---------------------------------------------------------------- the built-in dictionary
-# Regenerates codec/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
+# Regenerates lib/common/dict_builtin.c (committed) from the CMU clips of ../shared/corpus.  A
 # new dictionary has a new ID: files made with the old built-in one then need it as -D.
 SHARED_CORPUS ?= ../shared/corpus
 builtin-dict: sisrz
-	sh tools/builtin_dict.sh ./sisrz $(SHARED_CORPUS) codec/dict_builtin.c
+	sh tools/builtin_dict.sh ./sisrz $(SHARED_CORPUS) lib/common/dict_builtin.c
 	$(MAKE) all
 
 # ---------------------------------------------------------------- decoder without encoder
+# The decoder-only library links with zstd (its decompressor: the skeleton text) and libm
+# alone, and uses no encoder symbol of zstd's; tests/cli/decoder_only.sh checks its undefined
+# symbols (nm -u) and runs the program linked from it.
+DEC_LIBS = $(LDFLAGS) $(shell $(PKG_CONFIG) --libs libzstd) -lm -pthread $(LDLIBS)
 
 check-decoder: $(BUILD)/decoder_only
+	@if nm -u $(BUILD)/libsisr_dec.a | grep -E 'fftw|cblas|LAPACK|ZSTD_compress|ZSTD_createCCtx'; then \
+	    echo "check-decoder: the decoder-only library needs an encoder symbol (above)"; exit 1; fi
 	@echo "check-decoder: $(BUILD)/decoder_only links against $(words $(DEC_OBJ)) of \
-	$(words $(LIB_OBJ)) library objects (left out: $(or $(notdir $(filter %_enc.o,$(LIB_OBJ))),none))"
+	$(words $(LIB_OBJ)) library objects, with zstd and libm only (left out: \
+	$(notdir $(filter-out $(DEC_OBJ),$(LIB_OBJ))))"
 
 $(BUILD)/libsisr_dec.a: $(DEC_OBJ)
 	@rm -f $@
 	$(AR) $(ARFLAGS) $@ $^
 
 $(BUILD)/decoder_only: $(BUILD)/tests/decoder_only.o $(BUILD)/libsisr_dec.a
-	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libsisr_dec.a $(ALL_LIBS)
+	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libsisr_dec.a $(DEC_LIBS)
 
 # ---------------------------------------------------------------- standalone tools
 # Neither uses the library (bvhcmp is the independent checker), nor the packages.
@@ -182,7 +201,7 @@ corpus: $(BUILD)/gen_clips
 # ---------------------------------------------------------------- tests and demo
 
 # What tests/run.sh needs to build tests/unit/test_*.c (also printed by `make -s test-env`).
-TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) -Ibench/src -Ianalyze' \
+TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) $(LIB_INCS) -Iprograms/common -Iprograms/bench -Iprograms/analyze' \
 	SISR_LDLIBS='$(ANALYZE_LIB) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
 	SISR_DECODER_ONLY='$(BUILD)/decoder_only'
 
@@ -216,16 +235,16 @@ install: all $(BUILD)/sisr.pc
 	    $(DESTDIR)$(PKGCONFIGDIR) $(DESTDIR)$(MANDIR)/man1
 	$(INSTALL) -m 755 sisrz $(DESTDIR)$(BINDIR)/sisrz
 	$(INSTALL) -m 755 sisr-analyze $(DESTDIR)$(BINDIR)/sisr-analyze
-	$(INSTALL) -m 644 analyze/sisr-analyze.1 $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1
+	$(INSTALL) -m 644 programs/analyze/sisr-analyze.1 $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1
 	ln -sf sisrz $(DESTDIR)$(BINDIR)/unsisrz
 	$(INSTALL) -m 644 libsisr.a $(DESTDIR)$(LIBDIR)/libsisr.a
 	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
 	$(INSTALL) -m 644 $(BUILD)/sisr.pc $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc
-	@if [ -f cli/sisrz.1 ]; then \
-	    echo "$(INSTALL) -m 644 cli/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1"; \
-	    $(INSTALL) -m 644 cli/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1 && \
+	@if [ -f programs/sisrz/sisrz.1 ]; then \
+	    echo "$(INSTALL) -m 644 programs/sisrz/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1"; \
+	    $(INSTALL) -m 644 programs/sisrz/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1 && \
 	    echo '.so man1/sisrz.1' > $(DESTDIR)$(MANDIR)/man1/unsisrz.1; \
-	else echo "install: cli/sisrz.1 not found, no man page installed"; fi
+	else echo "install: programs/sisrz/sisrz.1 not found, no man page installed"; fi
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz $(DESTDIR)$(BINDIR)/sisr-analyze \

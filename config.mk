@@ -11,7 +11,7 @@ OPT   = -O2
 WARN  = -Wall -Wextra -Wshadow -Wstrict-prototypes -Wvla -Wformat=2
 # Bit-identical floating point across compilers and machines: no fused multiply-add.
 FP    = -ffp-contract=off
-INCS  = -Iinclude -Iformat -Icodec
+INCS  = -Iinclude
 DEPFLAGS = -MMD -MP
 
 # -Werror in CI (CI=true) or on request (WERROR=1)

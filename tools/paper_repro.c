@@ -25,7 +25,7 @@
  *   --seed S   dictionary initialisation seed (default: sparse_learn_defaults's)
  *
  * Pipeline per clip (paper sections 3 to 5):
- *   1. BVH read (format/bvh.h); every joint with rotation channels is one group (its 1..3
+ *   1. BVH read (lib/bvh/bvh.h); every joint with rotation channels is one group (its 1..3
  *      rotation channels share activation times: the coherent batch OMP of 3.3.1).  Each
  *      rotation channel is unwrapped (a jump of more than 180 deg between frames is taken as
  *      a wrap), and its mean is removed (the weights are non-negative and the bases short:

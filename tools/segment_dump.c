@@ -1,6 +1,6 @@
 /*
  * segment_dump.c - development tool (not built by make): run the speed normalisation of
- * codec/segment.h on BVH files and print the cuts, segments, average length and factor.
+ * lib/compress/segment.h on BVH files and print the cuts, segments, average length and factor.
  *
  *   cc -std=c11 -O2 -Iinclude -Iformat -Icodec tools/segment_dump.c libsisr.a \
  *      $(pkg-config --libs fftw3 libzstd openblas lapacke) -lm -o /tmp/segment_dump

@@ -1,7 +1,7 @@
 /*
  * sparse_experiment.c - measurement tool (not built by make): does the shift-invariant sparse
  * model (codec/sparse*.h) plus the predictive coder on its residual beat the predictive coder
- * alone (codec/block_enc.c) at a max-error bound, on real clips?
+ * alone (lib/compress/block_enc.c) at a max-error bound, on real clips?
  *
  * Build and run (from /work/main, after `make`):
  *
@@ -58,7 +58,7 @@
 #include <zstd.h>
 
 #include "block.h"
-#include "clip.h"
+#include "clip_write.h"
 #include "bvh.h"
 #include "container.h"
 #include "resample.h"

@@ -1,8 +1,8 @@
 /*
  * svgplot_demo.c - development tool (not built by make): draws the kinds of plot the
- * inspection and benchmark output will use, with synthetic data, to look at cli/svgplot.c.
+ * inspection and benchmark output will use, with synthetic data, to look at programs/common/svgplot.c.
  *
- *   cc -std=c11 -O2 -Icli tools/svgplot_demo.c cli/svgplot.c -lm -o /tmp/svgplot_demo
+ *   cc -std=c11 -O2 -Icli tools/svgplot_demo.c programs/common/svgplot.c -lm -o /tmp/svgplot_demo
  *   /tmp/svgplot_demo [DIR]          (DIR defaults to /tmp/svgdemo, created if missing)
  *   cd /tmp/svgdemo && for f in *.svg; do rsvg-convert "$f" -o "${f%.svg}.png"; done
  *

@@ -1,6 +1,6 @@
 #!/bin/sh
 # test_explain.sh - sisrz --explain=DIR FILE.bvh...: the dictionary and each clip's model as
-# CSV and SVG (cli/explain.c):
+# CSV and SVG (programs/analyze/explain.c):
 #   - the files are created, with the documented CSV headers; the dictionary has N x L
 #     samples; activations.csv has rows with sane fields; the segments tile the clip;
 #   - every SVG is well-formed XML (xmllint when installed, and always a tag-balance check in

@@ -1,5 +1,5 @@
 /*
- * test_bench_arikan.c - the Arikan 2006 baseline of the benchmark (bench/src/codec_arikan.c):
+ * test_bench_arikan.c - the Arikan 2006 baseline of the benchmark (programs/bench/codec_arikan.c):
  * the orthogonal Procrustes fit recovers a known rotation exactly (and agrees with Kabsch's
  * SVD solution on noisy points), Euler extraction inverts composition for every order of
  * three distinct axes (and for two and one axes, and at gimbal lock), the settings sweep,

@@ -1,6 +1,6 @@
 /*
- * test_bench_codecs.c - the benchmark's codecs of bench/src/codec_sisr.c, codec_resample.c,
- * codec_zfp.c and codec_lossless.c behind the bench_codec interface (bench/src/bench.h).
+ * test_bench_codecs.c - the benchmark's codecs of programs/bench/codec_sisr.c, codec_resample.c,
+ * codec_zfp.c and codec_lossless.c behind the bench_codec interface (programs/bench/bench.h).
  *
  *   settings    every codec's list is non-empty, within max, labelled, and ordered from the
  *               most accurate setting to the smallest (sisr and zfp: increasing bound;

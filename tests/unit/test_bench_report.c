@@ -1,6 +1,6 @@
 /*
  * test_bench_report.c - the benchmark's matched-error interpolation and aggregation
- * (bench/src/report.c): the numbers of report.md's tables.
+ * (programs/bench/report.c): the numbers of report.md's tables.
  */
 #include <math.h>
 #include <string.h>

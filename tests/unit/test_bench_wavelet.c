@@ -1,5 +1,5 @@
 /*
- * test_bench_wavelet.c - the wavelet baseline of the benchmark (bench/src/codec_wavelet.c).
+ * test_bench_wavelet.c - the wavelet baseline of the benchmark (programs/bench/codec_wavelet.c).
  *
  *   transform   every wavelet (CDF 9/7, (4,2), (4,4)) and 1..8 levels on random signals of
  *               every length 1..300: the inverse gives the input back (max error < 1e-9); a
@@ -33,7 +33,7 @@
 
 #include "check.h"
 
-#include "../../bench/src/codec_wavelet.c"
+#include "../../programs/bench/codec_wavelet.c"
 
 /* ------------------------------------------------------------------ helpers */
 

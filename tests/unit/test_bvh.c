@@ -1,5 +1,5 @@
 /*
- * test_bvh.c - unit tests of the streaming BVH reader and the fixed-point writer (format/bvh.h).
+ * test_bvh.c - unit tests of the streaming BVH reader and the fixed-point writer (lib/bvh/bvh.h).
  *
  * Every input is written to a tmpfile() and read back through bvh_reader with a small block
  * size (3 frames) so that blocks split; each accepted input must reproduce its bytes exactly as

@@ -1,17 +1,17 @@
 /*
  * test_codec_units.c - unit tests of the codec's building blocks and of the public API.
  *
- *   range coder (codec/rc.h)     long random sequences of adaptive bits with extreme and
+ *   range coder (lib/common/rc.h)     long random sequences of adaptive bits with extreme and
  *                                changing probabilities (saturating runs of 100000, then
  *                                flips), direct bits of 1..62 bits and bit trees, decoded back
  *                                exactly; truncated streams set `over` and never read past the
  *                                buffer (each copy ends at a PROT_NONE guard page).
- *   intcode (codec/intcode.h)    every bit length 0..62 and both signs, the extremes.
- *   token (codec/token.h)        real spellings, rejections, 100000 printf-made tokens.
- *   predict (codec/predict.h)    coding orders are permutations and causal; exactness of the
+ *   intcode (lib/common/intcode.h)    every bit length 0..62 and both signs, the extremes.
+ *   token (lib/common/token.h)        real spellings, rejections, 100000 printf-made tokens.
+ *   predict (lib/common/predict.h)    coding orders are permutations and causal; exactness of the
  *                                predictors on lines and cubics.
- *   bytes (format/bytes.h)       varints, zigzag, CRC-32, bounded reader.
- *   container (format/container.h)  header and section round trip, every byte flip, version
+ *   bytes (lib/common/bytes.h)       varints, zigzag, CRC-32, bounded reader.
+ *   container (lib/common/container.h)  header and section round trip, every byte flip, version
  *                                and reserved-flag rules, an unknown section spliced into a
  *                                real file.
  *   public API (include/sisr.h)  compress/decompress within the bounds, sisr_get_info,
@@ -30,6 +30,9 @@
 #include <unistd.h>
 
 #include "bvh.h"
+#include "token_enc.h"
+#include "intcode_enc.h"
+#include "rc_enc.h"
 #include "bytes.h"
 #include "check.h"
 #include "container.h"

@@ -1,6 +1,6 @@
 /*
- * test_metrics.c - the benchmark's error metrics (bench/src/metrics.c, bench_metrics) and
- * forward kinematics (bench/src/fk.c, bench_fk), against values computed by hand.
+ * test_metrics.c - the benchmark's error metrics (programs/bench/metrics.c, bench_metrics) and
+ * forward kinematics (programs/bench/fk.c, bench_fk), against values computed by hand.
  *
  *   fk          a chain rotated 90 deg about Z moves its child from (0,10,0) to (-10,0,0); the
  *               order of the per-axis rotations of one CHANNELS line (R = Rz Rx for ZXY) and
@@ -21,7 +21,7 @@
  *               and large (histogram refinement, 1 and 4 levels deep, ties, ULP-close values).
  *   errors      NaN / inf in the decode or the original, a header whose channels do not fit.
  *   reader      a hand-made BVH (CRLF, 6-channel joints, several channel orders, end sites)
- *               read with format/bvh.h, then the metrics of a perturbed decode.
+ *               read with lib/bvh/bvh.h, then the metrics of a perturbed decode.
  */
 #define _POSIX_C_SOURCE 200809L /* fmemopen */
 

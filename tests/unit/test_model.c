@@ -8,6 +8,9 @@
 #include <string.h>
 
 #include "check.h"
+#include "dict_write.h"
+#include "intcode_enc.h"
+#include "rc_enc.h"
 #include "dict.h"
 #include "model.h"
 #include "model_enc.h"

@@ -1,6 +1,6 @@
 /*
- * test_segment.c - the speed normalisation (codec/segment.h) and the resampler
- * (codec/resample.h): quaternions against rotation matrices, the Butterworth filter's gain,
+ * test_segment.c - the speed normalisation (lib/compress/segment.h) and the resampler
+ * (lib/common/resample.h): quaternions against rotation matrices, the Butterworth filter's gain,
  * the Hilbert envelope, segmentation of synthetic clips of repeated actions (and of a
  * time-stretched copy), resampling round trips, determinism.  With SISR_CORPUS_DIR set, a
  * real walk too.

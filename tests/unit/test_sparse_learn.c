@@ -1,5 +1,5 @@
 /*
- * test_sparse_learn.c - the dictionary learning of codec/sparse_learn.h (basis update by
+ * test_sparse_learn.c - the dictionary learning of lib/dictbuilder/sparse_learn.h (basis update by
  * Split Bregman, objective of Eq. 4, normalisation, alternation).  The basis update is tested
  * with fixed, known activations, independently of the OMP activation solver:
  *

@@ -1,5 +1,5 @@
 /*
- * test_sparse_omp.c - coherent non-negative batch OMP (codec/sparse_omp.h).
+ * test_sparse_omp.c - coherent non-negative batch OMP (lib/compress/sparse_omp.h).
  *
  *   exact recovery    signals built by sparse_reconstruct from well-separated non-negative
  *                     activations of a random normalised dictionary come back with the same

@@ -1,5 +1,5 @@
 /*
- * test_svgplot.c - the SVG plot writer (cli/svgplot.h) and the CSV helpers (cli/csvout.h):
+ * test_svgplot.c - the SVG plot writer (programs/common/svgplot.h) and the CSV helpers (programs/common/csvout.h):
  * tick values (1-2-5 steps, decades), well-formed XML (a small checker below, itself tested),
  * escaping, NaN/inf and log-axis skipping, one line per stem, legends, empty plots, bad
  * arguments and write errors, determinism, independence from LC_NUMERIC.
@@ -15,8 +15,8 @@
 
 #include "check.h"
 
-#include "../../cli/csvout.c"
-#include "../../cli/svgplot.c"
+#include "../../programs/common/csvout.c"
+#include "../../programs/common/svgplot.c"
 
 /* ------------------------------------------------------------------ helpers */
 

@@ -1,0 +1,106 @@
+/*
+ * block.h - coding of one block of frames: the unit of random access.
+ *
+ * Pipeline of a block (encoder; the decoder runs it backwards):
+ *   1. Euler branch tracking (branch.c): each rotation channel is moved onto a continuous
+ *      branch: 360-degree wraps removed, and for a joint with three distinct rotation axes
+ *      the switches between the two equivalent triples (a, b, c) ~ (a+180, 180-b, c+180)
+ *      undone.  Where the file wraps or flips is coded exactly, so the decoder restores the
+ *      very triple and range the file had.
+ *   2. Lossy: error-bounded (SZ-style) quantisation of prediction residuals with bin 2e'
+ *      (e' = e less the output rounding margin).  Lossless: each token's exact decimal
+ *      mantissa and exponent, residuals against the prediction rounded to its grid.
+ *   3. Per channel the cheapest of: constant, previous value, order-2, multilevel
+ *      interpolation with 2^2..2^6 anchors (predict.h); residuals range coded (intcode.h).
+ *   4. Lossless only: the spelling of every token and the whitespace between them.
+ * All of a block's streams share one range coder whose models start fresh in every block.
+ */
+#ifndef SISR_BLOCK_H
+#define SISR_BLOCK_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bvh.h"
+#include "bytes.h"
+#include "intcode.h"
+#include "predict.h"
+#include "token.h"
+
+typedef struct {
+    unsigned char kind;    /* BVH_XPOS..BVH_ZROT */
+    unsigned char role;    /* SISR_ROLE_* */
+    unsigned char out_dec; /* lossy: decimals written */
+    double bound;          /* lossy: guaranteed max absolute error */
+    double step;           /* lossy: quantiser step */
+    int triple;            /* TRIPLE roles: index of the triple's first channel */
+} clip_channel;
+
+typedef struct {
+    int lossless;
+    int eol;               /* BVH_EOL_*: the line ending of lossy motion lines */
+    int nchannels;
+    clip_channel *ch;
+} clip_desc;
+
+/* Residual context classes. */
+enum { CLS_ROT = 0, CLS_POS = 1, CLS_SCI = 2, CLS_N = 3 };
+
+static inline int kind_class(const clip_channel *ch)
+{
+    return BVH_IS_ROT(ch->kind) ? CLS_ROT : CLS_POS;
+}
+
+typedef struct {
+    rc_prob res_zero[CLS_N][PRED_CTX_LEVELS][IC_BUCKETS]; /* residual == 0? */
+    ic_model res[CLS_N][PRED_CTX_LEVELS];                  /* sign and magnitude */
+    ic_model konst, brk, xdelta, vlen, seplen;
+    rc_prob mode[1 << PRED_MODE_BITS];
+    rc_prob br_changed[2], br_flip[2];
+    rc_prob style_same[2], style_tree[1 << TOKEN_STYLE_BITS];
+    rc_prob vbyte[256], sepbyte[256];
+    rc_prob sep_same[2];
+    /* sparse model (model.h) */
+    ic_model mseg, mcount, mtime, mw, mstr;
+    rc_prob muse[1], mform[1], mnb[8], mid[64];
+} block_models;
+
+void block_models_init(block_models *m);
+
+/* Branch state of every channel of every frame: o = sigma * c + 180 * a. */
+typedef struct {
+    int32_t *a;
+    int8_t *sigma;
+} block_branch;
+
+/* Output of a decoded block: its BVH text. */
+typedef struct {
+    char *text;
+    size_t len, cap;
+} block_text;
+
+void block_text_free(block_text *t);
+
+struct sparse_dict_s;
+struct model_params_s;
+struct model_segments_s;
+
+/* A block coded with the sparse model (a MODEL_BLOCK section, SPEC.md 6.8). */
+typedef struct {
+    const struct sparse_dict_s *dict;
+    /* encoder only (model_enc.h) */
+    const struct model_params_s *params;
+    const struct model_segments_s *seg; /* the block's action segments */
+    int force;                   /* keep every proposed activation (--method sisr) */
+    size_t kept_channels;        /* out: channels that kept the model */
+    size_t model_bytes;          /* out: bytes of the model syntax (activations) */
+} block_model_opt;
+
+/* Shared helpers (block_common.c). */
+int block_text_reserve(block_text *t, size_t extra);
+/* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */
+int block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
+                       size_t n, block_text *out);
+int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
+
+#endif

@@ -1,0 +1,251 @@
+/* clip.c - reading the CLIP and CLIP_END payloads (clip.h, SPEC.md 5.1 and 5.3); the writers
+ * are the encoder's (lib/compress/clip_write.c). */
+#include "clip.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h> /* the decompressor only */
+
+#include "container.h"
+#include "sisr.h"
+
+void clip_info_free(clip_info *ci)
+{
+    free(ci->name);
+    free(ci->frame_time_text);
+    free(ci->desc.ch);
+    free(ci->prefix);
+    memset(ci, 0, sizeof *ci);
+}
+
+
+
+static char *dup_bytes(const unsigned char *p, size_t n)
+{
+    char *s = malloc(n + 1);
+    if (s) {
+        if (n) memcpy(s, p, n);
+        s[n] = 0;
+    }
+    return s;
+}
+
+/* Roles must form well-made units: a lone angle or a position channel anywhere; a triple as
+ * first (2), middle (3), last (4) in this order, each on a rotation kind, with no other
+ * triple opened in between.  The middle and last name the open triple's first channel. */
+static int derive_triples(clip_desc *d)
+{
+    int open = -1, next = SISR_ROLE_TRIPLE_1;
+    for (int c = 0; c < d->nchannels; c++) {
+        clip_channel *ch = &d->ch[c];
+        ch->triple = c;
+        if (ch->role == SISR_ROLE_POSITION) continue;
+        if (!BVH_IS_ROT(ch->kind)) return SISR_E_CORRUPT;
+        if (ch->role == SISR_ROLE_ANGLE) continue;
+        if (ch->role != next) return SISR_E_CORRUPT;
+        if (ch->role == SISR_ROLE_TRIPLE_1) open = c;
+        ch->triple = open;
+        next = ch->role == SISR_ROLE_TRIPLE_3 ? SISR_ROLE_TRIPLE_1 : ch->role + 1;
+    }
+    return next == SISR_ROLE_TRIPLE_1 ? SISR_OK : SISR_E_CORRUPT; /* no triple left open */
+}
+
+/* The frame-time text goes verbatim into the header a decoder writes: it must be what an
+ * encoder can have stored, one decimal number token (SPEC.md 5.1), never text that would
+ * forge lines ("0.03\nHIERARCHY"). */
+int clip_frame_time_ok(const char *s)
+{
+    if (!*s) return 0;
+    for (const char *p = s; *p; p++)
+        if (!strchr("0123456789+-.eE", *p)) return 0;
+    char *end;
+    double v = strtod(s, &end);
+    return *end == 0 && isfinite(v);
+}
+
+int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
+{
+    return clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
+}
+
+int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
+                       const char *ref_prefix, size_t ref_len)
+{
+    memset(ci, 0, sizeof *ci);
+    sisr_rd r;
+    sisr_rd_init(&r, p, len);
+    ci->frames = sisr_rd_le64(&r);
+    ci->flags = sisr_rd_u8(&r);
+    ci->method = sisr_rd_u8(&r);
+    uint64_t bf = sisr_rd_varint(&r);
+    ci->dict_id = sisr_rd_le32(&r);
+    size_t n;
+    const unsigned char *s = sisr_rd_bytes(&r, &n, SISR_LIMIT_NAME);
+    if (!r.err) ci->name = dup_bytes(s, n);
+    s = sisr_rd_bytes(&r, &n, 1024);
+    if (!r.err) ci->frame_time_text = dup_bytes(s, n);
+    uint64_t nj = sisr_rd_varint(&r), ne = sisr_rd_varint(&r);
+    ci->max_error = sisr_rd_f64(&r);
+    ci->max_pos_error = sisr_rd_f64(&r);
+    uint64_t C = sisr_rd_varint(&r);
+    unsigned ncls = sisr_rd_u8(&r);
+    if (r.err) return SISR_E_CORRUPT;
+    if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
+    if (!clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
+    if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
+    if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
+        return SISR_E_CORRUPT; /* the model methods name their dictionary */
+    if (ci->method == SISR_METHOD_PREDICTIVE && ci->dict_id != 0) return SISR_E_CORRUPT;
+    if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
+        nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || ncls > 4 ||
+        C + 17 * ncls > sisr_rd_left(&r))
+        return SISR_E_CORRUPT;
+    clip_channel cls[4];
+    memset(cls, 0, sizeof cls);
+    for (unsigned k = 0; k < ncls; k++) {
+        cls[k].out_dec = (unsigned char)sisr_rd_u8(&r);
+        cls[k].bound = sisr_rd_f64(&r);
+        cls[k].step = sisr_rd_f64(&r);
+        if (cls[k].out_dec > 9) return SISR_E_CORRUPT;
+        if (!(ci->flags & SISR_CLIP_F_LOSSLESS) &&
+            !(cls[k].step > 0 && cls[k].step < 1e9 && cls[k].bound > 0 && isfinite(cls[k].bound)))
+            return SISR_E_CORRUPT;
+    }
+    ci->block_frames = (uint32_t)bf;
+    ci->njoints = (unsigned)nj;
+    ci->nend_sites = (unsigned)ne;
+    ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
+    if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
+    ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
+    ci->desc.nchannels = (int)C;
+    ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
+    if (!ci->desc.ch) return SISR_E_NOMEM;
+    for (uint64_t c = 0; c < C; c++) {
+        unsigned v = sisr_rd_u8(&r);
+        unsigned kind = v & 7, role = (v >> 3) & 7, k = v >> 6;
+        if (kind > BVH_ZROT || role > SISR_ROLE_TRIPLE_3 || k >= ncls) return SISR_E_CORRUPT;
+        ci->desc.ch[c] = cls[k];
+        ci->desc.ch[c].kind = (unsigned char)kind;
+        ci->desc.ch[c].role = (unsigned char)role;
+    }
+    int rc = derive_triples(&ci->desc);
+    if (rc) return rc;
+    uint64_t plen = sisr_rd_varint(&r), soff = sisr_rd_varint(&r), slen = sisr_rd_varint(&r);
+    ci->prefix_field = (size_t)(r.p - p);
+    if (ci->flags & SISR_CLIP_F_PREFIX_REF) {
+        ci->prefix_ref = sisr_rd_varint(&r);
+        if (r.err || ci->prefix_ref < SISR_FILE_HEADER_LEN) return SISR_E_CORRUPT;
+    }
+    const unsigned char *z = sisr_rd_bytes(&r, &n, len);
+    if (r.err || sisr_rd_left(&r) != 0) return SISR_E_CORRUPT;
+    if (plen > BVH_MAX_HEADER || soff > plen || slen > plen - soff) return SISR_E_CORRUPT;
+    if (plen > memlimit) return SISR_E_MEMLIMIT;
+    unsigned long long fsz = ZSTD_getFrameContentSize(z, n);
+    if (fsz != plen) return SISR_E_CORRUPT;
+    if ((ci->flags & SISR_CLIP_F_PREFIX_REF) && !ref_prefix) {
+        /* the caller reads the clip at prefix_ref and calls again with its prefix */
+        ci->prefix_len = plen;
+        return SISR_E_DICTIONARY;
+    }
+    ci->prefix = malloc(plen ? plen : 1);
+    if (!ci->prefix) return SISR_E_NOMEM;
+    size_t got;
+    if (ci->flags & SISR_CLIP_F_PREFIX_REF) {
+        ZSTD_DCtx *dz = ZSTD_createDCtx();
+        got = dz ? ZSTD_decompress_usingDict(dz, ci->prefix, plen, z, n, ref_prefix, ref_len) : 0;
+        ZSTD_freeDCtx(dz);
+        if (!dz) return SISR_E_NOMEM;
+    } else {
+        got = ZSTD_decompress(ci->prefix, plen, z, n);
+    }
+    if (ZSTD_isError(got) || got != plen) return SISR_E_CORRUPT;
+    ci->prefix_len = plen;
+    ci->skeleton_off = soff;
+    ci->skeleton_len = slen;
+    return SISR_OK;
+}
+
+void clip_end_free(clip_end *ce)
+{
+    free(ce->blocks);
+    free(ce->tail);
+    memset(ce, 0, sizeof *ce);
+}
+
+int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc)
+{
+    if (ce->nblocks == ce->cap) {
+        size_t cap = ce->cap ? ce->cap * 2 : 64;
+        index_entry *b = realloc(ce->blocks, cap * sizeof *b);
+        if (!b) return SISR_E_NOMEM;
+        ce->blocks = b;
+        ce->cap = cap;
+    }
+    ce->blocks[ce->nblocks++] = (index_entry){first, n, offset, crc};
+    return SISR_OK;
+}
+
+
+int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit)
+{
+    memset(ce, 0, sizeof *ce);
+    sisr_rd r;
+    sisr_rd_init(&r, p, len);
+    uint64_t nb = sisr_rd_varint(&r);
+    if (r.err || nb > sisr_rd_left(&r) / 6) return SISR_E_CORRUPT;
+    if (nb * sizeof(index_entry) > memlimit) return SISR_E_MEMLIMIT;
+    uint64_t first = 0, off = 0;
+    for (uint64_t i = 0; i < nb; i++) {
+        uint64_t n = sisr_rd_varint(&r), d = sisr_rd_varint(&r);
+        uint32_t crc = sisr_rd_le32(&r);
+        if (r.err || n == 0 || n > SISR_LIMIT_BLOCK_FRAMES || d == 0 || off + d < off) return SISR_E_CORRUPT;
+        off += d;
+        int rc = clip_end_add(ce, first, n, off, crc);
+        if (rc) return rc;
+        first += n;
+    }
+    ce->frames = sisr_rd_varint(&r);
+    ce->original_size = sisr_rd_varint(&r);
+    ce->output_size = sisr_rd_varint(&r);
+    ce->header_crc = sisr_rd_le32(&r);
+    ce->motion_crc = sisr_rd_le32(&r);
+    size_t tl;
+    const unsigned char *t = sisr_rd_bytes(&r, &tl, len);
+    if (r.err || sisr_rd_left(&r) != 0 || ce->frames != first) return SISR_E_CORRUPT;
+    ce->tail = dup_bytes(t, tl);
+    if (!ce->tail) return SISR_E_NOMEM;
+    ce->tail_len = tl;
+    return SISR_OK;
+}
+
+int clip_end_same(const clip_end *a, const clip_end *b)
+{
+    if (a->nblocks != b->nblocks || a->frames != b->frames || a->original_size != b->original_size ||
+        a->output_size != b->output_size || a->header_crc != b->header_crc ||
+        a->motion_crc != b->motion_crc || a->tail_len != b->tail_len ||
+        (a->tail_len && memcmp(a->tail, b->tail, a->tail_len) != 0))
+        return 0;
+    for (size_t i = 0; i < a->nblocks; i++)
+        if (a->blocks[i].first_frame != b->blocks[i].first_frame ||
+            a->blocks[i].nframes != b->blocks[i].nframes || a->blocks[i].offset != b->blocks[i].offset ||
+            a->blocks[i].text_crc != b->blocks[i].text_crc)
+            return 0;
+    return 1;
+}
+
+int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
+{
+    const char *eol = bvh_eol_text(ci->desc.eol);
+    size_t need = ci->skeleton_len + strlen(ci->frame_time_text) + 80;
+    if (block_text_reserve(out, need)) return SISR_E_NOMEM;
+    memcpy(out->text + out->len, ci->prefix + ci->skeleton_off, ci->skeleton_len);
+    out->len += ci->skeleton_len;
+    int k = snprintf(out->text + out->len, out->cap - out->len, "MOTION%sFrames: %llu%sFrame Time: %s%s",
+                     eol, (unsigned long long)frames, eol, ci->frame_time_text, eol);
+    if (k < 0) return SISR_E_GENERIC;
+    out->len += (size_t)k;
+    return SISR_OK;
+}

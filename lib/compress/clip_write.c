@@ -1,0 +1,97 @@
+/* clip_write.c - writing the CLIP and CLIP_END payloads (clip_write.h, SPEC.md 5.1 and 5.3). */
+#include "clip_write.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h>
+
+#include "sisr.h"
+
+static int same_class(const clip_channel *a, const clip_channel *b)
+{
+    return a->out_dec == b->out_dec && a->bound == b->bound && a->step == b->step;
+}
+
+int clip_info_write(const clip_info *ci, sisr_buf *b)
+{
+    sisr_buf_le64(b, ci->frames);
+    sisr_buf_u8(b, ci->flags);
+    sisr_buf_u8(b, ci->method);
+    sisr_buf_varint(b, ci->block_frames);
+    sisr_buf_le32(b, ci->dict_id);
+    sisr_buf_bytes(b, ci->name, strlen(ci->name));
+    sisr_buf_bytes(b, ci->frame_time_text, strlen(ci->frame_time_text));
+    sisr_buf_varint(b, ci->njoints);
+    sisr_buf_varint(b, ci->nend_sites);
+    sisr_buf_f64(b, ci->max_error);
+    sisr_buf_f64(b, ci->max_pos_error);
+    /* Channel table: the distinct (decimals, bound, step) of the channels as a table of at
+     * most 4 classes, then one byte per channel: kind | role << 3 | class << 6. */
+    int C = ci->desc.nchannels, ncls = 0, cls_of[4] = {0, 0, 0, 0};
+    unsigned char *rec = malloc((size_t)(C ? C : 1));
+    if (!rec) return SISR_E_NOMEM;
+    for (int c = 0; c < C; c++) {
+        const clip_channel *ch = &ci->desc.ch[c];
+        int k = 0;
+        while (k < ncls && !same_class(&ci->desc.ch[cls_of[k]], ch)) k++;
+        if (k == ncls) {
+            if (ncls == 4) { free(rec); return SISR_E_GENERIC; }
+            cls_of[ncls++] = c;
+        }
+        rec[c] = (unsigned char)(ch->kind | ch->role << 3 | k << 6);
+    }
+    sisr_buf_varint(b, (uint64_t)C);
+    sisr_buf_u8(b, (unsigned)ncls);
+    for (int k = 0; k < ncls; k++) {
+        const clip_channel *ch = &ci->desc.ch[cls_of[k]];
+        sisr_buf_u8(b, ch->out_dec);
+        sisr_buf_f64(b, ch->bound);
+        sisr_buf_f64(b, ch->step);
+    }
+    sisr_buf_put(b, rec, (size_t)C);
+    free(rec);
+    sisr_buf_varint(b, ci->prefix_len);
+    sisr_buf_varint(b, ci->skeleton_off);
+    sisr_buf_varint(b, ci->skeleton_len);
+    size_t cap = ZSTD_compressBound(ci->prefix_len);
+    void *z = malloc(cap ? cap : 1);
+    if (!z) return SISR_E_NOMEM;
+    size_t zn = ZSTD_compress(z, cap, ci->prefix, ci->prefix_len, 19);
+    if (ZSTD_isError(zn)) { free(z); return SISR_E_GENERIC; }
+    sisr_buf_bytes(b, z, zn);
+    free(z);
+    return b->oom ? SISR_E_NOMEM : SISR_OK;
+}
+
+int clip_end_write(const clip_end *ce, sisr_buf *b)
+{
+    sisr_buf_varint(b, ce->nblocks);
+    uint64_t prev_off = 0;
+    for (size_t i = 0; i < ce->nblocks; i++) {
+        sisr_buf_varint(b, ce->blocks[i].nframes);
+        sisr_buf_varint(b, ce->blocks[i].offset - prev_off);
+        sisr_buf_le32(b, ce->blocks[i].text_crc);
+        prev_off = ce->blocks[i].offset;
+    }
+    sisr_buf_varint(b, ce->frames);
+    sisr_buf_varint(b, ce->original_size);
+    sisr_buf_varint(b, ce->output_size);
+    sisr_buf_le32(b, ce->header_crc);
+    sisr_buf_le32(b, ce->motion_crc);
+    sisr_buf_bytes(b, ce->tail, ce->tail_len);
+    return b->oom ? SISR_E_NOMEM : SISR_OK;
+}
+
+/* Output decimals and quantiser step for a bound: the text rounding (half a unit of the last
+ * decimal) plus the grid rounding (step / 2) stay within the bound with a margin. */
+void clip_channel_set_bound(clip_channel *ch, double e)
+{
+    int d = (int)ceil(-log10(e)) + 2;
+    if (d < 1) d = 1;
+    if (d > 9) d = 9;
+    double margin = pow(10.0, -d);
+    ch->out_dec = (unsigned char)d;
+    ch->bound = e;
+    ch->step = 2.0 * (e - margin);
+}

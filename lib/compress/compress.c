@@ -1,0 +1,584 @@
+/*
+ * compress.c - sisr_compress_stream: BVH text in, .sisr container out, front to back.
+ *
+ * The reader delivers the motion in blocks of frames; each block is coded and written at once,
+ * so memory is one block (frames x channels) whatever the clip length.  The frame count is
+ * known only at the end: it is written in CLIP_END, and patched into the CLIP section when the
+ * output is seekable (SISR_CLIP_F_FRAMES_EXACT), which lets a sequential decoder write the
+ * "Frames:" line before the motion.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "bvh.h"
+#include "block_enc.h"
+#include "clip_write.h"
+#include "container.h"
+#include "dict.h"
+#include "jobs.h"
+#include "model_enc.h"
+#include "segment.h"
+#include "sisr.h"
+
+/* Presets -1..-9: max rotation error in degrees (SPEC.md "Presets"). */
+static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0};
+#define DEFAULT_LEVEL 5
+
+struct sisr_cctx_s {
+    int level;
+    double max_error, max_pos_error;
+    int lossless, method;
+    int threads;          /* blocks coded at once (SISR_P_THREADS) */
+    uint32_t block_frames;
+    uint64_t input_size;
+    sisr_message_fn msg;
+    sisr_progress_fn progress;
+    void *opaque;
+    char message[1024];
+    sisr_dict user_dict; /* -D (id 0: none; the built-in one is used) */
+    model_params mp;
+    seg_params sp;
+    sisr_cstats stats;
+};
+
+void sisr_cctx_stats(const sisr_cctx *c, sisr_cstats *s)
+{
+    *s = c->stats;
+}
+
+sisr_cctx *sisr_cctx_create(void)
+{
+    sisr_cctx *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->level = DEFAULT_LEVEL;
+    c->block_frames = 4096;
+    c->method = SISR_METHOD_AUTO;
+    c->threads = 1;
+    model_params_default(&c->mp);
+    seg_params_default(&c->sp);
+    c->sp.target_len = c->mp.inst_len;
+    return c;
+}
+
+void sisr_cctx_free(sisr_cctx *c)
+{
+    if (!c) return;
+    sisr_dict_free(&c->user_dict);
+    free(c);
+}
+
+int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
+{
+    sisr_dict_free(&c->user_dict);
+    int rc = sisr_dict_parse(data, len, &c->user_dict);
+    if (rc) {
+        sisr_dict_free(&c->user_dict);
+        snprintf(c->message, sizeof c->message, "%s", sisr_dict_error(rc));
+    }
+    return rc;
+}
+
+/* The dictionary the model uses: -D, else the built-in one. */
+static const sisr_dict *cctx_dict(const sisr_cctx *c)
+{
+    return c->user_dict.id ? &c->user_dict : sisr_dict_builtin();
+}
+
+const char *sisr_cctx_message(const sisr_cctx *c) { return c ? c->message : ""; }
+
+void sisr_cctx_set_callbacks(sisr_cctx *c, sisr_message_fn msg, sisr_progress_fn progress,
+                             void *opaque)
+{
+    c->msg = msg;
+    c->progress = progress;
+    c->opaque = opaque;
+}
+
+static int fail(sisr_cctx *c, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(c->message, sizeof c->message, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
+{
+    switch (p) {
+    case SISR_P_LEVEL:
+        if (!(v >= 1 && v <= 9) || v != floor(v)) return fail(c, SISR_E_PARAM, "level must be 1..9");
+        c->level = (int)v;
+        c->max_error = 0;
+        return SISR_OK;
+    case SISR_P_MAX_ERROR:
+        if (!(v >= 1e-6 && v <= 90)) return fail(c, SISR_E_PARAM, "--max-error must be in [1e-6, 90] degrees");
+        c->max_error = v;
+        return SISR_OK;
+    case SISR_P_MAX_POS_ERROR:
+        if (!(v == 0 || (v >= 1e-6 && v <= 1e6)))
+            return fail(c, SISR_E_PARAM, "--max-pos-error must be 0 (automatic) or in [1e-6, 1e6]");
+        c->max_pos_error = v;
+        return SISR_OK;
+    case SISR_P_LOSSLESS:
+        c->lossless = v != 0;
+        return SISR_OK;
+    case SISR_P_BLOCK_FRAMES:
+        if (!(v >= 16 && v <= SISR_LIMIT_BLOCK_FRAMES) || v != floor(v))
+            return fail(c, SISR_E_PARAM, "--block-frames must be 16..%d", SISR_LIMIT_BLOCK_FRAMES);
+        c->block_frames = (uint32_t)v;
+        return SISR_OK;
+    case SISR_P_METHOD:
+        if (v != SISR_METHOD_AUTO && v != SISR_METHOD_PREDICTIVE && v != SISR_METHOD_SISR)
+            return fail(c, SISR_E_PARAM, "unknown method");
+        c->method = (int)v;
+        return SISR_OK;
+    case SISR_P_INPUT_SIZE:
+        c->input_size = v > 0 ? (uint64_t)v : 0;
+        return SISR_OK;
+    case SISR_P_MODEL_K:
+        if (!(v >= 1 && v <= MODEL_MAX_NB) || v != floor(v)) return fail(c, SISR_E_PARAM, "model K must be 1..%d", MODEL_MAX_NB);
+        c->mp.K = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_RHO:
+        if (!(v > 0 && v <= 64)) return fail(c, SISR_E_PARAM, "model rho must be in (0, 64]");
+        c->mp.rho = v;
+        return SISR_OK;
+    case SISR_P_MODEL_INST_LEN:
+        if (!(v >= 4 && v <= 1024)) return fail(c, SISR_E_PARAM, "model instance length must be 4..1024");
+        c->mp.inst_len = v;
+        c->sp.target_len = v;
+        return SISR_OK;
+    case SISR_P_MODEL_SPEED:
+        if (v != MODEL_SPEED_GLOBAL && v != MODEL_SPEED_INSTANCE) return fail(c, SISR_E_PARAM, "model speed must be 0 or 1");
+        c->mp.speed = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_SMOOTH:
+        if (!(v >= 0 && v <= MODEL_MAX_SMOOTH) || v != floor(v)) return fail(c, SISR_E_PARAM, "model smoother must be 0..%d", MODEL_MAX_SMOOTH);
+        c->mp.smooth = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_WEXP:
+        if (!(v >= MODEL_WEXP_MIN && v <= MODEL_WEXP_MAX) || v != floor(v)) return fail(c, SISR_E_PARAM, "model weight exponent out of range");
+        c->mp.wexp = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_FORM:
+        if (v != MODEL_FORM_FREE && v != MODEL_FORM_EQ1 && v != MODEL_FORM_BOTH) return fail(c, SISR_E_PARAM, "model form must be 0, 1 or 2");
+        c->mp.form = (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_RATE:
+        c->mp.rate = v != 0;
+        return SISR_OK;
+    case SISR_P_MODEL_SHARED:
+        c->mp.shared = v != 0;
+        return SISR_OK;
+    case SISR_P_THREADS:
+        if (!(v >= 0 && v <= 256) || v != floor(v)) return fail(c, SISR_E_PARAM, "threads must be 0..256");
+        c->threads = v == 0 ? sisr_cores() : (int)v;
+        return SISR_OK;
+    case SISR_P_MODEL_TARGET:
+        if (!(v >= 0 && v <= 90)) return fail(c, SISR_E_PARAM, "model target must be in [0, 90]");
+        c->mp.target_rms = v;
+        return SISR_OK;
+    }
+    return fail(c, SISR_E_PARAM, "unknown parameter %d", (int)p);
+}
+
+/* Bounding-box diagonal of the rest pose: the skeleton's size in file units. */
+static double skeleton_size(const bvh_header *h)
+{
+    double *pos = malloc(sizeof(double) * 3 * (size_t)(h->nnodes ? h->nnodes : 1));
+    if (!pos) return 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < h->nnodes; i++) {
+        const bvh_node *nd = &h->nodes[i];
+        for (int k = 0; k < 3; k++) {
+            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
+            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
+            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
+        }
+    }
+    free(pos);
+    if (h->nnodes == 0) return 0;
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return isfinite(d) ? d : 0;
+}
+
+
+static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_info *ci)
+{
+    memset(ci, 0, sizeof *ci);
+    const char *base = name ? strrchr(name, '/') : NULL;
+    base = base ? base + 1 : (name ? name : "");
+    if (!strcmp(base, "(stdin)") || !strcmp(base, "-")) base = "";
+    ci->name = strdup(base);
+    ci->frame_time_text = strdup(h->frame_time_text ? h->frame_time_text : "");
+    ci->prefix = malloc(h->prefix_len ? h->prefix_len : 1);
+    ci->desc.ch = calloc((size_t)(h->nchannels ? h->nchannels : 1), sizeof(clip_channel));
+    if (!ci->name || !ci->frame_time_text || !ci->prefix || !ci->desc.ch) return SISR_E_NOMEM;
+    memcpy(ci->prefix, h->prefix, h->prefix_len);
+    ci->prefix_len = h->prefix_len;
+    ci->skeleton_off = h->skeleton_off;
+    ci->skeleton_len = h->skeleton_len;
+    ci->frames = h->frames_declared > 0 ? (uint64_t)h->frames_declared : 0;
+    ci->block_frames = c->block_frames;
+    ci->method = (unsigned)c->method;
+    /* The model is lossy only (the lossless coder codes the exact tokens). */
+    if (c->lossless) ci->method = SISR_METHOD_PREDICTIVE;
+    if (ci->method != SISR_METHOD_PREDICTIVE) {
+        const sisr_dict *dict = cctx_dict(c);
+        if (dict) ci->dict_id = dict->id;
+        else ci->method = SISR_METHOD_PREDICTIVE; /* no dictionary in this build */
+    }
+    ci->njoints = (unsigned)h->njoints;
+    ci->nend_sites = (unsigned)(h->nnodes - h->njoints);
+    ci->desc.lossless = c->lossless;
+    ci->desc.eol = h->eol;
+    ci->desc.nchannels = h->nchannels;
+    ci->flags = (c->lossless ? SISR_CLIP_F_LOSSLESS : 0) | (h->eol == BVH_EOL_CRLF ? SISR_CLIP_F_CRLF : 0) |
+                (h->eol == BVH_EOL_CR && !c->lossless ? SISR_CLIP_F_CR : 0);
+
+    double e = c->max_error > 0 ? c->max_error : LEVEL_MAX_ERROR[c->level];
+    double ep = c->max_pos_error;
+    if (ep == 0) {
+        /* An angle error e at a bone a tenth of the skeleton long moves its end by this much:
+         * a position bound that scales with the figure, not with the file's length unit. */
+        double S = skeleton_size(h);
+        ep = (S > 0 ? S : 1.0) * 0.1 * e * (3.14159265358979323846 / 180.0);
+        if (ep < 1e-6) ep = 1e-6;
+    }
+    if (!c->lossless) {
+        ci->max_error = e;
+        ci->max_pos_error = ep;
+    }
+    for (int j = 0; j < h->nnodes; j++) {
+        const bvh_node *nd = &h->nodes[j];
+        int rot[6], nrot = 0, axes = 0;
+        for (int k = 0; k < nd->nch; k++) {
+            int ch = nd->first_channel + k;
+            ci->desc.ch[ch].kind = nd->ch[k];
+            ci->desc.ch[ch].triple = ch;
+            if (BVH_IS_ROT(nd->ch[k])) {
+                rot[nrot++] = ch;
+                axes |= 1 << BVH_AXIS(nd->ch[k]);
+                ci->desc.ch[ch].role = SISR_ROLE_ANGLE;
+            } else ci->desc.ch[ch].role = SISR_ROLE_POSITION;
+            if (!c->lossless) clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
+        }
+        if (nrot == 3 && axes == 7) /* three distinct axes: a Tait-Bryan triple */
+            for (int k = 0; k < 3; k++) {
+                ci->desc.ch[rot[k]].role = (unsigned char)(SISR_ROLE_TRIPLE_1 + k);
+                ci->desc.ch[rot[k]].triple = rot[0];
+            }
+    }
+    return SISR_OK;
+}
+
+/* Lossy coding needs every value's text round(v 10^d) exact in binary64 (below 2^52, with
+ * margin for the quantiser) and |v| < 1e9 (the coder's range): the reader checks each value
+ * against its channel's limit as it parses it, so a value out of reach is reported with its
+ * file:line:col instead of failing the encoder's own bound check later.  *out holds the C
+ * limits then the C bounds (freed by the caller). */
+static int set_value_limits(bvh_reader *r, const clip_info *ci, double **out)
+{
+    int C = ci->desc.nchannels;
+    double *lim = malloc(2 * (size_t)(C ? C : 1) * sizeof *lim);
+    if (!lim) return SISR_E_NOMEM;
+    for (int k = 0; k < C; k++) {
+        const clip_channel *ch = &ci->desc.ch[k];
+        double exact = 4503599627370496.0 / pow(10.0, ch->out_dec); /* 2^52 / 10^d */
+        lim[k] = exact < 1e9 ? exact : 1e9;
+        lim[C + k] = ch->bound;
+    }
+    bvh_reader_set_limits(r, lim, lim + C);
+    *out = lim;
+    return SISR_OK;
+}
+
+static void warn(sisr_cctx *c, const char *fmt, ...)
+{
+    if (!c->msg) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    c->msg(c->opaque, 1, buf);
+}
+
+/* A lossy block under --method auto or sisr.  sisr: the model on every rotation unit.  auto:
+ * the block coded with the model (each channel keeping it only where estimated cheaper) and
+ * without; the smaller is kept, so auto is never larger than predictive.  The chosen payload
+ * and text end up in payload / out_text, the section type in *sec_type. */
+static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const clip_info *ci,
+                              const double *values, size_t n, uint64_t first, sisr_buf *payload,
+                              block_text *out_text, sisr_buf *alt, block_text *alt_text,
+                              int *sec_type, sisr_cstats *st)
+{
+    const sisr_dict *dict = cctx_dict(c);
+    seg_result sr;
+    memset(&sr, 0, sizeof sr);
+    model_segments seg = {NULL, 0, 0};
+    if (seg_analyze_bvh(h, values, n, &c->sp, &sr) == SISR_OK) {
+        seg.cuts = sr.cuts;
+        seg.ncuts = sr.ncuts;
+        seg.avg_len = sr.avg_len;
+    }
+    block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0, 0};
+    int rc;
+    if (ci->method == SISR_METHOD_SISR) {
+        rc = block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
+        *sec_type = SISR_SEC_MODEL_BLOCK;
+        st->model_blocks++;
+        st->model_channels += mo.kept_channels;
+        st->model_bytes += mo.model_bytes;
+    } else {
+        rc = block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
+        *sec_type = SISR_SEC_BLOCK;
+        alt->len = 0;
+        alt_text->len = 0;
+        if (rc == SISR_OK) rc = block_encode(&ci->desc, values, NULL, n, first, &mo, alt, alt_text);
+        if (rc == SISR_OK && mo.kept_channels > 0 && alt->len < payload->len) {
+            sisr_buf tb = *payload;
+            *payload = *alt;
+            *alt = tb;
+            block_text tt = *out_text;
+            *out_text = *alt_text;
+            *alt_text = tt;
+            *sec_type = SISR_SEC_MODEL_BLOCK;
+            st->model_blocks++;
+            st->model_channels += mo.kept_channels;
+            st->model_bytes += mo.model_bytes;
+        }
+    }
+    seg_result_free(&sr);
+    return rc;
+}
+
+/* One block of a batch: its frames in, its payload and decoded text out.  The blocks of a
+ * batch are coded at once (jobs.h) and written in order. */
+typedef struct {
+    double *values;
+    bvh_block_text txt;
+    size_t n;
+    uint64_t first;
+    sisr_buf payload, alt;
+    block_text text, alt_text;
+    int sec_type, rc;
+    sisr_cstats st;
+} block_job;
+
+typedef struct {
+    const sisr_cctx *c;
+    const bvh_header *h;
+    const clip_info *ci;
+    block_job *jobs;
+} batch;
+
+static void code_block(void *arg, int j)
+{
+    batch *b = arg;
+    block_job *jb = &b->jobs[j];
+    jb->payload.len = 0;
+    jb->text.len = 0;
+    jb->sec_type = SISR_SEC_BLOCK;
+    memset(&jb->st, 0, sizeof jb->st);
+    jb->rc = b->ci->method == SISR_METHOD_PREDICTIVE
+                 ? block_encode(&b->ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
+                                jb->first, NULL, &jb->payload, &jb->text)
+                 : encode_model_block(b->c, b->h, b->ci, jb->values, jb->n, jb->first, &jb->payload,
+                                      &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
+}
+
+static void free_jobs(block_job *jobs, int n)
+{
+    for (int j = 0; jobs && j < n; j++) {
+        free(jobs[j].values);
+        bvh_block_text_free(&jobs[j].txt);
+        sisr_buf_free(&jobs[j].payload);
+        sisr_buf_free(&jobs[j].alt);
+        block_text_free(&jobs[j].text);
+        block_text_free(&jobs[j].alt_text);
+    }
+    free(jobs);
+}
+
+int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
+{
+    c->message[0] = 0;
+    memset(&c->stats, 0, sizeof c->stats);
+    const char *name = in_name ? in_name : "(stdin)";
+    bvh_reader *r = bvh_reader_create(in, name);
+    if (!r) return fail(c, SISR_E_NOMEM, "out of memory");
+    bvh_header h;
+    memset(&h, 0, sizeof h);
+    clip_info ci;
+    memset(&ci, 0, sizeof ci);
+    clip_end ce;
+    memset(&ce, 0, sizeof ce);
+    sisr_buf payload = {0}, clip_payload = {0};
+    block_text out_text = {0};
+    int nthreads = c->threads > 0 ? c->threads : 1;
+    block_job *jobs = NULL;
+    double *limits = NULL;
+    uint64_t pos = 0, clip_pos = 0;
+    off_t start = ftello(out);
+
+    int rc = bvh_read_header(r, &h);
+    if (rc) {
+        fail(c, rc, "%s", bvh_reader_message(r));
+        goto done;
+    }
+    rc = build_clip(c, &h, in_name, &ci);
+    if (rc) goto oom;
+    /* Blocks short enough that the decoder's default memory limit takes them (SPEC.md 8):
+     * only clips of more than about 1,300 channels are cut finer than asked. */
+    uint64_t per_frame = (uint64_t)(h.nchannels + 1) * SISR_BYTES_PER_VALUE;
+    uint64_t fit = SISR_DEFAULT_MEMLIMIT > h.prefix_len ? (SISR_DEFAULT_MEMLIMIT - h.prefix_len) / per_frame : 0;
+    if (fit < 1) fit = 1;
+    uint32_t block_frames = c->block_frames < fit ? c->block_frames : (uint32_t)fit;
+    ci.block_frames = block_frames;
+    if (!c->lossless) {
+        rc = set_value_limits(r, &ci, &limits);
+        if (rc) goto oom;
+    }
+    size_t nval = (size_t)block_frames * (size_t)(h.nchannels ? h.nchannels : 1);
+    jobs = calloc((size_t)nthreads, sizeof *jobs);
+    if (!jobs) goto oom;
+    for (int j = 0; j < nthreads; j++)
+        if (!(jobs[j].values = malloc(nval * sizeof *jobs[j].values))) goto oom;
+    rc = sisr_write_file_header(out);
+    if (rc) goto io;
+    pos = SISR_FILE_HEADER_LEN;
+    rc = clip_info_write(&ci, &clip_payload);
+    if (rc) goto oom;
+    clip_pos = pos;
+    rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
+    if (rc) goto io;
+
+    uint64_t frames = 0;
+    batch bt = {c, &h, &ci, jobs};
+    for (int at_end = 0; !at_end;) {
+        /* read up to nthreads blocks, code them at once, write them in order */
+        int nb = 0;
+        uint64_t next = frames;
+        while (nb < nthreads) {
+            block_job *jb = &jobs[nb];
+            long got = bvh_read_frames(r, jb->values, block_frames, c->lossless ? &jb->txt : NULL);
+            if (got < 0) {
+                rc = (int)got;
+                fail(c, rc, "%s", bvh_reader_message(r));
+                goto done;
+            }
+            if (got == 0) {
+                at_end = 1;
+                break;
+            }
+            jb->n = (size_t)got;
+            jb->first = next;
+            next += (uint64_t)got;
+            nb++;
+        }
+        jobs_run(nb, code_block, &bt);
+        for (int j = 0; j < nb; j++) {
+            block_job *jb = &jobs[j];
+            rc = jb->rc;
+            if (rc == SISR_E_LIMIT) {
+                fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
+                goto done;
+            }
+            if (rc == SISR_E_GENERIC) {
+                fail(c, rc, "%s: internal error: the error bound check failed; please report", name);
+                goto done;
+            }
+            if (rc) goto oom;
+            uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
+            ce.motion_crc = sisr_crc32_combine(ce.motion_crc, tcrc, jb->text.len);
+            ce.output_size += jb->text.len;
+            rc = clip_end_add(&ce, frames, (uint64_t)jb->n, pos, tcrc);
+            if (rc) goto oom;
+            rc = sisr_write_section(out, jb->sec_type, 0, jb->payload.data, jb->payload.len, &pos);
+            if (rc) goto io;
+            frames += (uint64_t)jb->n;
+            c->stats.blocks++;
+            c->stats.model_blocks += jb->st.model_blocks;
+            c->stats.model_channels += jb->st.model_channels;
+            c->stats.model_bytes += jb->st.model_bytes;
+        }
+        if (nb && c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
+            rc = fail(c, SISR_E_INTERRUPTED, "interrupted");
+            goto done;
+        }
+    }
+    if (h.frames_declared < 0)
+        warn(c, "Frames: says '%s', which is not a frame count; the file has %llu frames, the data "
+             "is trusted", h.frames_text, (unsigned long long)frames);
+    else if (h.frames_declared != (long long)frames)
+        warn(c, "Frames: says %lld but the file has %llu frames; the data is trusted",
+             h.frames_declared, (unsigned long long)frames);
+    ce.frames = frames;
+    ce.original_size = bvh_reader_position(r);
+    if (c->lossless) {
+        size_t tl;
+        const char *tail = bvh_reader_tail(r, &tl);
+        ce.tail = malloc(tl ? tl : 1);
+        if (!ce.tail) goto oom;
+        memcpy(ce.tail, tail, tl);
+        ce.tail_len = tl;
+        ce.motion_crc = sisr_crc32(ce.motion_crc, tail, tl);
+        ce.output_size += tl + ci.prefix_len;
+        ce.header_crc = sisr_crc32(0, ci.prefix, ci.prefix_len);
+    } else {
+        out_text.len = 0;
+        rc = clip_lossy_header(&ci, frames, &out_text);
+        if (rc) goto oom;
+        ce.header_crc = sisr_crc32(0, out_text.text, out_text.len);
+        ce.output_size += out_text.len;
+    }
+    payload.len = 0;
+    rc = clip_end_write(&ce, &payload);
+    if (rc) goto oom;
+    uint64_t clip_end_pos = pos;
+    rc = sisr_write_section(out, SISR_SEC_CLIP_END, 0, payload.data, payload.len, &pos);
+    if (rc) goto io;
+    unsigned char endp[SISR_END_PAYLOAD_LEN];
+    sisr_put_le64(endp, clip_end_pos);
+    sisr_put_le64(endp + 8, 1);
+    rc = sisr_write_section(out, SISR_SEC_END, 0, endp, sizeof endp, &pos);
+    if (rc) goto io;
+    /* Patch the final frame count into CLIP when the output can seek.  (A failed flush is
+     * a write error, a full disk, and must not be cleared below with a failed seek's.) */
+    if (fflush(out) != 0) goto io;
+    if (start >= 0 && fseeko(out, start + (off_t)clip_pos, SEEK_SET) == 0) {
+        sisr_put_le64(clip_payload.data, frames);
+        clip_payload.data[8] |= SISR_CLIP_F_FRAMES_EXACT;
+        rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, NULL);
+        if (rc || fseeko(out, 0, SEEK_END) != 0) goto io;
+    } else {
+        clearerr(out);
+    }
+    if (fflush(out) != 0) goto io;
+    rc = SISR_OK;
+    goto done;
+io:
+    rc = fail(c, SISR_E_IO, "write error");
+    goto done;
+oom:
+    if (rc == SISR_OK || rc == SISR_E_NOMEM) rc = fail(c, SISR_E_NOMEM, "out of memory");
+done:
+    free(limits);
+    free_jobs(jobs, nthreads);
+    sisr_buf_free(&payload);
+    sisr_buf_free(&clip_payload);
+    block_text_free(&out_text);
+    clip_info_free(&ci);
+    clip_end_free(&ce);
+    bvh_header_free(&h);
+    bvh_reader_free(r);
+    return rc;
+}

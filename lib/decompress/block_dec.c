@@ -1,0 +1,264 @@
+/* block_dec.c - decoder of one block (see block.h).  Never trusts the payload: every count is
+ * bounded before use and a coder that runs past its data marks the block corrupt. */
+#include "block.h"
+#include "block_dec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "branch.h"
+#include "container.h"
+#include "model.h"
+#include "sisr.h"
+
+/* Decodes the values of one channel in the order of `mode` into m[] and v[]. */
+static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int lossless,
+                          double step, int cls, const int *x, const unsigned *style, int64_t *m,
+                          double *v, uint32_t *idx, uint8_t *lvl)
+{
+    pred_order(mode, n, idx, lvl);
+    int bucket = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = idx[k];
+        int c = cls;
+        if (style) {
+            if (style[t] == TOKEN_VERBATIM) continue;
+            if (style[t] & TOK_SCI) c = CLS_SCI;
+        }
+        double p = pred_value(mode, v, n, t, lvl[k]);
+        int64_t pr = pred_round(lossless ? token_scale(p, x[t]) : p / step);
+        int64_t r = ic_decode2(d, &md->res_zero[c][lvl[k]][bucket], &md->res[c][lvl[k]]);
+        bucket = ic_bucket(r);
+        if (__builtin_add_overflow(pr, r, &m[t])) { d->over = 1; m[t] = 0; }
+        v[t] = lossless ? token_value(m[t], x[t]) : (double)m[t] * step;
+    }
+}
+
+/* Lossy: decoded value = prediction + r * step (SZ-style, see block_enc.c). */
+static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double step, int cls,
+                         double *v, uint32_t *idx, uint8_t *lvl)
+{
+    pred_order(mode, n, idx, lvl);
+    int bucket = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t t = idx[k];
+        double p = pred_value(mode, v, n, t, lvl[k]);
+        int64_t r = ic_decode2(d, &md->res_zero[cls][lvl[k]][bucket], &md->res[cls][lvl[k]]);
+        bucket = ic_bucket(r);
+        v[t] = p + (double)r * step;
+    }
+}
+
+/* The numbers of frames skip..skip+take of a decoded lossy block, as the text would spell
+ * them: round(o 10^d) / 10^d, one correctly rounded division while the integer is exact in
+ * binary64 (what strtod of the text gives), then rounded to float.  SISR_E_LIMIT if an
+ * integer is too large for that (the caller then parses the text). */
+static int lossy_floats(const clip_desc *clip, const double *fv, const block_branch *br,
+                        size_t n, size_t skip, size_t take, float *out)
+{
+    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    int C = clip->nchannels;
+    for (size_t t = skip; t < skip + take; t++)
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            double o = br->sigma[i] * fv[(size_t)c * n + t] + 180.0 * br->a[i];
+            unsigned d = clip->ch[c].out_dec;
+            double m = (double)llround(o * P10[d]);
+            if (m >= 9007199254740992.0 || m <= -9007199254740992.0) return SISR_E_LIMIT;
+            *out++ = (float)(m / P10[d]);
+        }
+    return SISR_OK;
+}
+
+int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
+                 size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                 size_t *n_out, block_text *out)
+{
+    return block_decode_floats(clip, payload, len, max_frames, mo, first_frame, n_out, out, NULL, 0, 0);
+}
+
+int block_decode_floats(const clip_desc *clip, const unsigned char *payload, size_t len,
+                        size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
+                        size_t *n_out, block_text *out, float *vals, size_t skip, size_t take)
+{
+    sisr_rd rd;
+    sisr_rd_init(&rd, payload, len);
+    uint64_t first = sisr_rd_varint(&rd);
+    uint64_t n64 = sisr_rd_varint(&rd);
+    if (rd.err || n64 == 0 || n64 > max_frames || n64 > SISR_LIMIT_BLOCK_FRAMES)
+        return SISR_E_CORRUPT;
+    size_t n = (size_t)n64;
+    int C = clip->nchannels;
+    size_t N = n * (size_t)C;
+    int rc = SISR_E_NOMEM;
+    block_model model;
+    memset(&model, 0, sizeof model);
+    int has_model = 0;
+    block_models *md = malloc(sizeof *md);
+    block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
+    /* the integer mantissas, exponents and token styles exist only in lossless blocks (the
+     * lossy path does not touch them: not allocating them spares a playback decoder the page
+     * faults of 16 bytes per value) */
+    int64_t *q = clip->lossless ? malloc((N ? N : 1) * sizeof *q) : NULL;
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    int *x = clip->lossless ? malloc((N ? N : 1) * sizeof *x) : NULL;
+    unsigned *style = clip->lossless ? malloc((N ? N : 1) * sizeof *style) : NULL;
+    uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
+    uint8_t *lvl = malloc(n ? n : 1);
+    double *fv = clip->lossless ? NULL : malloc((N ? N : 1) * sizeof *fv);
+    /* lossless: verbatim token bytes and separators, with offsets */
+    block_text vb = {0}, sb = {0};
+    size_t *voff = NULL, *soff = NULL;
+    if (clip->lossless) {
+        voff = malloc((N + 1) * sizeof *voff);
+        soff = malloc((N + 1) * 2 * sizeof *soff);
+    }
+    if (!md || !br.a || !br.sigma || !v || !idx || !lvl || (!clip->lossless && !fv) ||
+        (clip->lossless && (!q || !x || !style || !voff || !soff)))
+        goto done;
+    block_models_init(md);
+    rc_dec d;
+    rc_dec_init(&d, rd.p, sisr_rd_left(&rd));
+    branch_decode(&d, md, clip, &br, n);
+    if (mo) {
+        /* the model (lossy only) comes before the channels, its values are added after */
+        rc = clip->lossless ? SISR_E_CORRUPT : model_decode(&d, md, clip, mo->dict, n, &model);
+        if (rc) goto done;
+        has_model = 1;
+    }
+    rc = SISR_E_CORRUPT;
+    for (int c = 0; c < C && !d.over; c++) {
+        const clip_channel *ch = &clip->ch[c];
+        int mode = (int)rc_dec_tree(&d, md->mode, PRED_MODE_BITS);
+        if (mode >= PRED_MODES) goto done;
+        if (!clip->lossless) {
+            double *dv = fv + (size_t)c * n;
+            if (mode == PRED_CONST) {
+                int64_t k = ic_decode(&d, &md->konst);
+                for (size_t t = 0; t < n; t++) dv[t] = (double)k * (0.5 * ch->step);
+            } else {
+                if (!pred_mode_fits(mode, n)) goto done;
+                decode_lossy(&d, md, mode, n, ch->step, kind_class(ch), dv, idx, lvl);
+            }
+            continue;
+        }
+        if (mode == PRED_CONST || !pred_mode_fits(mode, n)) goto done;
+        int64_t *m = q + (size_t)c * n; /* channel-major scratch, transposed at render */
+        int *xc = x + (size_t)c * n;
+        unsigned *sc = style + (size_t)c * n;
+        int xref = 0;
+        for (size_t t = 0; t < n && !d.over; t++) {
+            size_t i = (size_t)c * n + t;
+            if (t == 0 || rc_dec_bit(&d, &md->style_same[0]))
+                sc[t] = rc_dec_tree(&d, md->style_tree, TOKEN_STYLE_BITS);
+            else
+                sc[t] = sc[t - 1];
+            voff[i] = vb.len;
+            if (sc[t] == TOKEN_VERBATIM) {
+                int64_t l = ic_decode(&d, &md->vlen);
+                if (l <= 0 || l > TOKEN_VERBATIM_MAX || block_text_reserve(&vb, (size_t)l))
+                    goto done;
+                for (int64_t b = 0; b < l; b++) vb.text[vb.len++] = (char)rc_dec_tree(&d, md->vbyte, 8);
+                size_t ti = t * (size_t)C + (size_t)c;
+                v[t] = br.sigma[ti] * (token_verbatim_value(vb.text + voff[i], (size_t)l) -
+                                       180.0 * br.a[ti]);
+                xc[t] = 0;
+                m[t] = 0;
+            } else {
+                int64_t dx = ic_decode(&d, &md->xdelta);
+                if (dx > 2 * TOKEN_MAX_X || dx < -2 * TOKEN_MAX_X) goto done;
+                xc[t] = xref + (int)dx;
+                if (xc[t] > TOKEN_MAX_X || xc[t] < -TOKEN_MAX_X) goto done;
+                xref = xc[t];
+            }
+        }
+        /* a coder that ran out of data stopped the loop early: the exponents of the frames
+         * after it were never decoded, so nothing may read them */
+        if (d.over) goto done;
+        voff[(size_t)c * n + n] = vb.len; /* end of the last verbatim token of the channel */
+        decode_values(&d, md, mode, n, 1, 1.0, kind_class(ch), xc, sc, m, v, idx, lvl);
+    }
+    if (d.over) goto done;
+    if (has_model) {
+        double *work = malloc(model_work_size(&model, n) * sizeof *work);
+        double *y = malloc((n ? n : 1) * sizeof *y);
+        if (!work || !y) { free(work); free(y); rc = SISR_E_NOMEM; goto done; }
+        for (int c = 0; c < C; c++) {
+            if (!model.natoms[c]) continue;
+            model_reconstruct(&model, mo->dict, c, n, y, work);
+            double *dv = fv + (size_t)c * n;
+            for (size_t t = 0; t < n; t++) dv[t] = y[t] + dv[t];
+        }
+        free(work);
+        free(y);
+    }
+    if (!clip->lossless && vals) {
+        rc = skip + take <= n ? lossy_floats(clip, fv, &br, n, skip, take, vals) : SISR_E_CORRUPT;
+        goto done;
+    }
+    if (!clip->lossless) {
+        /* transpose channel-major q into frame-major for the renderer */
+        double *fq = malloc((N ? N : 1) * sizeof *fq);
+        if (!fq) { rc = SISR_E_NOMEM; goto done; }
+        for (int c = 0; c < C; c++)
+            for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = fv[(size_t)c * n + t];
+        rc = block_render_lossy(clip, fq, &br, n, out);
+        free(fq);
+        goto done;
+    }
+    /* Separators, text order. */
+    for (size_t t = 0; t < n && !d.over; t++) {
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            size_t r = t > 0 ? i - (size_t)C : (c > 0 ? i - 1 : SIZE_MAX);
+            if (r != SIZE_MAX && !rc_dec_bit(&d, &md->sep_same[c == 0])) {
+                soff[2 * i] = soff[2 * r];
+                soff[2 * i + 1] = soff[2 * r + 1];
+                continue;
+            }
+            int64_t l = ic_decode(&d, &md->seplen);
+            if (l < 0 || l > (int64_t)(64u << 20) || block_text_reserve(&sb, (size_t)l)) goto done;
+            soff[2 * i] = sb.len;
+            for (int64_t b = 0; b < l && !d.over; b++) sb.text[sb.len++] = (char)rc_dec_tree(&d, md->sepbyte, 8);
+            soff[2 * i + 1] = sb.len;
+        }
+    }
+    if (d.over) goto done;
+    /* Render: separator then token, exactly as the file had them. */
+    for (size_t t = 0; t < n; t++) {
+        for (int c = 0; c < C; c++) {
+            size_t i = t * (size_t)C + (size_t)c, ci = (size_t)c * n + t;
+            size_t sl = soff[2 * i + 1] - soff[2 * i];
+            if (block_text_reserve(out, sl + TOKEN_VERBATIM_MAX + 1)) { rc = SISR_E_NOMEM; goto done; }
+            if (sl) memcpy(out->text + out->len, sb.text + soff[2 * i], sl);
+            out->len += sl;
+            if (style[ci] == TOKEN_VERBATIM) {
+                size_t end = voff[ci + 1]; /* channel-major: the next token's start */
+                if (end > voff[ci]) memcpy(out->text + out->len, vb.text + voff[ci], end - voff[ci]);
+                out->len += end - voff[ci];
+                continue;
+            }
+            /* Undo the branch: m_o = sigma * m_c + 180 a 10^-x, exactly. */
+            int64_t mval = br.sigma[i] < 0 ? -q[ci] : q[ci];
+            if (br.a[i] != 0) {
+                int64_t p = token_pow10i(-x[ci]), off;
+                if (p == 0 || __builtin_mul_overflow((int64_t)180 * br.a[i], p, &off) ||
+                    __builtin_add_overflow(mval, off, &mval))
+                    goto done;
+            }
+            size_t tl = token_render(out->text + out->len, mval, x[ci], style[ci]);
+            if (tl == 0) goto done;
+            out->len += tl;
+        }
+    }
+    rc = SISR_OK;
+done:
+    free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
+    free(idx); free(lvl); free(voff); free(soff); free(fv);
+    block_text_free(&vb);
+    block_text_free(&sb);
+    block_model_free(&model);
+    if (rc == SISR_OK) *first_frame = first, *n_out = n;
+    return rc;
+}

@@ -1,0 +1,114 @@
+/*
+ * bench.h - the benchmark harness's internal interfaces (sisr-bench, issue 4): a clip in
+ * memory, a codec behind one interface, and the metrics every codec is measured with.
+ *
+ * Every codec turns a clip's motion into bytes and back into values in the file's channel
+ * order (degrees for rotation channels, file units for position channels).  The harness
+ * measures size and time, and computes every error from the original and decoded values with
+ * the same metrics (metrics.c), so no codec reports its own error.
+ */
+#ifndef SISR_BENCH_H
+#define SISR_BENCH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bvh.h"
+
+/* ------------------------------------------------------------------ clips */
+
+typedef struct {
+    char *path;             /* as given */
+    char *name;             /* path relative to the dataset folder, e.g. "cmu_daz/02_01.bvh" */
+    char *dataset;          /* the folder the clip is in, e.g. "cmu_daz" */
+    char *label;            /* from MANIFEST.tsv if known ("walk"), else "" */
+    bvh_header h;           /* skeleton, channel layout, frame time */
+    size_t n;               /* frames */
+    int C;                  /* channels (values per frame) */
+    double *v;              /* n x C values as in the file, row-major */
+    unsigned char *text;    /* the whole BVH file */
+    size_t text_len;
+} bench_clip;
+
+/* Reads a clip (SISR_OK or an error, message in err). */
+int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err, size_t errlen);
+void bench_clip_free(bench_clip *c);
+/* The rest pose's bounding-box diagonal, as sisr computes its automatic position bound
+ * (clip.c); the baselines scale their position steps by it. */
+double bench_skeleton_size(const bvh_header *h);
+
+/* ------------------------------------------------------------------ codecs */
+
+/* One setting of a codec's sweep: a label for the tables and a number the codec reads. */
+typedef struct {
+    char label[64];         /* e.g. "step 0.5", "e=0.1", "-9" */
+    double param;
+} bench_setting;
+
+typedef struct bench_codec bench_codec;
+
+struct bench_codec {
+    const char *name;       /* short id for --codecs and the CSV: "wavelet", "zfp", "arikan" */
+    const char *about;      /* one line for the report: what it is, parameters chosen */
+    int lossless;           /* 1: decoded values equal the input's (xz, zstd, gzip) */
+    /* Settings of the sweep, from the most accurate to the smallest; at most max entries,
+     * `points` the number the user asked for (--points; a codec may return fewer or more
+     * up to max).  Returns the count. */
+    int (*settings)(int points, bench_setting *out, int max);
+    /* Optional (NULL if none): a model shared by the whole set of clips of one dataset
+     * (Arikan's clustered PCA bases; a trained dictionary).  Called once per dataset and
+     * setting, before any encode of that setting; *ctx is passed to encode/decode;
+     * *shared_bytes is the size of what a decoder needs besides each clip's bytes, counted
+     * in the ratio amortised over the dataset and reported separately.  free_shared frees
+     * ctx. */
+    int (*prepare)(const bench_clip *const *clips, int nclips, const bench_setting *s,
+                   void **ctx, size_t *shared_bytes);
+    void (*free_shared)(void *ctx);
+    /* Encodes one clip; *out malloc'ed (the harness frees it).  SISR_OK or an error. */
+    int (*encode)(const bench_clip *c, const bench_setting *s, void *ctx, unsigned char **out,
+                  size_t *out_len);
+    /* Decodes into v (n x C, allocated by the harness, in the file's channel order). */
+    int (*decode)(const bench_clip *c, const bench_setting *s, void *ctx,
+                  const unsigned char *in, size_t len, double *v);
+};
+
+/* The codecs (each in its own programs/bench/codec_*.c). */
+extern const bench_codec bench_codec_sisr;        /* --method auto, presets -1..-9 */
+extern const bench_codec bench_codec_sisr_model;  /* --method sisr */
+extern const bench_codec bench_codec_predictive;  /* --method predictive */
+extern const bench_codec bench_codec_resample;    /* resample to 15..60 fps, predictive, back */
+extern const bench_codec bench_codec_wavelet;     /* Beaudoin et al. 2007 style */
+extern const bench_codec bench_codec_zfp;         /* libzfp fixed accuracy */
+extern const bench_codec bench_codec_arikan;      /* Arikan 2006 */
+extern const bench_codec bench_codec_xz, bench_codec_zstd, bench_codec_gzip;
+
+/* ------------------------------------------------------------------ metrics */
+
+typedef struct {
+    /* rotation channels: wrap-aware |a - b| in degrees (min over k of |a - b + 360 k|) */
+    double rot_mean, rot_rms, rot_max;
+    /* joint rotation: geodesic angle between the original and decoded local rotations of
+     * every joint with rotation channels, degrees */
+    double geo_mean, geo_rms, geo_max;
+    /* position channels, file units */
+    double pos_mean, pos_max;
+    /* forward kinematics: world positions of every joint and end site, file units */
+    double fk_mean, fk_rms, fk_max;
+    /* ACL's shell metric: points 3 units (cm) along each joint's local x, y, z axes in
+     * world space; max and 99th percentile of their displacement */
+    double shell_max, shell_p99;
+    size_t rot_values, pos_values, joints;
+} bench_errors;
+
+/* Errors of decoded values d against the original o (both n x C, file channel order). */
+int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *d,
+                  bench_errors *e);
+
+/* Forward kinematics of one frame (fk.c): world positions pos (3 per node, every node
+ * including end sites) and world rotation matrices rot (9 per node, row-major; required).  Local
+ * rotation = product of the per-axis rotations in the order of the CHANNELS line (R = R1 R2
+ * R3, angles in degrees); child position = parent position + parent rotation x offset;
+ * position channels replace the offset's components. */
+void bench_fk(const bvh_header *h, const double *frame, double *pos, double *rot);
+
+#endif
