@@ -24,7 +24,7 @@ LIB_INCS = $(addprefix -Ilib/,$(LIB_DIRS))
 $(BUILD)/lib/%.o: INCS += $(LIB_INCS)
 # The decoder-only library: what reading a file needs, nothing of the encoder.
 DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
-	lib/archive/archive_index.c lib/archive/archive_read.c
+	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 
 # The programs: programs/common (what several tools share), programs/sisrz,

@@ -14,7 +14,6 @@
 
 #include "bytes.h"
 
-#define SISR_ARCHIVE_MAX_CLIPS 100000000u
 
 /* One entry of ARCHIVE_INDEX: where a clip's group is and what -l shows without opening it. */
 typedef struct {

@@ -61,6 +61,7 @@ enum {
 #define SISR_LIMIT_BLOCK_FRAMES 65536
 #define SISR_LIMIT_NAME 4096
 #define SISR_LIMIT_SECTION (1u << 31)
+#define SISR_ARCHIVE_MAX_CLIPS 100000000u /* clips per archive (END's count) */
 /* The decoder's default memory limit and its estimate per block (SPEC.md 8): bytes per value
  * (frames x (channels + 1)) for values, branch state, grids and text.  The encoder keeps
  * every block within the default, so that a file it writes always decodes with defaults. */

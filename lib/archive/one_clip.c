@@ -1,5 +1,7 @@
 /*
- * decompress.c - sisr_decompress_stream, sisr_decompress_range and sisr_get_info: one clip.
+ * one_clip.c - sisr_decompress_stream, sisr_decompress_range and sisr_get_info: the one-clip
+ * functions of the public API, for a plain file or an archive of one clip (so they sit
+ * above the archive reader; the steps of decoding a clip are lib/decompress/dctx.c).
  *
  * When the input can seek, the END section is read first: truncation is detected before any
  * output, --frames jumps to the blocks it needs, and an archive (SPEC.md 14) is recognised;
@@ -156,46 +158,6 @@ done:
     return rc;
 }
 
-int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
-                   uint64_t compressed_size, sisr_info *info)
-{
-    int rc;
-    /* The CRC of the whole decoded file, from those of its header and motion text. */
-    uint64_t header_len = ci->prefix_len;
-    if (!ci->desc.lossless) {
-        block_text ht = {0};
-        rc = clip_lossy_header(ci, ce->frames, &ht);
-        header_len = ht.len;
-        block_text_free(&ht);
-        if (rc) return rc;
-    }
-    if (ce->output_size < header_len) return SISR_E_CORRUPT;
-    info->checksum = sisr_crc32_combine(ce->header_crc, ce->motion_crc, ce->output_size - header_len);
-    info->output_size = ce->output_size;
-    free(d->info_name);
-    free(d->info_ftt);
-    d->info_name = ci->name;
-    d->info_ftt = ci->frame_time_text;
-    ci->name = ci->frame_time_text = NULL;
-    info->format_version = SISR_FORMAT_VERSION;
-    info->original_name = d->info_name;
-    info->frames = ce->frames;
-    info->joints = ci->njoints;
-    info->end_sites = ci->nend_sites;
-    info->channels = (unsigned)ci->desc.nchannels;
-    info->frame_time_text = d->info_ftt;
-    info->frame_time = strtod(d->info_ftt, NULL);
-    info->original_size = ce->original_size;
-    info->compressed_size = compressed_size;
-    info->lossless = ci->desc.lossless;
-    info->max_error = ci->max_error;
-    info->max_pos_error = ci->max_pos_error;
-    info->blocks = (unsigned)ce->nblocks;
-    info->dict_id = ci->dict_id;
-    info->method = ci->method;
-    info->model_blocks = model_blocks;
-    return SISR_OK;
-}
 
 /* sisr_get_info of an archive of one clip: that clip's entry and CLIP. */
 static int archive_info(sisr_dctx *d, FILE *in, sisr_info *info)
