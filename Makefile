@@ -24,14 +24,16 @@ LIB_INCS = $(addprefix -Ilib/,$(LIB_DIRS))
 $(BUILD)/lib/%.o: INCS += $(LIB_INCS)
 # The decoder-only library: what reading a file needs, nothing of the encoder.
 DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
-	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c
+	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c \
+	lib/archive/motion_decode.c lib/bvh/bvh_read.c lib/bvh/motion.c
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 
 # The programs: programs/common (what several tools share), programs/sisrz,
 # programs/analyze, programs/bench.
 PROG_COMMON_SRC := $(sort $(wildcard programs/common/*.c))
 PROG_COMMON_OBJ := $(PROG_COMMON_SRC:%.c=$(BUILD)/%.o)
-$(BUILD)/programs/%.o: INCS += -Iprograms/common $(LIB_INCS)
+# Programs see only the public headers (include/: sisr.h, sisr_experimental.h) and their own.
+$(BUILD)/programs/%.o: INCS += -Iprograms/common
 CLI_SRC := $(sort $(wildcard programs/sisrz/*.c))
 CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/%.o) $(PROG_COMMON_OBJ)
 

@@ -64,6 +64,70 @@ typedef void (*sisr_message_fn)(void *opaque, int level, const char *text);
  * nonzero to abort the operation with SISR_E_INTERRUPTED. */
 typedef int (*sisr_progress_fn)(void *opaque, uint64_t done, uint64_t total);
 
+/* ------------------------------------------------------------------ whole clips in memory */
+
+/* A clip as numbers: what programs that analyse, edit or benchmark motion work on (ACL's
+ * track arrays, zfp's fields).  sisr_motion_read fills it from BVH text, sisr_motion_write
+ * writes it back, sisr_compress_motion / sisr_decompress_motion go to and from .sisr. */
+
+/* Channel kinds, in the order of their spelling Xposition..Zrotation. */
+enum { SISR_XPOS = 0, SISR_YPOS = 1, SISR_ZPOS = 2, SISR_XROT = 3, SISR_YROT = 4, SISR_ZROT = 5 };
+#define SISR_IS_ROT(kind) ((kind) >= SISR_XROT)
+#define SISR_AXIS(kind) ((kind) % 3) /* 0 = X, 1 = Y, 2 = Z */
+
+/* One node of the hierarchy: a ROOT, a JOINT or an End Site, in depth-first file order. */
+typedef struct sisr_joint {
+    char *name;            /* as written after ROOT/JOINT (inner spaces kept, outer trimmed);
+                              for an End Site the text after "End Site" (often "") */
+    int parent;            /* index of the parent node, -1 for a ROOT */
+    int depth;             /* 0 for a ROOT */
+    int is_end_site;
+    double offset[3];
+    int nch;               /* channels, 0..6 (End Site: 0) */
+    unsigned char ch[6];   /* SISR_XPOS..SISR_ZROT in file order */
+    int first_channel;     /* index in a frame of this node's first value */
+} sisr_joint;
+
+/* Everything of a BVH file but its motion values. */
+typedef struct sisr_skeleton {
+    sisr_joint *nodes;     /* nnodes, depth-first file order */
+    int nnodes;
+    int njoints;           /* nodes that are not End Sites */
+    int nroots;
+    int nchannels;         /* values per frame */
+    /* the bytes before the first motion value, verbatim (BOM, HIERARCHY, MOTION, Frames:,
+     * Frame Time: lines), and in it the skeleton section: from after a BOM up to, not
+     * including, the line of the MOTION keyword */
+    char *prefix;
+    size_t prefix_len;
+    size_t skeleton_off;
+    size_t skeleton_len;
+    char *frame_time_text; /* the token after "Frame Time:", verbatim */
+    double frame_time;     /* seconds */
+    long long frames_declared; /* the number after "Frames:" (-1 if it is not a count) */
+    char frames_text[40];  /* that word as written (cut at 32 bytes), for messages */
+    int has_bom;
+    int eol_crlf;          /* the Frame Time: line ends in CRLF */
+    int eol;               /* its line ending: 0 LF, 1 CRLF, 2 CR */
+} sisr_skeleton;
+
+typedef struct {
+    sisr_skeleton skel;
+    uint64_t frames;
+    double *values;        /* frames x skel.nchannels, frame-major, in the file's units and
+                              channel order (angles in degrees, as written) */
+} sisr_motion;
+
+/* Reads a whole BVH file from `in` (named `name` in messages).  SISR_OK, or an error with
+ * its detail ("name:line:col: expected ...") in err (errlen bytes, may be NULL). */
+int sisr_motion_read(FILE *in, const char *name, sisr_motion *m, char *err, size_t errlen);
+/* The same from a path. */
+int sisr_motion_read_path(const char *path, sisr_motion *m, char *err, size_t errlen);
+/* Writes m as BVH text: its skeleton section verbatim, then MOTION, Frames:, Frame Time: and
+ * the values with `decimals` digits after the point (0..9; the line ending of m). */
+int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals);
+void sisr_motion_free(sisr_motion *m); /* frees the members; accepts a zeroed struct */
+
 /* ------------------------------------------------------------------ compression */
 
 typedef struct sisr_cctx_s sisr_cctx;
@@ -125,6 +189,10 @@ void sisr_cctx_stats(const sisr_cctx *cctx, sisr_cstats *stats);
  * error; on error, what was written to `out` must be discarded by the caller. */
 int sisr_compress_stream(sisr_cctx *cctx, FILE *in, const char *in_name, FILE *out);
 
+/* A clip in memory compressed as sisr_compress_stream would the same values written as BVH
+ * text with 9 decimals (lossless: byte for byte that text). */
+int sisr_compress_motion(sisr_cctx *cctx, const sisr_motion *m, FILE *out);
+
 /* ------------------------------------------------------------------ decompression */
 
 typedef struct sisr_dctx_s sisr_dctx;
@@ -159,6 +227,10 @@ int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
  * first at or past the clip's end is SISR_E_PARAM (nothing written); a range that runs past
  * the end is cut there, with a warning through the message callback. */
 int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
+
+/* A one-clip .sisr file (or an archive of one clip) decoded into values: the numbers the BVH
+ * text of sisr_decompress_stream holds, as binary64 (*m zeroed first; sisr_motion_free). */
+int sisr_decompress_motion(sisr_dctx *dctx, FILE *in, sisr_motion *m);
 
 /* What -l shows of a one-clip file.  Strings point into the context and live until the next call on it. */
 typedef struct {

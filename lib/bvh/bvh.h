@@ -19,6 +19,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "sisr.h"
+
 /* Channel kinds, in the order of their spelling Xposition..Zrotation. */
 enum { BVH_XPOS = 0, BVH_YPOS = 1, BVH_ZPOS = 2, BVH_XROT = 3, BVH_YROT = 4, BVH_ZROT = 5 };
 #define BVH_IS_ROT(kind) ((kind) >= BVH_XROT)
@@ -32,45 +34,11 @@ enum { BVH_XPOS = 0, BVH_YPOS = 1, BVH_ZPOS = 2, BVH_XROT = 3, BVH_YROT = 4, BVH
 #define BVH_MAX_TOKEN 512        /* bytes in one number token */
 #define BVH_MAX_HEADER (64u << 20) /* bytes before the first motion value */
 
-typedef struct {
-    char *name;            /* NUL-terminated, as written after ROOT/JOINT (inner spaces kept,
-                              outer whitespace trimmed); for an End Site the text after
-                              "End Site" (often "") */
-    int parent;            /* index of the parent node, -1 for a ROOT */
-    int depth;             /* 0 for a ROOT */
-    int is_end_site;
-    double offset[3];
-    int nch;               /* 0..6 (End Site: 0) */
-    unsigned char ch[6];   /* BVH_XPOS..BVH_ZROT in file order */
-    int first_channel;     /* index in a frame of this node's first value */
-} bvh_node;
-
-typedef struct {
-    bvh_node *nodes;       /* depth-first file order */
-    int nnodes;
-    int njoints;           /* nodes that are not End Sites */
-    int nroots;
-    int nchannels;         /* values per frame */
-
-    /* Verbatim bytes of the file before the first motion value (BOM, HIERARCHY, MOTION,
-     * Frames:, Frame Time: lines and whatever whitespace precedes the first value).  With the
-     * motion text this is the whole file: lossless mode stores it as is. */
-    char *prefix;
-    size_t prefix_len;
-
-    /* The skeleton section for the writer: from the first byte after a BOM (if any) up to, not
-     * including, the line that holds the MOTION keyword.  Verbatim (line endings kept). */
-    size_t skeleton_off;   /* offset in prefix */
-    size_t skeleton_len;
-
-    char *frame_time_text; /* the token after "Frame Time:", verbatim, NUL-terminated */
-    double frame_time;     /* seconds */
-    long long frames_declared; /* the number after "Frames:" (-1 if unparseable) */
-    char frames_text[40];  /* that word as written (cut at 32 bytes), for messages */
-    int has_bom;
-    int eol_crlf;          /* 1 if the line holding "Frame Time:" ends in CRLF */
-    int eol;               /* that line's ending: BVH_EOL_LF, _CRLF or _CR (CR-only files) */
-} bvh_header;
+/* The skeleton and the header of a BVH file are the public sisr_joint and sisr_skeleton of
+ * sisr.h (programs read whole clips through sisr_motion_read); inside the library they keep
+ * the reader's names. */
+typedef sisr_joint bvh_node;
+typedef sisr_skeleton bvh_header;
 
 /* Line endings of the canonical motion lines: those of the input's Frame Time: line. */
 enum { BVH_EOL_LF = 0, BVH_EOL_CRLF = 1, BVH_EOL_CR = 2 };

@@ -81,13 +81,13 @@ typedef struct {
 
 void block_text_free(block_text *t);
 
-struct sparse_dict_s;
+struct sisr_x_bases;
 struct model_params_s;
 struct model_segments_s;
 
 /* A block coded with the sparse model (a MODEL_BLOCK section, SPEC.md 6.8). */
 typedef struct {
-    const struct sparse_dict_s *dict;
+    const struct sisr_x_bases *dict;
     /* encoder only (model_enc.h) */
     const struct model_params_s *params;
     const struct model_segments_s *seg; /* the block's action segments */
@@ -102,5 +102,9 @@ int block_text_reserve(block_text *t, size_t extra);
 int block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
                        size_t n, block_text *out);
 int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
+/* The kind, role and triple of every channel of d (d->ch: h->nchannels entries, zeroed by the
+ * caller) from the skeleton: a joint's three rotation channels of distinct axes are a
+ * Tait-Bryan triple (roles first, middle, last), any other rotation a lone angle. */
+void clip_desc_roles(clip_desc *d, const sisr_skeleton *h);
 
 #endif

@@ -114,3 +114,28 @@ int block_render_lossy(const clip_desc *clip, const double *vals, const block_br
     free(dec);
     return SISR_OK;
 }
+
+void clip_desc_roles(clip_desc *d, const sisr_skeleton *h)
+{
+    for (int j = 0; j < h->nnodes; j++) {
+        const sisr_joint *nd = &h->nodes[j];
+        int rot[6], nrot = 0, axes = 0;
+        for (int k = 0; k < nd->nch; k++) {
+            int ch = nd->first_channel + k;
+            d->ch[ch].kind = nd->ch[k];
+            d->ch[ch].triple = ch;
+            if (BVH_IS_ROT(nd->ch[k])) {
+                rot[nrot++] = ch;
+                axes |= 1 << BVH_AXIS(nd->ch[k]);
+                d->ch[ch].role = SISR_ROLE_ANGLE;
+            } else {
+                d->ch[ch].role = SISR_ROLE_POSITION;
+            }
+        }
+        if (nrot == 3 && axes == 7) /* three distinct axes: a Tait-Bryan triple */
+            for (int k = 0; k < 3; k++) {
+                d->ch[rot[k]].role = (unsigned char)(SISR_ROLE_TRIPLE_1 + k);
+                d->ch[rot[k]].triple = rot[0];
+            }
+    }
+}

@@ -12,43 +12,12 @@
 #include <stdint.h>
 #include <string.h>
 
-typedef struct {
-    unsigned char *data;
-    size_t len, cap;
-    int oom; /* set when a growth failed; later writes are dropped */
-} sisr_buf;
-
-void sisr_buf_free(sisr_buf *b);
-int sisr_buf_reserve(sisr_buf *b, size_t extra); /* 0 ok, -1 out of memory */
-void sisr_buf_put(sisr_buf *b, const void *p, size_t n);
-void sisr_buf_u8(sisr_buf *b, unsigned v);
-void sisr_buf_le32(sisr_buf *b, uint32_t v);
-void sisr_buf_le64(sisr_buf *b, uint64_t v);
-void sisr_buf_f64(sisr_buf *b, double v);
-void sisr_buf_varint(sisr_buf *b, uint64_t v);
-void sisr_buf_svarint(sisr_buf *b, int64_t v); /* zigzag */
-void sisr_buf_bytes(sisr_buf *b, const void *p, size_t n); /* varint length + bytes */
-
-typedef struct {
-    const unsigned char *p, *end;
-    int err; /* 1 after any read past the end or a malformed varint */
-} sisr_rd;
-
-static inline void sisr_rd_init(sisr_rd *r, const void *p, size_t n)
-{
-    r->p = (const unsigned char *)p;
-    r->end = r->p + n;
-    r->err = 0;
-}
-static inline size_t sisr_rd_left(const sisr_rd *r) { return (size_t)(r->end - r->p); }
-unsigned sisr_rd_u8(sisr_rd *r);
-uint32_t sisr_rd_le32(sisr_rd *r);
-uint64_t sisr_rd_le64(sisr_rd *r);
-double sisr_rd_f64(sisr_rd *r);
-uint64_t sisr_rd_varint(sisr_rd *r);
-int64_t sisr_rd_svarint(sisr_rd *r);
-/* varint length + bytes; returns a pointer into the buffer (not NUL-terminated), or NULL. */
-const unsigned char *sisr_rd_bytes(sisr_rd *r, size_t *len, size_t max_len);
+/* sisr_buf and sisr_rd, with their functions, are part of the study surface (the benchmark's
+ * baselines write their streams with them): declared in sisr_experimental.h. */
+#ifndef SISR_EXPERIMENTAL
+#define SISR_EXPERIMENTAL
+#endif
+#include "sisr_experimental.h"
 
 static inline uint32_t sisr_le32(const unsigned char *p)
 {

@@ -23,11 +23,9 @@
 #define SISD_MAX_BASES 64   /* basis ids are coded in 6 bits */
 #define SISD_MAX_LEN 1024   /* samples per basis */
 
-typedef struct {
-    sparse_dict d;     /* d.b: n * len doubles (each exactly a binary32 value) */
-    uint32_t id;       /* content ID, never 0 */
-    char *about;       /* free text: how the dictionary was made (may be empty) */
-} sisr_dict;
+/* d (d.b: n * len doubles, each exactly a binary32 value), id (never 0), about (free text,
+ * may be empty): sisr_experimental.h */
+typedef sisr_x_dict sisr_dict;
 
 /* Parses a .sisd image; SISR_OK, SISR_E_FORMAT (not a dictionary), SISR_E_UNSUPPORTED
  * (another version), SISR_E_CORRUPT, SISR_E_TRUNCATED or SISR_E_NOMEM.  *out is

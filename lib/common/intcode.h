@@ -14,11 +14,7 @@
 
 #define IC_TREE_BITS 6
 
-typedef struct {
-    rc_prob zero, sign;
-    rc_prob tree[1 << IC_TREE_BITS];
-    rc_prob second[64];
-} ic_model;
+typedef sisr_x_intmodel ic_model; /* zero, sign, tree[1 << IC_TREE_BITS], second[64] */
 
 void ic_model_init(ic_model *m, int n);
 

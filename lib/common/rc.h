@@ -17,6 +17,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#ifndef SISR_EXPERIMENTAL
+#define SISR_EXPERIMENTAL
+#endif
+#include "sisr_experimental.h"
+
 #define RC_PROB_BITS 15
 #define RC_PROB_ONE (1u << RC_PROB_BITS)
 #define RC_FAST 4
@@ -24,9 +29,7 @@
 #define RC_TOP (1u << 24)
 
 /* Probability that the next bit is 0, as two counters. */
-typedef struct {
-    uint16_t fast, slow;
-} rc_prob;
+typedef sisr_x_prob rc_prob; /* uint16_t fast, slow (sisr_experimental.h) */
 
 static inline void rc_probs_init(rc_prob *p, size_t n)
 {
@@ -46,11 +49,7 @@ static inline void rc_update(rc_prob *p, unsigned bit)
     }
 }
 
-typedef struct {
-    const unsigned char *p, *end;
-    uint32_t range, code;
-    int over; /* read past the end: the stream is corrupt */
-} rc_dec;
+typedef sisr_x_dec rc_dec; /* p, end, range, code, over: read past the end (corrupt) */
 
 static inline unsigned rc_dec_byte(rc_dec *d)
 {

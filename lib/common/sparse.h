@@ -19,23 +19,20 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define SPARSE_MAX_K 4 /* bases per activation (paper: 4) */
+#ifndef SISR_EXPERIMENTAL
+#define SISR_EXPERIMENTAL
+#endif
+#include "sisr_experimental.h"
 
-/* N basis functions of L samples each, row-major: b[i * len + t]. */
-typedef struct sparse_dict_s {
-    int n, len;
-    double *b;
-} sparse_dict;
+#define SPARSE_MAX_K SISR_X_MAX_K /* bases per activation (paper: 4) */
+
+/* N basis functions of L samples each, row-major: b[i * len + t] (sisr_experimental.h). */
+typedef sisr_x_bases sparse_dict;
 
 /* One activation of one signal: start time t (the basis sample 0 lands on signal sample t;
  * t may be negative down to -(len - 1) so that a basis can overhang the start) and nb <= K
  * bases with non-negative weights. */
-typedef struct {
-    int32_t t;
-    uint8_t nb;
-    uint8_t basis[SPARSE_MAX_K];
-    double w[SPARSE_MAX_K];
-} sparse_atom;
+typedef sisr_x_atom sparse_atom;
 
 /* Reconstruction (decoder side, sparse.c): out[0..n) = sum over atoms of w * b(t - t_k),
  * samples of a basis that fall outside [0, n) are dropped.  out is overwritten. */

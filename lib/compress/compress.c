@@ -256,26 +256,10 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
         ci->max_error = e;
         ci->max_pos_error = ep;
     }
-    for (int j = 0; j < h->nnodes; j++) {
-        const bvh_node *nd = &h->nodes[j];
-        int rot[6], nrot = 0, axes = 0;
-        for (int k = 0; k < nd->nch; k++) {
-            int ch = nd->first_channel + k;
-            ci->desc.ch[ch].kind = nd->ch[k];
-            ci->desc.ch[ch].triple = ch;
-            if (BVH_IS_ROT(nd->ch[k])) {
-                rot[nrot++] = ch;
-                axes |= 1 << BVH_AXIS(nd->ch[k]);
-                ci->desc.ch[ch].role = SISR_ROLE_ANGLE;
-            } else ci->desc.ch[ch].role = SISR_ROLE_POSITION;
-            if (!c->lossless) clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
-        }
-        if (nrot == 3 && axes == 7) /* three distinct axes: a Tait-Bryan triple */
-            for (int k = 0; k < 3; k++) {
-                ci->desc.ch[rot[k]].role = (unsigned char)(SISR_ROLE_TRIPLE_1 + k);
-                ci->desc.ch[rot[k]].triple = rot[0];
-            }
-    }
+    clip_desc_roles(&ci->desc, h);
+    if (!c->lossless)
+        for (int ch = 0; ch < h->nchannels; ch++)
+            clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(ci->desc.ch[ch].kind) ? e : ep);
     return SISR_OK;
 }
 

@@ -8,15 +8,7 @@
 
 #include "rc.h"
 
-typedef struct {
-    unsigned char *buf;
-    size_t len, cap;
-    uint64_t low;
-    uint32_t range;
-    unsigned char cache;
-    uint64_t cache_size;
-    int oom;
-} rc_enc;
+typedef sisr_x_enc rc_enc; /* buf[0..len) after rc_enc_finish (sisr_experimental.h) */
 
 void rc_enc_init(rc_enc *e);
 void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit);

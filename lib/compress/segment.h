@@ -50,56 +50,22 @@
 
 #include "bvh.h"
 
-typedef struct {
-    double smooth_hz;      /* pre-smoothing cut-off before the jerk, Hz (default 6) */
-    int smooth_order;      /* 2 or 4 (default 4) */
-    double env_hz;         /* envelope low-pass cut-off, Hz (default 4) */
-    int env_order;         /* 2 or 4 (default 2) */
-    double epsilon;        /* alignment threshold on the average pairwise distance of a
-                              cluster's extrema times, seconds (default 0.1) */
-    double min_support;    /* fraction of the active joints a cut needs (default 0.5) */
-    double min_gap;        /* least distance between two cuts, and between a cut and a clip
-                              end, seconds (default 0.25) */
-    double active_frac;    /* joint activity threshold (default 0.05) */
-    double min_prominence; /* extremum prominence / peak value (default 0.1) */
-    double target_len;     /* L, samples per action instance after resampling (default 100,
-                              the paper's; sisr will likely use about 32) */
-    int keep_env;          /* 1: keep the filtered envelopes in the result (seg_result.env,
-                              .active) for plotting; 0 (default): the codec needs no copy */
-} seg_params;
+#ifndef SISR_EXPERIMENTAL
+#define SISR_EXPERIMENTAL
+#endif
+#include "sisr_experimental.h"
+
+typedef sisr_x_seg_params seg_params; /* sisr_experimental.h */
 
 /* The documented defaults above. */
 void seg_params_default(seg_params *p);
 
-typedef struct {
-    int start, end;        /* frames [start, end) */
-    int len;               /* end - start */
-} seg_segment;
+typedef sisr_x_seg_segment seg_segment; /* sisr_experimental.h */
 
 /* A cluster of aligned extrema (step 5), kept for inspection and tuning. */
-typedef struct {
-    double t;              /* mean extremum time, frames */
-    double apd;            /* average pairwise distance of its extrema times, frames */
-    int support;           /* joints in it */
-    int accepted;          /* 1 if it became a cut */
-} seg_cluster;
+typedef sisr_x_seg_cluster seg_cluster; /* sisr_experimental.h */
 
-typedef struct {
-    int *cuts;             /* ncuts frame indices, increasing, each in (0, n) */
-    int ncuts;
-    seg_segment *segs;     /* ncuts + 1 segments covering [0, n) (none when n == 0) */
-    int nsegs;
-    double avg_len;        /* average action-instance length, frames (0 when n == 0) */
-    double factor;         /* target_len / avg_len (1 when n == 0): resample_len(n, factor) */
-    int nseries;           /* series analysed (joints with rotation channels) */
-    int nactive;           /* of them, active (step 4) */
-    int nextrema;          /* extrema of the active series */
-    seg_cluster *clusters; /* the clusters of at least two joints, by time */
-    int nclusters;
-    double *env;           /* with keep_env: nseries * n filtered envelopes, env[s * n + t]
-                              (step 3), else NULL */
-    unsigned char *active; /* with keep_env: nseries flags, 1 for an active series (step 4) */
-} seg_result;
+typedef sisr_x_segments seg_result; /* sisr_experimental.h */
 
 void seg_result_free(seg_result *r); /* frees the members; accepts a zeroed struct */
 

@@ -20,12 +20,7 @@
 
 #include "sparse.h"
 
-typedef struct {
-    int K;                /* bases per activation, 1..SPARSE_MAX_K (paper: 4) */
-    size_t max_atoms;     /* activation budget per signal group (0 = no limit) */
-    double target_rms;    /* stop when the RMS residual of the group is at or below this */
-    double mu1;           /* L1 cost of the weights (Eq. 4's mu1), >= 0; 0 = none (default) */
-} sparse_omp_params;
+typedef sisr_x_omp_params sparse_omp_params; /* K, max_atoms, target_rms, mu1 */
 
 /* Signals S: m signals of n samples, row-major S[j * n + t] (the channels of one joint, or
  * m = 1).  They share activation times; each signal has its own bases and weights.

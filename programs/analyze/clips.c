@@ -25,50 +25,26 @@ void an_clip_free(an_clip *c)
     if (!c) return;
     free(c->name);
     free(c->member);
-    bvh_header_free(&c->h);
-    free(c->frames);
+    sisr_motion m = {c->h, c->n, c->frames};
+    sisr_motion_free(&m);
     memset(c, 0, sizeof *c);
 }
 
 int an_clip_read(FILE *in, const char *name, an_clip *c, char *err, size_t errlen)
 {
     memset(c, 0, sizeof *c);
+    sisr_motion m;
+    if (sisr_motion_read(in, name, &m, err, errlen) != SISR_OK) return -1;
+    c->h = m.skel;
+    c->frames = m.values;
+    c->n = (size_t)m.frames;
     c->name = dup_str(name);
-    bvh_reader *rd = bvh_reader_create(in, name);
-    if (!c->name || !rd) {
+    if (!c->name) {
         snprintf(err, errlen, "%s: out of memory", name);
-        goto fail;
+        an_clip_free(c);
+        return -1;
     }
-    if (bvh_read_header(rd, &c->h) != SISR_OK) {
-        snprintf(err, errlen, "%s", bvh_reader_message(rd));
-        goto fail;
-    }
-    size_t nc = (size_t)c->h.nchannels, cap = 0;
-    for (;;) {
-        if (c->n + 256 > cap) {
-            size_t ncap = cap ? 2 * cap : 1024;
-            double *nv = realloc(c->frames, (ncap * nc + 1) * sizeof *nv);
-            if (!nv) {
-                snprintf(err, errlen, "%s: out of memory (%zu frames)", name, ncap);
-                goto fail;
-            }
-            c->frames = nv;
-            cap = ncap;
-        }
-        long got = bvh_read_frames(rd, c->frames + c->n * nc, 256, NULL);
-        if (got < 0) {
-            snprintf(err, errlen, "%s", bvh_reader_message(rd));
-            goto fail;
-        }
-        if (got == 0) break;
-        c->n += (size_t)got;
-    }
-    bvh_reader_free(rd);
     return 0;
-fail:
-    bvh_reader_free(rd);
-    an_clip_free(c);
-    return -1;
 }
 
 static an_clip *clipset_slot(an_clipset *set)

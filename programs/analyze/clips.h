@@ -10,12 +10,12 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#include "bvh.h"
+#include "sisr.h"
 
 typedef struct {
     char *name;        /* the path as given, or "ARCHIVE:member" for a clip of an archive */
     char *member;      /* the member path of an archive clip, else NULL */
-    bvh_header h;
+    sisr_skeleton h;
     double *frames;    /* n * h.nchannels values, frame-major, as in the file */
     size_t n;
 } an_clip;

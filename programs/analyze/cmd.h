@@ -10,9 +10,10 @@
 
 #include <stdio.h>
 
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 #include "clips.h"
 #include "decompose.h"
-#include "dict.h"
 #include "fileio.h"
 
 int cmd_segments(int argc, char **argv);
@@ -31,8 +32,8 @@ int an_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(
 typedef struct {
     const char *dict_path;   /* NULL: the built-in dictionary */
     an_params p;
-    sisr_dict own;           /* the loaded -D dictionary */
-    const sparse_dict *dict;
+    sisr_x_dict own;           /* the loaded -D dictionary */
+    const sisr_x_bases *dict;
 } an_common;
 
 void an_common_init(an_common *c);

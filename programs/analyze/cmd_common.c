@@ -72,8 +72,8 @@ int an_common_option(an_common *c, const char *cmd, int opt, const char *arg)
         c->p.M = (int)v;
         return 1;
     case AN_OPT_BASES:
-        if (an_parse_int(arg, 1, SPARSE_MAX_K, &v)) {
-            an_usage_error(cmd, "--bases: expected 1 to %d, not '%s'", SPARSE_MAX_K, arg);
+        if (an_parse_int(arg, 1, SISR_X_MAX_K, &v)) {
+            an_usage_error(cmd, "--bases: expected 1 to %d, not '%s'", SISR_X_MAX_K, arg);
             return -1;
         }
         c->p.K = (int)v;
@@ -88,7 +88,7 @@ int an_common_option(an_common *c, const char *cmd, int opt, const char *arg)
 int an_common_ready(an_common *c)
 {
     if (!c->dict_path) {
-        const sisr_dict *b = sisr_dict_builtin();
+        const sisr_x_dict *b = sisr_x_dict_builtin();
         if (!b) {
             an_error("out of memory");
             return -1;
@@ -126,11 +126,11 @@ int an_common_ready(an_common *c)
         an_error("%s: read error", c->dict_path);
         return -1;
     }
-    int rc = sisr_dict_parse(buf, len, &c->own);
+    int rc = sisr_x_dict_load(buf, len, &c->own);
     free(buf);
     if (rc != SISR_OK) {
         an_error("%s: not a usable .sisd dictionary (%s)", c->dict_path, sisr_error_name(rc));
-        sisr_dict_free(&c->own);
+        sisr_x_dict_free(&c->own);
         return -1;
     }
     c->dict = &c->own.d;
@@ -143,7 +143,7 @@ int an_common_ready(an_common *c)
 
 void an_common_free(an_common *c)
 {
-    if (c->dict_path) sisr_dict_free(&c->own);
+    if (c->dict_path) sisr_x_dict_free(&c->own);
 }
 
 int an_load(an_clipset *set, char *const *operands, int n)

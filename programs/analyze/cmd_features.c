@@ -29,15 +29,15 @@ static int write_header(FILE *f, const an_clip *c, const an_decomp *dc)
     csv_string(f, "clip");
     fputs(",segment,start,end,whole", f);
     for (int j = 0; j < dc->njoints; j++) {
-        const bvh_node *nd = &c->h.nodes[dc->joints[j].node];
+        const sisr_joint *nd = &c->h.nodes[dc->joints[j].node];
         for (int k = 0; k < nd->nch; k++) {
-            if (!BVH_IS_ROT(nd->ch[k])) continue;
+            if (!SISR_IS_ROT(nd->ch[k])) continue;
             for (int b = 0; b < dc->fpc; b++) {
                 char col[600];
                 if (dc->fpc == 1)
-                    snprintf(col, sizeof col, "%s.%crot", nd->name, 'X' + (nd->ch[k] - BVH_XROT));
+                    snprintf(col, sizeof col, "%s.%crot", nd->name, 'X' + (nd->ch[k] - SISR_XROT));
                 else
-                    snprintf(col, sizeof col, "%s.%crot/b%d", nd->name, 'X' + (nd->ch[k] - BVH_XROT), b);
+                    snprintf(col, sizeof col, "%s.%crot/b%d", nd->name, 'X' + (nd->ch[k] - SISR_XROT), b);
                 fputc(',', f);
                 csv_string(f, col);
             }

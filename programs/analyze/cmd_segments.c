@@ -9,8 +9,9 @@
 #include <string.h>
 
 #include "cmd.h"
-#include "segment.h"
 #include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 #include "svgplot.h"
 
 static void help(void)
@@ -24,7 +25,7 @@ static void help(void)
 }
 
 /* The plot: x in seconds, one line per active joint (at most 1500 points each). */
-static int write_svg(const char *path, const an_clip *c, const seg_result *r)
+static int write_svg(const char *path, const an_clip *c, const sisr_x_segments *r)
 {
     if (!r->env) {
         an_error("%s: %zu frames: too short for envelopes, no plot written", c->name, c->n);
@@ -98,11 +99,11 @@ int cmd_segments(int argc, char **argv)
         return an_usage_error("segments", "expected one clip, '%s' holds %zu", argv[optind], set.n);
     }
     const an_clip *c = &set.v[0];
-    seg_params sp;
-    seg_params_default(&sp);
+    sisr_x_seg_params sp;
+    sisr_x_seg_defaults(&sp);
     sp.keep_env = 1;
-    seg_result r;
-    int rc = seg_analyze_bvh(&c->h, c->frames, c->n, &sp, &r);
+    sisr_x_segments r;
+    int rc = sisr_x_segment(&c->h, c->frames, c->n, &sp, &r);
     int ret = 1;
     an_out o;
     if (rc != SISR_OK) {
@@ -116,7 +117,7 @@ int cmd_segments(int argc, char **argv)
         fprintf(o.f, "%7s %8s %8s %8s %10s %10s %s\n", "segment", "start", "end", "frames", "start_s",
                 "duration_s", "kind");
         for (int s = 0; s < r.nsegs; s++) {
-            const seg_segment *g = &r.segs[s];
+            const sisr_x_seg_segment *g = &r.segs[s];
             const char *kind = s == 0 || s == r.nsegs - 1 ? "partial" : "whole";
             fprintf(o.f, "%7d %8d %8d %8d %10.3f %10.3f %s\n", s + 1, g->start, g->end, g->len,
                     g->start * ft, g->len * ft, kind);
@@ -124,7 +125,7 @@ int cmd_segments(int argc, char **argv)
         ret = an_out_close(&o) == 0 ? 0 : 1;
         if (ret == 0 && svg_path && write_svg(svg_path, c, &r) != 0) ret = 1;
     }
-    seg_result_free(&r);
+    sisr_x_segments_free(&r);
     an_clipset_free(&set);
     return ret;
 }

@@ -7,9 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "resample.h"
 #include "sisr.h"
-#include "sparse_omp.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 
 void an_params_default(an_params *p)
 {
@@ -17,7 +17,7 @@ void an_params_default(an_params *p)
     p->K = 1;
     p->per_basis = 0;
     p->atoms = 1;
-    seg_params_default(&p->seg);
+    sisr_x_seg_defaults(&p->seg);
 }
 
 int an_feature_len(const an_decomp *dc)
@@ -35,18 +35,18 @@ void an_decomp_free(an_decomp *dc)
     }
     free(dc->segs);
     free(dc->joints);
-    seg_result_free(&dc->seg);
+    sisr_x_segments_free(&dc->seg);
     memset(dc, 0, sizeof *dc);
 }
 
-static int node_has_rot(const bvh_node *nd)
+static int node_has_rot(const sisr_joint *nd)
 {
     for (int c = 0; c < nd->nch; c++)
-        if (BVH_IS_ROT(nd->ch[c])) return 1;
+        if (SISR_IS_ROT(nd->ch[c])) return 1;
     return 0;
 }
 
-char *an_skeleton_key(const bvh_header *h)
+char *an_skeleton_key(const sisr_skeleton *h)
 {
     size_t len = 1;
     for (int j = 0; j < h->nnodes; j++)
@@ -54,14 +54,14 @@ char *an_skeleton_key(const bvh_header *h)
     char *k = malloc(len), *p = k;
     if (!k) return NULL;
     for (int j = 0; j < h->nnodes; j++) {
-        const bvh_node *nd = &h->nodes[j];
+        const sisr_joint *nd = &h->nodes[j];
         if (nd->is_end_site || !node_has_rot(nd)) continue;
         size_t nl = strlen(nd->name);
         memcpy(p, nd->name, nl);
         p += nl;
         *p++ = ':';
         for (int c = 0; c < nd->nch; c++)
-            if (BVH_IS_ROT(nd->ch[c])) *p++ = (char)('X' + (nd->ch[c] - BVH_XROT));
+            if (SISR_IS_ROT(nd->ch[c])) *p++ = (char)('X' + (nd->ch[c] - SISR_XROT));
         *p++ = ';';
     }
     *p = 0;
@@ -87,7 +87,7 @@ static void unwrap_channel(const double *frames, size_t n, int nc, int ch, doubl
  * the segment): the activation's magnitude is its weight times this.  A weight alone is
  * not comparable: OMP may place a basis mostly outside the segment (t < 0 or t + len > M)
  * and fit a trend with its visible tail, at a weight many times the signal's amplitude. */
-static double visible_rms(const sparse_dict *d, int b, int t, int M)
+static double visible_rms(const sisr_x_bases *d, int b, int t, int M)
 {
     double e = 0.0;
     for (int i = t < 0 ? 0 : t; i < M && i - t < d->len; i++) {
@@ -98,7 +98,7 @@ static double visible_rms(const sparse_dict *d, int b, int t, int M)
 }
 
 /* Where basis b's energy is: sum_i i b_i^2 / sum_i b_i^2, in samples from its start. */
-static double basis_centroid(const sparse_dict *d, int b)
+static double basis_centroid(const sisr_x_bases *d, int b)
 {
     double m = 0.0, e = 0.0;
     for (int i = 0; i < d->len; i++) {
@@ -110,16 +110,16 @@ static double basis_centroid(const sparse_dict *d, int b)
 }
 
 /* Decomposes joint j of one segment: sg->S holds the normalised signals. */
-static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *dc, int j,
+static int fit_joint(const sisr_x_bases *d, const an_params *p, const an_decomp *dc, int j,
                      an_segment *sg, double *resid)
 {
     const an_joint *jt = &dc->joints[j];
     const int M = dc->M, nb = dc->fpc;
     const double *S = sg->S + (size_t)jt->first_rot * (size_t)M;
-    sparse_omp_params op = {p->K, (size_t)p->atoms, 0.0, 0.0};
-    sparse_atom *atoms[3] = {NULL, NULL, NULL};
+    sisr_x_omp_params op = {p->K, (size_t)p->atoms, 0.0, 0.0};
+    sisr_x_atom *atoms[3] = {NULL, NULL, NULL};
     size_t na[3] = {0, 0, 0};
-    int rc = sparse_omp_batch(d, S, (size_t)jt->nch, (size_t)M, &op, atoms, na, resid);
+    int rc = sisr_x_sparse_code(d, S, (size_t)jt->nch, (size_t)M, &op, atoms, na, resid);
     if (rc != SISR_OK) return rc;
     /* the strongest activation: the time with the largest sum of weights over the channels */
     double best_w = 0.0;
@@ -171,11 +171,11 @@ static int fit_joint(const sparse_dict *d, const an_params *p, const an_decomp *
     return SISR_OK;
 }
 
-int an_decompose(const an_clip *c, const sparse_dict *d, const an_params *p, an_decomp *dc)
+int an_decompose(const an_clip *c, const sisr_x_bases *d, const an_params *p, an_decomp *dc)
 {
     memset(dc, 0, sizeof *dc);
-    const bvh_header *h = &c->h;
-    if (p->M < 2 || p->K < 1 || p->K > SPARSE_MAX_K || p->atoms < 1 || !d || d->n < p->K)
+    const sisr_skeleton *h = &c->h;
+    if (p->M < 2 || p->K < 1 || p->K > SISR_X_MAX_K || p->atoms < 1 || !d || d->n < p->K)
         return SISR_E_PARAM;
     dc->M = p->M;
     dc->nbases = d->n;
@@ -184,21 +184,21 @@ int an_decompose(const an_clip *c, const sparse_dict *d, const an_params *p, an_
     dc->joints = calloc((size_t)h->nnodes + 1, sizeof *dc->joints);
     if (!dc->joints) return SISR_E_NOMEM;
     for (int j = 0; j < h->nnodes; j++) {
-        const bvh_node *nd = &h->nodes[j];
+        const sisr_joint *nd = &h->nodes[j];
         if (!node_has_rot(nd)) continue;
         an_joint *jt = &dc->joints[dc->njoints++];
         jt->node = j;
         jt->first_rot = dc->nrot;
         jt->active = 1;
         for (int k = 0; k < nd->nch; k++)
-            if (BVH_IS_ROT(nd->ch[k]) && jt->nch < 3) jt->ch[jt->nch++] = nd->first_channel + k;
+            if (SISR_IS_ROT(nd->ch[k]) && jt->nch < 3) jt->ch[jt->nch++] = nd->first_channel + k;
         dc->nrot += jt->nch;
     }
     if (dc->nrot == 0) return SISR_E_PARAM;
 
-    seg_params sp = p->seg;
+    sisr_x_seg_params sp = p->seg;
     sp.keep_env = 1;
-    int rc = seg_analyze_bvh(h, c->frames, c->n, &sp, &dc->seg);
+    int rc = sisr_x_segment(h, c->frames, c->n, &sp, &dc->seg);
     if (rc != SISR_OK) return rc;
     if (dc->seg.active)
         for (int j = 0; j < dc->njoints; j++) dc->joints[j].active = dc->seg.active[j];
@@ -226,7 +226,7 @@ int an_decompose(const an_clip *c, const sparse_dict *d, const an_params *p, an_
         size_t len = (size_t)(sg->end - sg->start);
         for (size_t r = 0; r < nrot; r++) {
             double *out = sg->S + r * M;
-            resample_cubic(U + r * n + (size_t)sg->start, len, 1, out, M, 1);
+            sisr_x_resample_cubic(U + r * n + (size_t)sg->start, len, 1, out, M, 1);
             double mean = 0.0;
             for (size_t i = 0; i < M; i++) mean += out[i];
             mean /= (double)M;

@@ -23,20 +23,20 @@
 #ifndef SISR_ANALYZE_DECOMPOSE_H
 #define SISR_ANALYZE_DECOMPOSE_H
 
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 #include "clips.h"
-#include "segment.h"
-#include "sparse.h"
 
 typedef struct {
     int M;             /* samples per segment after length normalisation (default 32, the
                           codec's samples per action instance, which the built-in
                           dictionary was learned at) */
-    int K;             /* bases per activation, 1..SPARSE_MAX_K (default 1, the codec's
+    int K;             /* bases per activation, 1..SISR_X_MAX_K (default 1, the codec's
                           choice, model_enc.h; the paper's is 4) */
     int atoms;         /* activations per joint and segment (default 1, section 5.4); the
                           feature and the alignment use the strongest one */
     int per_basis;     /* 0: one magnitude per channel (default); 1: a weight per basis */
-    seg_params seg;    /* segmentation (codec defaults) */
+    sisr_x_seg_params seg;    /* segmentation (codec defaults) */
 } an_params;
 
 void an_params_default(an_params *p);
@@ -69,7 +69,7 @@ typedef struct {
     int nbases, M;
     int fpc;           /* feature values per channel: 1, or nbases with per_basis */
     double frame_time;
-    seg_result seg;    /* with the envelopes (keep_env) */
+    sisr_x_segments seg;    /* with the envelopes (keep_env) */
     an_segment *segs;
     int nsegs;
 } an_decomp;
@@ -77,7 +77,7 @@ typedef struct {
 /* Segments clip c and decomposes every segment.  Returns SISR_OK, SISR_E_PARAM (bad
  * parameters, a dictionary with too few bases for K, or a clip without rotation channels)
  * or SISR_E_NOMEM; *out is overwritten, free it with an_decomp_free (also after an error). */
-int an_decompose(const an_clip *c, const sparse_dict *d, const an_params *p, an_decomp *out);
+int an_decompose(const an_clip *c, const sisr_x_bases *d, const an_params *p, an_decomp *out);
 void an_decomp_free(an_decomp *dc);
 
 /* The feature length of a decomposition: nrot * fpc. */
@@ -86,7 +86,7 @@ int an_feature_len(const an_decomp *dc);
 /* A description of what the features of a clip mean: the joint names and rotation channel
  * kinds in frame order.  Two clips' features are comparable exactly when their keys are
  * equal.  malloc'ed; NULL when out of memory. */
-char *an_skeleton_key(const bvh_header *h);
+char *an_skeleton_key(const sisr_skeleton *h);
 
 /* The segments an evaluation uses from a decomposition: the interior ones (between two cuts,
  * whole action instances) when there is at least one, else all. Returns the first index and

@@ -58,18 +58,13 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
-#include "branch_enc.h"
-#include "bvh.h"
-#include "explain.h"
-#include "container.h"
 #include "csvout.h"
-#include "dict.h"
+#include "explain.h"
 #include "fileio.h"
-#include "model.h"
-#include "model_enc.h"
 #include "msg.h"
-#include "segment.h"
 #include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 #include "svgplot.h"
 
 #define EXPLAIN_BLOCK 4096  /* frames per block when --block-frames is not given (the codec's) */
@@ -85,8 +80,8 @@ static const char *const CHANNEL_NAME[6] = {"Xposition", "Yposition", "Zposition
 static struct {
     int init;            /* 1 after the first call */
     int failed;          /* the dictionary or DIR is unusable: every operand is skipped */
-    const sisr_dict *dict;
-    sisr_dict parsed;    /* the -D dictionary */
+    const sisr_x_dict *dict;
+    sisr_x_dict parsed;    /* the -D dictionary */
     int have_parsed;
     int dir_ready;       /* DIR exists (checked or made) */
     int dict_written;
@@ -101,17 +96,17 @@ static int run_init(const explain_options *opt)
     S.init = 1;
     fileio_init();
     if (opt->dict_data) {
-        int rc = sisr_dict_parse(opt->dict_data, opt->dict_len, &S.parsed);
+        int rc = sisr_x_dict_load(opt->dict_data, opt->dict_len, &S.parsed);
         if (rc != SISR_OK) {
             msg_error("%s: not a usable dictionary: %s", opt->dict_path ? opt->dict_path : "-D",
                       sisr_error_name(rc));
-            sisr_dict_free(&S.parsed);
+            sisr_x_dict_free(&S.parsed);
             return -1;
         }
         S.have_parsed = 1;
         S.dict = &S.parsed;
     } else {
-        S.dict = sisr_dict_builtin();
+        S.dict = sisr_x_dict_builtin();
         if (!S.dict) {
             oom("built-in dictionary");
             return -1;
@@ -189,7 +184,7 @@ static int write_output(const char *dir, const char *file, writer_fn fn, const v
 
 static int write_dict_csv(FILE *out, const void *ctx)
 {
-    const sparse_dict *d = ctx;
+    const sisr_x_bases *d = ctx;
     static const char *const cols[] = {"basis", "sample", "value"};
     int r = csv_header(out, cols, 3);
     for (int i = 0; i < d->n && r == 0; i++)
@@ -202,7 +197,7 @@ static int write_dict_csv(FILE *out, const void *ctx)
 
 static int write_dict_svg(FILE *out, const void *ctx)
 {
-    const sparse_dict *d = ctx;
+    const sisr_x_bases *d = ctx;
     double lo = 0, hi = 0;
     for (size_t k = 0; k < (size_t)d->n * (size_t)d->len; k++) {
         if (d->b[k] < lo) lo = d->b[k];
@@ -230,77 +225,19 @@ static int write_dict_svg(FILE *out, const void *ctx)
 
 /* ------------------------------------------------------------------ reading a clip */
 
-static int read_clip(const char *path, FILE *f, bvh_header *h, double **v, size_t *n)
+static int read_clip(const char *path, FILE *f, sisr_skeleton *h, double **v, size_t *n)
 {
     const char *name = f == stdin ? "(stdin)" : path;
-    bvh_reader *rd = bvh_reader_create(f, name);
-    if (!rd) {
-        oom(name);
-        return -1;
-    }
-    int rc = bvh_read_header(rd, h);
-    size_t C = (size_t)(rc == SISR_OK ? h->nchannels : 0), cap = 1024, k = 0;
-    double *x = NULL;
-    if (rc == SISR_OK) {
-        x = malloc(cap * (C ? C : 1) * sizeof *x);
-        if (!x) rc = SISR_E_NOMEM;
-    }
-    while (rc == SISR_OK) {
-        if (k + 256 > cap) {
-            double *nx = realloc(x, 2 * cap * (C ? C : 1) * sizeof *x);
-            if (!nx) {
-                rc = SISR_E_NOMEM;
-                break;
-            }
-            x = nx;
-            cap *= 2;
-        }
-        long got = bvh_read_frames(rd, x + k * C, 256, NULL);
-        if (got < 0) rc = (int)got;
-        if (got <= 0) break;
-        k += (size_t)got;
-    }
+    sisr_motion m;
+    char err[1024];
+    int rc = sisr_motion_read(f, name, &m, err, sizeof err);
     if (rc != SISR_OK) {
-        int err = errno;
-        msg_lib_error(name, rc, rc == SISR_E_NOMEM ? "" : bvh_reader_message(rd), err);
-        free(x);
-        bvh_reader_free(rd);
+        msg_lib_error(name, rc, rc == SISR_E_NOMEM ? "" : err, errno);
         return -1;
     }
-    bvh_reader_free(rd);
-    *v = x;
-    *n = k;
-    return 0;
-}
-
-/* Channel roles as the clip encoder sets them (compress_enc.c build_clip). */
-static int make_desc(const bvh_header *h, clip_desc *d)
-{
-    memset(d, 0, sizeof *d);
-    d->nchannels = h->nchannels;
-    d->ch = calloc((size_t)(h->nchannels ? h->nchannels : 1), sizeof *d->ch);
-    if (!d->ch) return -1;
-    for (int j = 0; j < h->nnodes; j++) {
-        const bvh_node *nd = &h->nodes[j];
-        int rot[6], nrot = 0, axes = 0;
-        for (int k = 0; k < nd->nch; k++) {
-            int ch = nd->first_channel + k;
-            d->ch[ch].kind = nd->ch[k];
-            d->ch[ch].triple = ch;
-            if (BVH_IS_ROT(nd->ch[k])) {
-                rot[nrot++] = ch;
-                axes |= 1 << BVH_AXIS(nd->ch[k]);
-                d->ch[ch].role = SISR_ROLE_ANGLE;
-            } else {
-                d->ch[ch].role = SISR_ROLE_POSITION;
-            }
-        }
-        if (nrot == 3 && axes == 7)
-            for (int k = 0; k < 3; k++) {
-                d->ch[rot[k]].role = (unsigned char)(SISR_ROLE_TRIPLE_1 + k);
-                d->ch[rot[k]].triple = rot[0];
-            }
-    }
+    *h = m.skel;
+    *v = m.values;
+    *n = (size_t)m.frames;
     return 0;
 }
 
@@ -309,7 +246,7 @@ static int make_desc(const bvh_header *h, clip_desc *d)
 typedef struct {
     size_t start, n;       /* frames of the block */
     long long line_off;    /* its first sample on the clip's normalised line */
-    block_model m;
+    sisr_x_block_model m;
 } xblock;
 
 typedef struct {
@@ -322,8 +259,8 @@ typedef struct {
 } xrow;
 
 typedef struct {
-    const bvh_header *h;
-    const sparse_dict *dict;
+    const sisr_skeleton *h;
+    const sisr_x_bases *dict;
     size_t n;
     int C;
     double *cont;          /* n x C, continuous branch, frame-major */
@@ -344,7 +281,7 @@ typedef struct {
 static void xclip_free(xclip *x)
 {
     free(x->cont);
-    for (int b = 0; b < x->nblk; b++) block_model_free(&x->blk[b].m);
+    for (int b = 0; b < x->nblk; b++) sisr_x_block_model_free(&x->blk[b].m);
     free(x->blk);
     free(x->rows);
     free(x->ch_node);
@@ -355,7 +292,7 @@ static void xclip_free(xclip *x)
 }
 
 /* Sample t of a block's line (possibly negative) in frames of the block. */
-static double line_frame(const block_model *m, long long t)
+static double line_frame(const sisr_x_block_model *m, long long t)
 {
     long long off = 0, foff = 0;
     for (int k = 0; k < m->nseg; k++) {
@@ -397,18 +334,13 @@ static int add_row(xclip *x, size_t *cap, const xrow *r)
     return 0;
 }
 
-/* The model of every block; fills everything in x but the plots.  SISR_OK or an error. */
-static int analyse(const explain_options *opt, const char *name, const bvh_header *h,
+/* The model of every block (sisr_x_block_model_fit: the segments, the continuous branch and
+ * model_fit with the codec's defaults); fills everything in x but the plots. */
+static int analyse(const explain_options *opt, const char *name, const sisr_skeleton *h,
                    const double *v, size_t n, xclip *x)
 {
     int C = h->nchannels;
     size_t bf = opt->block_frames > 0 ? (size_t)opt->block_frames : EXPLAIN_BLOCK;
-    clip_desc desc;
-    model_params mp;
-    seg_params sp;
-    model_params_default(&mp);
-    seg_params_default(&sp);
-    sp.target_len = mp.inst_len;
     x->h = h;
     x->dict = &S.dict->d;
     x->n = n;
@@ -424,20 +356,15 @@ static int analyse(const explain_options *opt, const char *name, const bvh_heade
     x->ch_sig = calloc(Cs, sizeof *x->ch_sig);
     size_t bmax = n < bf ? n : bf;
     if (bmax == 0) bmax = 1;
-    block_branch br = {malloc((bmax * Cs) * sizeof(int32_t)), malloc(bmax * Cs)};
     double *y = malloc((bmax ? bmax : 1) * sizeof *y);
-    int *unit_ch = malloc(3 * Cs * sizeof *unit_ch), *unit_size = malloc(Cs * sizeof *unit_size);
     int32_t *times = NULL;
-    double *work = NULL;
     size_t rcap = 0;
     int rc = SISR_E_NOMEM;
-    if (make_desc(h, &desc) != 0) goto done;
     if (!x->cont || !x->blk || !x->ch_node || !x->ch_weight || !x->ch_acts || !x->ch_sse ||
-        !x->ch_sig || !br.a || !br.sigma || !y || !unit_ch || !unit_size)
+        !x->ch_sig || !y)
         goto done;
     for (int j = 0; j < h->nnodes; j++)
         for (int k = 0; k < h->nodes[j].nch; k++) x->ch_node[h->nodes[j].first_channel + k] = j;
-    int nu = branch_units(&desc, unit_ch, unit_size);
     long long line_off = 0;
     for (int b = 0; b < x->nblk; b++) {
         xblock *B = &x->blk[b];
@@ -445,42 +372,33 @@ static int analyse(const explain_options *opt, const char *name, const bvh_heade
         B->n = n - B->start < bf ? n - B->start : bf;
         B->line_off = line_off;
         const double *vb = v + B->start * (size_t)C;
-        double *cb = x->cont + B->start * (size_t)C;
-        seg_result sr;
-        memset(&sr, 0, sizeof sr);
-        model_segments seg = {NULL, 0, 0};
-        if (seg_analyze_bvh(h, vb, B->n, &sp, &sr) == SISR_OK) {
-            seg.cuts = sr.cuts;
-            seg.ncuts = sr.ncuts;
-            seg.avg_len = sr.avg_len;
-        }
-        rc = branch_choose(&desc, vb, B->n, &br, cb);
-        if (rc == SISR_OK) rc = model_fit(&mp, x->dict, &desc, cb, B->n, &seg, &B->m);
-        seg_result_free(&sr);
+        rc = sisr_x_block_model_fit(h, vb, B->n, x->dict, &B->m);
         if (rc != SISR_OK) goto done;
-        const block_model *m = &B->m;
+        const sisr_x_block_model *m = &B->m;
+        double *cb = x->cont + B->start * (size_t)C;
+        memcpy(cb, m->cont, B->n * (size_t)C * sizeof *cb);
         line_off += (long long)m->M;
         x->nsegs += m->nseg;
-        free(work);
-        work = malloc(model_work_size(m, B->n) * sizeof *work);
         free(times);
         times = malloc((3 * m->M + 3 * (size_t)x->dict->len + 1) * sizeof *times);
         rc = SISR_E_NOMEM;
-        if (!work || !times) goto done;
+        if (!times) goto done;
         size_t block_acts = 0;
-        for (int u = 0; u < nu; u++) {
+        for (int u = 0; u < m->nunits; u++) {
             size_t nt = 0;
-            for (int j = 0; j < unit_size[u]; j++) {
-                int c = unit_ch[3 * u + j];
+            for (int j = 0; j < m->unit_size[u]; j++) {
+                int c = m->unit_ch[3 * u + j];
                 /* the signal the model approximates: the channel less its block mean */
                 double mean = 0, sse = 0, ss = 0;
                 for (size_t t = 0; t < B->n; t++) mean += cb[t * (size_t)C + (size_t)c];
                 mean /= (double)B->n;
-                model_reconstruct(m, x->dict, c, B->n, y, work);
+                rc = sisr_x_block_model_values(m, x->dict, c, y);
+                if (rc != SISR_OK) goto done;
+                rc = SISR_E_NOMEM;
                 for (size_t t = 0; t < B->n; t++) {
-                    double s = cb[t * (size_t)C + (size_t)c] - mean;
-                    ss += s * s;
-                    sse += (s - y[t]) * (s - y[t]);
+                    double sv = cb[t * (size_t)C + (size_t)c] - mean;
+                    ss += sv * sv;
+                    sse += (sv - y[t]) * (sv - y[t]);
                 }
                 x->ch_sse[c] += sse;
                 x->ch_sig[c] += ss;
@@ -489,7 +407,7 @@ static int analyse(const explain_options *opt, const char *name, const bvh_heade
                 x->rot_samples += B->n;
                 x->ch_acts[c] += m->natoms[c];
                 for (size_t k = 0; k < m->natoms[c]; k++) {
-                    const sparse_atom *a = &m->atoms[c][k];
+                    const sisr_x_atom *a = &m->atoms[c][k];
                     times[nt++] = a->t;
                     for (int q = 0; q < a->nb; q++) {
                         xrow r;
@@ -518,14 +436,8 @@ static int analyse(const explain_options *opt, const char *name, const bvh_heade
     if (x->nrows > 1) qsort(x->rows, x->nrows, sizeof *x->rows, cmp_row);
     rc = SISR_OK;
 done:
-    free(desc.ch);
-    free(br.a);
-    free(br.sigma);
     free(y);
-    free(unit_ch);
-    free(unit_size);
     free(times);
-    free(work);
     return rc;
 }
 
@@ -538,7 +450,7 @@ static int write_segments(FILE *out, const void *ctx)
     int r = csv_header(out, cols, 5);
     int s = 0;
     for (int b = 0; b < x->nblk && r == 0; b++) {
-        const block_model *m = &x->blk[b].m;
+        const sisr_x_block_model *m = &x->blk[b].m;
         size_t f = x->blk[b].start;
         for (int k = 0; k < m->nseg && r == 0; k++, s++) {
             double row[5] = {s, (double)f, (double)(f + m->seg_frames[k]), m->seg_frames[k],
@@ -575,7 +487,7 @@ static int write_activations(FILE *out, const void *ctx)
  * without activations only when no joint has any.  Returns the count. */
 static int pick_channels(const xclip *x, int *out)
 {
-    const bvh_header *h = x->h;
+    const sisr_skeleton *h = x->h;
     int nrot_nodes = 0, active = 0;
     int *node = malloc((size_t)(h->nnodes ? h->nnodes : 1) * sizeof *node);
     double *w = malloc((size_t)(h->nnodes ? h->nnodes : 1) * sizeof *w);
@@ -584,11 +496,11 @@ static int pick_channels(const xclip *x, int *out)
     int count = 0;
     if (!node || !w || !e || !best) goto done;
     for (int j = 0; j < h->nnodes; j++) {
-        const bvh_node *nd = &h->nodes[j];
+        const sisr_joint *nd = &h->nodes[j];
         double wj = 0, ej = 0;
         int bc = -1;
         for (int k = 0; k < nd->nch; k++) {
-            if (!BVH_IS_ROT(nd->ch[k])) continue;
+            if (!SISR_IS_ROT(nd->ch[k])) continue;
             int c = nd->first_channel + k;
             wj += x->ch_weight[c];
             ej += x->ch_sig[c];
@@ -663,7 +575,7 @@ typedef struct {
 
 /* The value of basis i of largest magnitude (its sign kept): a weight w adds a bump of about
  * w times this to the curve. */
-static double basis_peak(const sparse_dict *d, int i)
+static double basis_peak(const sisr_x_bases *d, int i)
 {
     double p = 0;
     if (i < 0 || i >= d->n) return 0;
@@ -677,8 +589,8 @@ static double basis_peak(const sparse_dict *d, int i)
 static svgplot *channel_plot(const xclip *x, const char *name, int c, double *sig, double *mod,
                              double *px, double *py, double *sx, double *sy)
 {
-    const bvh_header *h = x->h;
-    const bvh_node *nd = &h->nodes[x->ch_node[c]];
+    const sisr_skeleton *h = x->h;
+    const sisr_joint *nd = &h->nodes[x->ch_node[c]];
     size_t n = x->n;
     int C = x->C;
     /* the channel less its block means, and the model, frame by frame */
@@ -734,13 +646,10 @@ static svgplot *channel_plot(const xclip *x, const char *name, int c, double *si
     /* the model, block by block (zero where a block has no activations for c) */
     for (int b = 0; b < x->nblk; b++) {
         const xblock *B = &x->blk[b];
-        double *work = malloc(model_work_size(&B->m, B->n) * sizeof *work);
-        if (!work) {
+        if (sisr_x_block_model_values(&B->m, x->dict, c, mod + B->start) != SISR_OK) {
             r = -1;
             break;
         }
-        model_reconstruct(&B->m, x->dict, c, B->n, mod + B->start, work);
-        free(work);
     }
     k = decimate(mod, n, px, py);
     r |= svgplot_series(p, "model", px, py, k, SVGPLOT_LINE);
@@ -873,7 +782,7 @@ void explain_one(const explain_options *opt, const char *path)
             return;
         }
     }
-    bvh_header h;
+    sisr_skeleton h;
     memset(&h, 0, sizeof h);
     double *v = NULL;
     size_t n = 0;
@@ -934,7 +843,7 @@ void explain_one(const explain_options *opt, const char *path)
             size_t a = 0;
             int r = 0;
             for (int k = 0; k < h.nodes[j].nch; k++) {
-                if (!BVH_IS_ROT(h.nodes[j].ch[k])) continue;
+                if (!SISR_IS_ROT(h.nodes[j].ch[k])) continue;
                 a += x.ch_acts[h.nodes[j].first_channel + k];
                 r = 1;
             }
@@ -959,5 +868,6 @@ void explain_one(const explain_options *opt, const char *path)
     free(file);
     free(name);
     xclip_free(&x);
-    bvh_header_free(&h);
+    sisr_motion clip = {h, 0, NULL};
+    sisr_motion_free(&clip);
 }

@@ -13,7 +13,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "bvh.h"
+#include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 
 /* ------------------------------------------------------------------ clips */
 
@@ -22,7 +24,7 @@ typedef struct {
     char *name;             /* path relative to the dataset folder, e.g. "cmu_daz/02_01.bvh" */
     char *dataset;          /* the folder the clip is in, e.g. "cmu_daz" */
     char *label;            /* from MANIFEST.tsv if known ("walk"), else "" */
-    bvh_header h;           /* skeleton, channel layout, frame time */
+    sisr_skeleton h;           /* skeleton, channel layout, frame time */
     size_t n;               /* frames */
     int C;                  /* channels (values per frame) */
     double *v;              /* n x C values as in the file, row-major */
@@ -35,7 +37,7 @@ int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err
 void bench_clip_free(bench_clip *c);
 /* The rest pose's bounding-box diagonal, as sisr computes its automatic position bound
  * (clip.c); the baselines scale their position steps by it. */
-double bench_skeleton_size(const bvh_header *h);
+double bench_skeleton_size(const sisr_skeleton *h);
 
 /* ------------------------------------------------------------------ codecs */
 
@@ -101,7 +103,7 @@ typedef struct {
 } bench_errors;
 
 /* Errors of decoded values d against the original o (both n x C, file channel order). */
-int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *d,
+int bench_metrics(const sisr_skeleton *h, size_t n, const double *o, const double *d,
                   bench_errors *e);
 
 /* Forward kinematics of one frame (fk.c): world positions pos (3 per node, every node
@@ -109,6 +111,6 @@ int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *
  * rotation = product of the per-axis rotations in the order of the CHANNELS line (R = R1 R2
  * R3, angles in degrees); child position = parent position + parent rotation x offset;
  * position channels replace the offset's components. */
-void bench_fk(const bvh_header *h, const double *frame, double *pos, double *rot);
+void bench_fk(const sisr_skeleton *h, const double *frame, double *pos, double *rot);
 
 #endif

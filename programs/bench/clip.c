@@ -14,9 +14,9 @@ void bench_clip_free(bench_clip *c)
     free(c->name);
     free(c->dataset);
     free(c->label);
-    free(c->v);
     free(c->text);
-    bvh_header_free(&c->h);
+    sisr_motion m = {c->h, c->n, c->v}; /* the skeleton and values came from sisr_motion_read */
+    sisr_motion_free(&m);
     memset(c, 0, sizeof *c);
 }
 
@@ -52,29 +52,15 @@ int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err
     c->text_len = len;
     /* the values */
     rewind(f);
-    bvh_reader *rd = bvh_reader_create(f, path);
-    int rc = rd ? bvh_read_header(rd, &c->h) : SISR_E_NOMEM;
-    size_t C = rc == SISR_OK ? (size_t)c->h.nchannels : 0, vcap = 1024, n = 0;
-    double *v = NULL;
-    if (rc == SISR_OK && !(v = malloc(vcap * (C ? C : 1) * sizeof *v))) rc = SISR_E_NOMEM;
-    while (rc == SISR_OK) {
-        if (n + 256 > vcap) {
-            double *nv = realloc(v, 2 * vcap * (C ? C : 1) * sizeof *v);
-            if (!nv) { rc = SISR_E_NOMEM; break; }
-            v = nv;
-            vcap *= 2;
-        }
-        long got = bvh_read_frames(rd, v + n * C, 256, NULL);
-        if (got < 0) rc = (int)got;
-        if (got <= 0) break;
-        n += (size_t)got;
-    }
-    if (rc) snprintf(err, errlen, "%s", rd ? bvh_reader_message(rd) : "out of memory");
-    if (rd) bvh_reader_free(rd);
+    sisr_motion m;
+    int rc = sisr_motion_read(f, path, &m, err, errlen);
     fclose(f);
-    c->v = v;
-    c->n = n;
-    c->C = (int)C;
+    if (rc == SISR_OK) {
+        c->h = m.skel;
+        c->v = m.values;
+        c->n = (size_t)m.frames;
+        c->C = m.skel.nchannels;
+    }
     const char *slash = strrchr(name, '/');
     char ds[256] = "";
     if (slash && (size_t)(slash - name) < sizeof ds) {
@@ -92,14 +78,14 @@ int bench_clip_load(bench_clip *c, const char *path, const char *name, char *err
     return rc;
 }
 
-double bench_skeleton_size(const bvh_header *h)
+double bench_skeleton_size(const sisr_skeleton *h)
 {
     if (h->nnodes <= 0) return 0;
     double *pos = malloc(sizeof(double) * 3 * (size_t)h->nnodes);
     if (!pos) return 0;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         for (int k = 0; k < 3; k++) {
             pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
             if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];

@@ -85,11 +85,9 @@
 #include <lapacke.h>
 
 #include "bench.h"
-#include "intcode_enc.h"
-#include "rc_enc.h"
-#include "intcode.h"
-#include "rc.h"
 #include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 
 #define AR_PI 3.14159265358979323846
 
@@ -320,12 +318,12 @@ static double wrap180(double a)
 }
 
 /* The rotation channels of a node: their axes and columns; returns their count. */
-static int rot_axes(const bvh_node *nd, int *axes, int *cols)
+static int rot_axes(const sisr_joint *nd, int *axes, int *cols)
 {
     int na = 0;
     for (int k = 0; k < nd->nch; k++)
-        if (BVH_IS_ROT(nd->ch[k])) {
-            axes[na] = BVH_AXIS(nd->ch[k]);
+        if (SISR_IS_ROT(nd->ch[k])) {
+            axes[na] = SISR_AXIS(nd->ch[k]);
             cols[na++] = nd->first_channel + k;
         }
     return na;
@@ -355,7 +353,7 @@ static void skel_free(skel *s)
     memset(s, 0, sizeof *s);
 }
 
-static int skel_build(const bvh_header *h, double floor_frac, skel *s)
+static int skel_build(const sisr_skeleton *h, double floor_frac, skel *s)
 {
     memset(s, 0, sizeof *s);
     int nn = h->nnodes;
@@ -365,7 +363,7 @@ static int skel_build(const bvh_header *h, double floor_frac, skel *s)
     if (!s->joint_of || !s->node || !rest) { free(rest); skel_free(s); return SISR_E_NOMEM; }
     uint32_t key = 2166136261u;
     for (int i = 0; i < nn; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         s->joint_of[i] = -1;
         if (!nd->is_end_site) {
             s->joint_of[i] = s->J;
@@ -438,7 +436,7 @@ static int skel_build(const bvh_header *h, double floor_frac, skel *s)
 /* World marker positions of every frame: n x (J * 9). */
 static double *markers_of(const bench_clip *c, const skel *s)
 {
-    const bvh_header *h = &c->h;
+    const sisr_skeleton *h = &c->h;
     size_t W = (size_t)s->J * 9;
     double *out = malloc((c->n ? c->n : 1) * W * sizeof *out);
     double *pos = malloc((size_t)(h->nnodes ? h->nnodes : 1) * 3 * sizeof *pos);
@@ -834,11 +832,11 @@ static int ctx_of_sigma(double sigma, double q)
 #define NCTX 16
 
 /* Codes the model of one group (quantising means and bases in place); adds to e. */
-static void group_code(const amodel *m, agroup *g, rc_enc *e, double **lam_per_cluster,
+static void group_code(const amodel *m, agroup *g, sisr_x_enc *e, double **lam_per_cluster,
                        const size_t *count)
 {
-    ic_model im[4];
-    ic_model_init(im, 4);
+    sisr_x_intmodel im[4];
+    sisr_x_intmodels_init(im, 4);
     int D = g->D;
     for (int c = 0; c < g->nclus; c++) {
         double *mu = g->mean + (size_t)c * D;
@@ -846,7 +844,7 @@ static void group_code(const amodel *m, agroup *g, rc_enc *e, double **lam_per_c
             int64_t prev = 0;
             for (int k = 0; k < 4; k++) {
                 int64_t v = llround(mu[i + k] / m->qmean);
-                ic_encode(e, &im[k ? 1 : 0], v - prev);
+                sisr_x_enc_int(e, &im[k ? 1 : 0], v - prev);
                 prev = v;
                 mu[i + k] = (double)v * m->qmean;
             }
@@ -862,7 +860,7 @@ static void group_code(const amodel *m, agroup *g, rc_enc *e, double **lam_per_c
                 int64_t prev = 0;
                 for (int j = 0; j < 4; j++) {
                     int64_t v = llround(b[i + j] / step);
-                    ic_encode(e, &im[j ? 3 : 2], v - prev);
+                    sisr_x_enc_int(e, &im[j ? 3 : 2], v - prev);
                     prev = v;
                     b[i + j] = (double)v * step;
                     n2 += b[i + j] * b[i + j];
@@ -883,22 +881,22 @@ static agroup *group_find(const amodel *m, uint32_t key, int J)
 /* ------------------------------------------------------------------ clip coding */
 
 typedef struct {
-    ic_model coef[NCTX];
-    rc_prob coef_zero[NCTX][IC_BUCKETS];
-    ic_model ref[3], yaw, cval;
-    rc_prob same, tree[1 << 8], cflag;
+    sisr_x_intmodel coef[NCTX];
+    sisr_x_prob coef_zero[NCTX][SISR_X_BUCKETS];
+    sisr_x_intmodel ref[3], yaw, cval;
+    sisr_x_prob same, tree[1 << 8], cflag;
 } clip_models;
 
 static void clip_models_init(clip_models *cm)
 {
-    ic_model_init(cm->coef, NCTX);
-    rc_probs_init(&cm->coef_zero[0][0], NCTX * IC_BUCKETS);
-    ic_model_init(cm->ref, 3);
-    ic_model_init(&cm->yaw, 1);
-    ic_model_init(&cm->cval, 1);
-    rc_probs_init(&cm->same, 1);
-    rc_probs_init(cm->tree, 1 << 8);
-    rc_probs_init(&cm->cflag, 1);
+    sisr_x_intmodels_init(cm->coef, NCTX);
+    sisr_x_probs_init(&cm->coef_zero[0][0], NCTX * SISR_X_BUCKETS);
+    sisr_x_intmodels_init(cm->ref, 3);
+    sisr_x_intmodels_init(&cm->yaw, 1);
+    sisr_x_intmodels_init(&cm->cval, 1);
+    sisr_x_probs_init(&cm->same, 1);
+    sisr_x_probs_init(cm->tree, 1 << 8);
+    sisr_x_probs_init(&cm->cflag, 1);
 }
 
 static int tree_bits(int n)
@@ -953,7 +951,7 @@ static double project(const amodel *m, const agroup *g, int k, const double *v, 
 /* Codes one clip vector: the cluster whose quantised reconstruction is closest (Sloan's
  * clustered-PCA rule), then its quantised coefficients.  r: D doubles, qv: 2 x max K. */
 static void code_vector(const amodel *m, const agroup *g, const double *v, clip_models *cm,
-                        rc_enc *e, int *prev_clus, double *r, int64_t *qv, int maxK)
+                        sisr_x_enc *e, int *prev_clus, double *r, int64_t *qv, int maxK)
 {
     int tb = tree_bits(g->nclus), best = 0;
     int64_t *cur = qv, *keep = qv + maxK;
@@ -969,14 +967,14 @@ static void code_vector(const amodel *m, const agroup *g, const double *v, clip_
         }
     }
     if (tb) {
-        rc_enc_bit(e, &cm->same, (unsigned)(best == *prev_clus));
-        if (best != *prev_clus) rc_enc_tree(e, cm->tree, tb, (unsigned)best);
+        sisr_x_enc_bit(e, &cm->same, (unsigned)(best == *prev_clus));
+        if (best != *prev_clus) sisr_x_enc_tree(e, cm->tree, tb, (unsigned)best);
     }
     *prev_clus = best;
     int64_t pq = 0;
     for (int i = 0; i < g->K[best]; i++) {
         int cx = ctx_of_sigma(g->sigma[best][i], m->q);
-        ic_encode2(e, &cm->coef_zero[cx][ic_bucket(pq)], &cm->coef[cx], keep[i]);
+        sisr_x_enc_int2(e, &cm->coef_zero[cx][sisr_x_bucket(pq)], &cm->coef[cx], keep[i]);
         pq = keep[i];
     }
 }
@@ -990,20 +988,20 @@ static int max_k(const agroup *g)
 }
 
 /* Reads what code_vector wrote: returns the cluster (or -1), the coefficients in qv. */
-static int decode_vector(const agroup *g, const amodel *m, rc_dec *d, clip_models *cm,
+static int decode_vector(const agroup *g, const amodel *m, sisr_x_dec *d, clip_models *cm,
                          int *prev_clus, int64_t *qv)
 {
     int tb = tree_bits(g->nclus), clus = 0;
     if (tb) {
-        if (rc_dec_bit(d, &cm->same) && *prev_clus >= 0) clus = *prev_clus;
-        else clus = (int)rc_dec_tree(d, cm->tree, tb);
+        if (sisr_x_dec_bit(d, &cm->same) && *prev_clus >= 0) clus = *prev_clus;
+        else clus = (int)sisr_x_dec_tree(d, cm->tree, tb);
     }
     if (clus >= g->nclus) return -1;
     *prev_clus = clus;
     int64_t pq = 0;
     for (int i = 0; i < g->K[clus]; i++) {
         int cx = ctx_of_sigma(g->sigma[clus][i], m->q);
-        qv[i] = pq = ic_decode2(d, &cm->coef_zero[cx][ic_bucket(pq)], &cm->coef[cx]);
+        qv[i] = pq = sisr_x_dec_int2(d, &cm->coef_zero[cx][sisr_x_bucket(pq)], &cm->coef[cx]);
     }
     return clus;
 }
@@ -1066,15 +1064,15 @@ static int group_fit(const amodel *m, agroup *g, const double *X, size_t N, int 
         if (!g->bnorm2[c] || !g->sigma[c]) rc = SISR_E_NOMEM;
     }
     if (rc == SISR_OK) {
-        rc_enc e;
-        rc_enc_init(&e);
+        sisr_x_enc e;
+        sisr_x_enc_init(&e);
         group_code(m, g, &e, lam, count);
-        rc_enc_finish(&e);
+        sisr_x_enc_finish(&e);
         if (e.oom) rc = SISR_E_NOMEM;
         /* + per cluster its K (2 bytes), per component its basis step (float32) */
         *model_bytes = e.len + 2 * (size_t)nk;
         for (int c = 0; c < nk; c++) *model_bytes += 4 * (size_t)g->K[c];
-        rc_enc_free(&e);
+        sisr_x_enc_free(&e);
     }
     if (lam) for (int c = 0; c < nk; c++) free(lam[c]);
     free(lam);
@@ -1094,14 +1092,14 @@ static int coef_bytes(const amodel *m, const agroup *g, const double *X, size_t 
     int64_t *qv = malloc(2 * (size_t)maxK * sizeof *qv);
     if (!cm || !r || !qv) { free(cm); free(r); free(qv); return SISR_E_NOMEM; }
     clip_models_init(cm);
-    rc_enc e;
-    rc_enc_init(&e);
+    sisr_x_enc e;
+    sisr_x_enc_init(&e);
     int prev = -1;
     for (size_t i = 0; i < N; i++) code_vector(m, g, X + i * (size_t)g->D, cm, &e, &prev, r, qv, maxK);
-    rc_enc_finish(&e);
+    sisr_x_enc_finish(&e);
     *bytes = e.len;
     int rc = e.oom ? SISR_E_NOMEM : SISR_OK;
-    rc_enc_free(&e);
+    sisr_x_enc_free(&e);
     free(cm);
     free(r);
     free(qv);
@@ -1260,7 +1258,7 @@ static int arikan_encode(const bench_clip *c, const bench_setting *s, void *ctx,
     int hop = hop_for(m->hop120, c->h.frame_time), D = g->D;
     clip_models *cm = malloc(sizeof *cm);
     double *r = malloc((size_t)D * sizeof *r);
-    rc_prob *bprob = malloc((size_t)(g->J ? g->J : 1) * sizeof *bprob);
+    sisr_x_prob *bprob = malloc((size_t)(g->J ? g->J : 1) * sizeof *bprob);
     int maxK = max_k(g);
     int64_t *qv = malloc(2 * (size_t)maxK * sizeof *qv);
     if (!cm || !r || !bprob || !qv) {
@@ -1268,42 +1266,42 @@ static int arikan_encode(const bench_clip *c, const bench_setting *s, void *ctx,
         return SISR_E_NOMEM;
     }
     clip_models_init(cm);
-    rc_probs_init(bprob, (size_t)g->J);
-    rc_enc e;
-    rc_enc_init(&e);
+    sisr_x_probs_init(bprob, (size_t)g->J);
+    sisr_x_enc e;
+    sisr_x_enc_init(&e);
     /* position channels constant over the clip: sent as skeleton data */
-    const bvh_header *h = &c->h;
+    const sisr_skeleton *h = &c->h;
     for (int i = 0; c->n && i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         for (int k = 0; k < nd->nch; k++) {
-            if (BVH_IS_ROT(nd->ch[k])) continue;
+            if (SISR_IS_ROT(nd->ch[k])) continue;
             int col = nd->first_channel + k, cons = 1;
             double v0 = c->v[col];
             for (size_t f = 1; f < c->n && cons; f++) cons = c->v[f * (size_t)c->C + col] == v0;
-            rc_enc_bit(&e, &cm->cflag, (unsigned)cons);
-            if (cons) ic_encode(&e, &cm->cval, llround((v0 - nd->offset[BVH_AXIS(nd->ch[k])]) / CONST_STEP));
+            sisr_x_enc_bit(&e, &cm->cflag, (unsigned)cons);
+            if (cons) sisr_x_enc_int(&e, &cm->cval, llround((v0 - nd->offset[SISR_AXIS(nd->ch[k])]) / CONST_STEP));
         }
     }
     int prev_clus = -1;
     clipref prev = {{0, 0, 0}, 0};
     for (size_t j = 0; j < nc; j++) {
-        for (int d = 0; d < 3; d++) ic_encode(&e, &cm->ref[d], cr[j].ref[d] - prev.ref[d]);
-        if (m->cfg.yaw) ic_encode(&e, &cm->yaw, yaw_delta(cr[j].yaw, prev.yaw));
+        for (int d = 0; d < 3; d++) sisr_x_enc_int(&e, &cm->ref[d], cr[j].ref[d] - prev.ref[d]);
+        if (m->cfg.yaw) sisr_x_enc_int(&e, &cm->yaw, yaw_delta(cr[j].yaw, prev.yaw));
         prev = cr[j];
         code_vector(m, g, vec + j * (size_t)D, cm, &e, &prev_clus, r, qv, maxK);
         /* Euler branch per joint: the file's (majority over the clip's frames) */
         size_t f0 = j ? j * (size_t)hop + 1 : 0, f1 = (j + 1) * (size_t)hop;
         if (f1 > c->n - 1) f1 = c->n - 1;
         for (int jj = 0; jj < g->J; jj++) {
-            const bvh_node *nd = &h->nodes[sk.node[jj]];
+            const sisr_joint *nd = &h->nodes[sk.node[jj]];
             int axes[6], cols[6], na = rot_axes(nd, axes, cols);
             if (!is_tb3(axes, na)) continue;
             size_t alt = 0;
             for (size_t f = f0; f <= f1; f++) alt += fabs(wrap180(c->v[f * (size_t)c->C + cols[1]])) > 90;
-            rc_enc_bit(&e, &bprob[jj], 2 * alt > f1 - f0 + 1);
+            sisr_x_enc_bit(&e, &bprob[jj], 2 * alt > f1 - f0 + 1);
         }
     }
-    rc_enc_finish(&e);
+    sisr_x_enc_finish(&e);
     skel_free(&sk);
     free(qv);
     free(bprob);
@@ -1311,7 +1309,7 @@ static int arikan_encode(const bench_clip *c, const bench_setting *s, void *ctx,
     free(r);
     free(vec);
     free(cr);
-    if (e.oom) { rc_enc_free(&e); return SISR_E_NOMEM; }
+    if (e.oom) { sisr_x_enc_free(&e); return SISR_E_NOMEM; }
     *out = e.buf;
     *out_len = e.len;
     return SISR_OK;
@@ -1321,7 +1319,7 @@ static int arikan_encode(const bench_clip *c, const bench_setting *s, void *ctx,
 
 /* Channel values of n frames from decoded markers (n x J*9): Procrustes per joint, local
  * rotations relative to the parent as the decoded channels give it, Euler angles, positions. */
-static int channels_from_markers(const bvh_header *h, const skel *sk, const double *mk,
+static int channels_from_markers(const sisr_skeleton *h, const skel *sk, const double *mk,
                                  const unsigned char *isconst, const double *cval,
                                  const unsigned char *branch, int hop, double *v, size_t n)
 {
@@ -1333,7 +1331,7 @@ static int channels_from_markers(const bvh_header *h, const skel *sk, const doub
         const double *o = mk + f * W;
         double *row = v + f * C;
         for (int i = 0; i < h->nnodes; i++) {
-            const bvh_node *nd = &h->nodes[i];
+            const sisr_joint *nd = &h->nodes[i];
             int jj = sk->joint_of[i];
             if (jj < 0) continue;
             double Rw[9], t[3], loc[9], Rl[9];
@@ -1362,8 +1360,8 @@ static int channels_from_markers(const bvh_header *h, const skel *sk, const doub
             for (int a = 0; a < 3; a++) lp[a] = Wp[a] * d3[0] + Wp[3 + a] * d3[1] + Wp[6 + a] * d3[2];
             memcpy(off, nd->offset, sizeof off);
             for (int k = 0; k < nd->nch; k++) {
-                if (BVH_IS_ROT(nd->ch[k])) continue;
-                int col = nd->first_channel + k, ax = BVH_AXIS(nd->ch[k]);
+                if (SISR_IS_ROT(nd->ch[k])) continue;
+                int col = nd->first_channel + k, ax = SISR_AXIS(nd->ch[k]);
                 row[col] = isconst[col] ? cval[col] : lp[ax];
                 off[ax] = row[col];
             }
@@ -1383,7 +1381,7 @@ static int arikan_decode(const bench_clip *c, const bench_setting *s, void *ctx,
     (void)s;
     amodel *m = ctx;
     if (!m) return SISR_E_PARAM;
-    const bvh_header *h = &c->h;
+    const sisr_skeleton *h = &c->h;
     size_t n = c->n, C = (size_t)c->C;
     if (n == 0) return SISR_OK;
     skel sk;
@@ -1399,37 +1397,37 @@ static int arikan_decode(const bench_clip *c, const bench_setting *s, void *ctx,
     double *cval = calloc(C ? C : 1, sizeof *cval);
     clip_models *cm = malloc(sizeof *cm);
     unsigned char *branch = calloc(nc * (size_t)g->J + 1, 1);
-    rc_prob *bprob = malloc((size_t)(g->J ? g->J : 1) * sizeof *bprob);
+    sisr_x_prob *bprob = malloc((size_t)(g->J ? g->J : 1) * sizeof *bprob);
     int64_t *cqv = malloc((size_t)max_k(g) * sizeof *cqv);
     if (!cp || !mk || !isconst || !cval || !cm || !branch || !bprob || !cqv) { rc = SISR_E_NOMEM; goto done; }
     clip_models_init(cm);
-    rc_probs_init(bprob, (size_t)g->J);
-    rc_dec d;
-    rc_dec_init(&d, in, len);
+    sisr_x_probs_init(bprob, (size_t)g->J);
+    sisr_x_dec d;
+    sisr_x_dec_init(&d, in, len);
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         for (int k = 0; k < nd->nch; k++) {
-            if (BVH_IS_ROT(nd->ch[k])) continue;
+            if (SISR_IS_ROT(nd->ch[k])) continue;
             int col = nd->first_channel + k;
-            isconst[col] = (unsigned char)rc_dec_bit(&d, &cm->cflag);
+            isconst[col] = (unsigned char)sisr_x_dec_bit(&d, &cm->cflag);
             if (isconst[col])
-                cval[col] = nd->offset[BVH_AXIS(nd->ch[k])] + (double)ic_decode(&d, &cm->cval) * CONST_STEP;
+                cval[col] = nd->offset[SISR_AXIS(nd->ch[k])] + (double)sisr_x_dec_int(&d, &cm->cval) * CONST_STEP;
         }
     }
     int prev_clus = -1;
     clipref prev = {{0, 0, 0}, 0};
     for (size_t j = 0; j < nc; j++) {
         clipref cr;
-        for (int k = 0; k < 3; k++) cr.ref[k] = prev.ref[k] + ic_decode(&d, &cm->ref[k]);
+        for (int k = 0; k < 3; k++) cr.ref[k] = prev.ref[k] + sisr_x_dec_int(&d, &cm->ref[k]);
         cr.yaw = 0;
-        if (m->cfg.yaw) cr.yaw = ((prev.yaw + ic_decode(&d, &cm->yaw)) % YAW_STEPS + YAW_STEPS) % YAW_STEPS;
+        if (m->cfg.yaw) cr.yaw = ((prev.yaw + sisr_x_dec_int(&d, &cm->yaw)) % YAW_STEPS + YAW_STEPS) % YAW_STEPS;
         prev = cr;
         int clus = decode_vector(g, m, &d, cm, &prev_clus, cqv);
         if (clus < 0) { rc = SISR_E_CORRUPT; goto done; }
         clip_reconstruct(m, g, clus, cqv, &cr, cp + j * (size_t)D);
         for (int jj = 0; jj < g->J; jj++) {
             int axes[6], cols[6], na = rot_axes(&h->nodes[sk.node[jj]], axes, cols);
-            if (is_tb3(axes, na)) branch[j * (size_t)g->J + (size_t)jj] = (unsigned char)rc_dec_bit(&d, &bprob[jj]);
+            if (is_tb3(axes, na)) branch[j * (size_t)g->J + (size_t)jj] = (unsigned char)sisr_x_dec_bit(&d, &bprob[jj]);
         }
     }
     if (d.over) { rc = SISR_E_CORRUPT; goto done; }

@@ -22,10 +22,10 @@
  *      errors of 46 (60 fps) to 122 deg (15 fps) at any e, the segments 4 to 15 deg; at
  *      matched mean error the segments cost nothing up to a mean of 0.1 deg, and 7 to 12 %
  *      more bytes from 0.2 to 0.8 deg (the frames kept whole around fast motion).
- *   3. Resampling of a segment of L frames to m = resample_len(L, R * frame_time) samples,
+ *   3. Resampling of a segment of L frames to m = sisr_x_resample_len(L, R * frame_time) samples,
  *      the first and last at the segment's first and last frames (lib/common/resample.h).  The
  *      m samples are not the curve's values at the new instants but the least-squares fit:
- *      the samples whose Catmull-Rom interpolation back to the L frames (resample_cubic,
+ *      the samples whose Catmull-Rom interpolation back to the L frames (sisr_x_resample_cubic,
  *      exactly what the decoder does) is closest to the original (a banded normal system).
  *      On cmu_daz that is about 1 % smaller than point sampling at the same mean error and
  *      halves the max error.
@@ -35,7 +35,7 @@
  *      (scaled by the skeleton).  The .sisr header (the skeleton, about 1.2 KB for a CMU
  *      clip) is counted, as in sisr's own files.
  * Decoder: sisr_decompress_stream, the text parsed into M frames, each segment resampled
- * back by resample_cubic, and the branches put back.
+ * back by sisr_x_resample_cubic, and the branches put back.
  *
  * No error bound: at rate R the error is whatever the curve holds above R/2 Hz, plus up to
  * about 1.25 e of interpolated quantisation error.  A setting whose R is not below the clip's
@@ -59,6 +59,7 @@
  * joint) and for rotation channels a varint run count and per run a zigzag varint change of
  * a and a varint length.
  */
+#define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -67,11 +68,10 @@
 #include <zstd.h>
 
 #include "bench.h"
-#include "bvh.h"
-#include "bytes.h"
 #include "parse.h"
-#include "resample.h"
 #include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 
 #define RS_MAGIC 'R'
 #define RS_VERSION_BYTE 1
@@ -123,16 +123,16 @@ enum { K_NONE = 0, K_ROT = 1, K_MID = 2 };
 
 /* Kind of every channel, and unit3[j] = the joint's first rotation channel for the three
  * rotation channels of a 3-angle joint (-1 elsewhere). */
-static int channel_kinds(const bvh_header *h, unsigned char *kind, int *unit3)
+static int channel_kinds(const sisr_skeleton *h, unsigned char *kind, int *unit3)
 {
     for (int j = 0; j < h->nchannels; j++) { kind[j] = K_NONE; unit3[j] = -1; }
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         int rc[6], nr = 0, axes = 0;
         for (int j = 0; j < nd->nch; j++)
-            if (BVH_IS_ROT(nd->ch[j])) {
+            if (SISR_IS_ROT(nd->ch[j])) {
                 rc[nr++] = nd->first_channel + j;
-                axes |= 1 << BVH_AXIS(nd->ch[j]);
+                axes |= 1 << SISR_AXIS(nd->ch[j]);
                 kind[nd->first_channel + j] = K_ROT;
             }
         /* (a, b, c) ~ (a + 180, 180 - b, c + 180) needs three distinct axes */
@@ -255,7 +255,7 @@ static int side_read(sisr_rd *r, size_t n, int C, unsigned char *kind, int32_t *
 
 /* ------------------------------------------------------------------ least-squares samples */
 
-/* Row i of the n x m matrix of resample_cubic(m -> n): weights w[0..3] on the samples
+/* Row i of the n x m matrix of sisr_x_resample_cubic(m -> n): weights w[0..3] on the samples
  * first..first+3 (the end extrapolation folded in); m >= 4, n >= 2. */
 static size_t cr_row(size_t i, size_t n, size_t m, double w[4])
 {
@@ -341,38 +341,24 @@ static int ls_samples(const double *cv, size_t n, int C, double *p, size_t m)
 
 /* ------------------------------------------------------------------ BVH text of m frames */
 
-static int write_bvh(const bvh_header *h, const double *p, size_t m, double frame_time,
+static int write_bvh(const sisr_skeleton *h, const double *p, size_t m, double frame_time,
                      unsigned char **out, size_t *out_len)
 {
-    int C = h->nchannels;
-    const char *eol = bvh_eol_text(h->eol);
-    char head[160];
-    int hl = snprintf(head, sizeof head, "MOTION%sFrames: %zu%sFrame Time: %.9g%s", eol, m, eol,
-                      frame_time, eol);
-    if (hl < 0 || (size_t)hl >= sizeof head) return SISR_E_GENERIC;
-    size_t fb = bvh_frame_bound(C), cap = h->skeleton_len + (size_t)hl + m * fb;
-    unsigned char *t = malloc(cap);
-    int64_t *q = malloc(sizeof *q * (size_t)(C > 0 ? C : 1));
-    unsigned char *dec = malloc((size_t)(C > 0 ? C : 1));
-    if (!t || !q || !dec) { free(t); free(q); free(dec); return SISR_E_NOMEM; }
-    memset(dec, RS_DECIMALS, (size_t)(C > 0 ? C : 1));
-    memcpy(t, h->prefix + h->skeleton_off, h->skeleton_len);
-    size_t len = h->skeleton_len;
-    memcpy(t + len, head, (size_t)hl);
-    len += (size_t)hl;
-    int rc = SISR_OK;
-    for (size_t i = 0; i < m && rc == SISR_OK; i++) {
-        for (int j = 0; j < C; j++) {
-            double x = p[i * (size_t)C + j] * 1e6;
-            if (!(fabs(x) < 9e17)) { rc = SISR_E_LIMIT; break; }
-            q[j] = (int64_t)llround(x);
-        }
-        len += bvh_format_frame((char *)t + len, q, dec, C, h->eol);
+    char ft[32];
+    snprintf(ft, sizeof ft, "%.9g", frame_time);
+    sisr_motion mo = {*h, m, (double *)(uintptr_t)p}; /* a view: written, never freed */
+    mo.skel.frame_time_text = ft;
+    char *t = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&t, &len);
+    if (!f) return SISR_E_NOMEM;
+    int rc = sisr_motion_write(&mo, f, RS_DECIMALS);
+    if (fclose(f) != 0 && rc == SISR_OK) rc = SISR_E_NOMEM;
+    if (rc != SISR_OK) {
+        free(t);
+        return rc == SISR_E_PARAM ? SISR_E_LIMIT : rc;
     }
-    free(q);
-    free(dec);
-    if (rc != SISR_OK) { free(t); return rc; }
-    *out = t;
+    *out = (unsigned char *)t;
     *out_len = len;
     return SISR_OK;
 }
@@ -441,7 +427,7 @@ static int rs_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
         for (size_t k = 0, f = 0; k < nseg && rc == SISR_OK; k++) {
             size_t L = cut[k], m = L;
             if (resampling && L >= RS_MIN_SEG) {
-                m = resample_len(L, factor);
+                m = sisr_x_resample_len(L, factor);
                 if (m < 4 || m >= L) m = L;
             }
             seg[2 * k] = L;
@@ -564,7 +550,7 @@ static int rs_decode(const bench_clip *c, const bench_setting *s, void *ctx,
         if (m == L) memcpy(v + f * Cs, p + q * Cs, sizeof *v * L * Cs);
         else
             for (size_t j = 0; j < Cs && rc == SISR_OK; j++)
-                if (resample_cubic(p + q * Cs + j, m, Cs, v + f * Cs + j, L, Cs) != 0)
+                if (sisr_x_resample_cubic(p + q * Cs + j, m, Cs, v + f * Cs + j, L, Cs) != 0)
                     rc = SISR_E_CORRUPT;
         f += L;
         q += m;

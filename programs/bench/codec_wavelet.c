@@ -39,7 +39,7 @@
  * Entropy coding.  One range coder for the clip, models adapting over all its channels.  Per
  * channel: a flag "every detail code is zero" (context: the previous channel's flag), the
  * approximation codes as differences of consecutive codes (the first one alone), then the
- * detail bands from coarse to fine.  A detail code goes through ic_encode2 with its zero flag
+ * detail bands from coarse to fine.  A detail code goes through sisr_x_enc_int2 with its zero flag
  * chosen by (level, the two previous codes of its band, its parent in the next coarser band,
  * the codes at the same place in the last channel that had any nonzero detail) and its
  * magnitude model by the bit length of an activity sum of the same neighbours, shared by all
@@ -68,11 +68,9 @@
 #include <string.h>
 
 #include "bench.h"
-#include "intcode_enc.h"
-#include "rc_enc.h"
-#include "intcode.h"
-#include "rc.h"
 #include "sisr.h"
+#define SISR_EXPERIMENTAL
+#include "sisr_experimental.h"
 
 enum { WL_CDF97 = 0, WL_I42 = 1, WL_I44 = 2, WL_KINDS = 3 };
 
@@ -246,15 +244,15 @@ static void wl_band_steps(double step, const wl_layout *ly, int beta8, double *b
 /* Bounding-box diagonal of the rest pose (as sisr's encoder computes it). */
 
 /* 1 for each rotation channel of the header, 0 for the others; NULL when out of memory. */
-static unsigned char *wl_channel_is_rot(const bvh_header *h, int C)
+static unsigned char *wl_channel_is_rot(const sisr_skeleton *h, int C)
 {
     unsigned char *rot = calloc((size_t)(C > 0 ? C : 1), 1);
     if (!rot) return NULL;
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         for (int k = 0; k < nd->nch; k++) {
             int ch = nd->first_channel + k;
-            if (ch >= 0 && ch < C) rot[ch] = BVH_IS_ROT(nd->ch[k]) ? 1 : 0;
+            if (ch >= 0 && ch < C) rot[ch] = SISR_IS_ROT(nd->ch[k]) ? 1 : 0;
         }
     }
     return rot;
@@ -310,19 +308,19 @@ static float wl_get_f32(const unsigned char *p)
 #define WL_MB 8 /* magnitude models */
 
 typedef struct {
-    rc_prob allzero[2];
-    ic_model first, approx;
-    rc_prob zero[WL_MAX_LEVELS + 1][WL_NB][WL_PB][WL_XB];
-    ic_model mag[WL_MB];
+    sisr_x_prob allzero[2];
+    sisr_x_intmodel first, approx;
+    sisr_x_prob zero[WL_MAX_LEVELS + 1][WL_NB][WL_PB][WL_XB];
+    sisr_x_intmodel mag[WL_MB];
 } wl_model;
 
 static void wl_model_init(wl_model *m)
 {
-    rc_probs_init(m->allzero, 2);
-    ic_model_init(&m->first, 1);
-    ic_model_init(&m->approx, 1);
-    rc_probs_init(&m->zero[0][0][0][0], sizeof m->zero / sizeof(rc_prob));
-    ic_model_init(m->mag, WL_MB);
+    sisr_x_probs_init(m->allzero, 2);
+    sisr_x_intmodels_init(&m->first, 1);
+    sisr_x_intmodels_init(&m->approx, 1);
+    sisr_x_probs_init(&m->zero[0][0][0][0], sizeof m->zero / sizeof(sisr_x_prob));
+    sisr_x_intmodels_init(m->mag, WL_MB);
 }
 
 static inline uint64_t wl_abs(int64_t v)
@@ -333,7 +331,7 @@ static inline uint64_t wl_abs(int64_t v)
 /* Models of detail code i of band b >= 1: q holds this channel's codes so far (Mallat
  * layout), qp the last channel with nonzero details (NULL if none yet). */
 static void wl_contexts(wl_model *m, const int64_t *q, const int64_t *qp, const wl_layout *ly,
-                        int b, size_t i, rc_prob **zero, ic_model **mag)
+                        int b, size_t i, sisr_x_prob **zero, sisr_x_intmodel **mag)
 {
     size_t off = ly->off[b], len = ly->len[b];
     uint64_t a1 = i >= 1 ? wl_abs(q[off + i - 1]) : 0;
@@ -352,7 +350,7 @@ static void wl_contexts(wl_model *m, const int64_t *q, const int64_t *qp, const 
     }
     int xb = xa >= 2 ? 2 : (int)xa;
     *zero = &m->zero[b][nb][pb][xb];
-    int k = ic_bitlen(2 * a1 + a2 + pa + xa);
+    int k = sisr_x_bitlen(2 * a1 + a2 + pa + xa);
     *mag = &m->mag[k < WL_MB ? k : WL_MB - 1];
 }
 
@@ -421,8 +419,8 @@ static int wl_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
     double *x = malloc(nn * sizeof *x), *tmp = malloc(nn * sizeof *tmp);
     int64_t *q = malloc(nn * sizeof *q), *qp = malloc(nn * sizeof *qp);
     wl_model *m = malloc(sizeof *m);
-    rc_enc e;
-    rc_enc_init(&e);
+    sisr_x_enc e;
+    sisr_x_enc_init(&e);
     if (!isrot || !x || !tmp || !q || !qp || !m) rc = SISR_E_NOMEM;
     else wl_model_init(m);
     int prev_allzero = 0, have_prev = 0;
@@ -444,16 +442,16 @@ static int wl_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
             }
         }
         if (rc) break;
-        rc_enc_bit(&e, &m->allzero[prev_allzero], (unsigned)allzero);
-        ic_encode(&e, &m->first, q[0]);
-        for (size_t i = 1; i < ly.len[0]; i++) ic_encode(&e, &m->approx, q[i] - q[i - 1]);
+        sisr_x_enc_bit(&e, &m->allzero[prev_allzero], (unsigned)allzero);
+        sisr_x_enc_int(&e, &m->first, q[0]);
+        for (size_t i = 1; i < ly.len[0]; i++) sisr_x_enc_int(&e, &m->approx, q[i] - q[i - 1]);
         if (!allzero) {
             for (int b = 1; b <= ly.L; b++)
                 for (size_t i = 0; i < ly.len[b]; i++) {
-                    rc_prob *z;
-                    ic_model *mm;
+                    sisr_x_prob *z;
+                    sisr_x_intmodel *mm;
                     wl_contexts(m, q, have_prev ? qp : NULL, &ly, b, i, &z, &mm);
-                    ic_encode2(&e, z, mm, q[ly.off[b] + i]);
+                    sisr_x_enc_int2(&e, z, mm, q[ly.off[b] + i]);
                 }
             int64_t *sw = q;
             q = qp;
@@ -463,7 +461,7 @@ static int wl_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
         prev_allzero = allzero;
     }
     if (!rc) {
-        rc_enc_finish(&e);
+        sisr_x_enc_finish(&e);
         if (e.oom) rc = SISR_E_NOMEM;
     }
     if (!rc) {
@@ -476,7 +474,7 @@ static int wl_encode(const bench_clip *c, const bench_setting *s, void *ctx, uns
             *out_len = hl + e.len;
         }
     }
-    rc_enc_free(&e);
+    sisr_x_enc_free(&e);
     free(isrot);
     free(x);
     free(tmp);
@@ -520,14 +518,14 @@ static int wl_decode(const bench_clip *c, const bench_setting *s, void *ctx,
     wl_model *m = malloc(sizeof *m);
     if (!isrot || !x || !tmp || !q || !qp || !m) rc = SISR_E_NOMEM;
     else wl_model_init(m);
-    rc_dec d;
-    rc_dec_init(&d, p, (size_t)(end - p));
+    sisr_x_dec d;
+    sisr_x_dec_init(&d, p, (size_t)(end - p));
     int prev_allzero = 0, have_prev = 0;
     for (int ch = 0; ch < C && !rc; ch++) {
-        int allzero = (int)rc_dec_bit(&d, &m->allzero[prev_allzero]);
-        q[0] = ic_decode(&d, &m->first);
+        int allzero = (int)sisr_x_dec_bit(&d, &m->allzero[prev_allzero]);
+        q[0] = sisr_x_dec_int(&d, &m->first);
         for (size_t i = 1; i < ly.len[0]; i++) {
-            int64_t r = ic_decode(&d, &m->approx);
+            int64_t r = sisr_x_dec_int(&d, &m->approx);
             if (wl_abs(r) > 2 * (uint64_t)WL_CODE_MAX || wl_abs(q[i - 1]) > (uint64_t)WL_CODE_MAX) {
                 d.over = 1;
                 break;
@@ -538,10 +536,10 @@ static int wl_decode(const bench_clip *c, const bench_setting *s, void *ctx,
         if (!allzero && !d.over)
             for (int b = 1; b <= ly.L; b++)
                 for (size_t i = 0; i < ly.len[b]; i++) {
-                    rc_prob *z;
-                    ic_model *mm;
+                    sisr_x_prob *z;
+                    sisr_x_intmodel *mm;
                     wl_contexts(m, q, have_prev ? qp : NULL, &ly, b, i, &z, &mm);
-                    q[ly.off[b] + i] = ic_decode2(&d, z, mm);
+                    q[ly.off[b] + i] = sisr_x_dec_int2(&d, z, mm);
                 }
         if (d.over) { rc = SISR_E_CORRUPT; break; }
         double bs[WL_MAX_LEVELS + 1];

@@ -29,7 +29,6 @@
 #include <zfp.h>
 
 #include "bench.h"
-#include "bytes.h"
 #include "sisr.h"
 
 #define ZFP_T_LO 0.01
@@ -52,7 +51,7 @@ static int zfp_settings(int points, bench_setting *out, int max)
 }
 
 
-static double pos_tolerance(const bvh_header *h, double t)
+static double pos_tolerance(const sisr_skeleton *h, double t)
 {
     double S = bench_skeleton_size(h);
     double tp = (S > 0 ? S : 1.0) * 0.1 * t * (3.14159265358979323846 / 180.0);
@@ -60,13 +59,13 @@ static double pos_tolerance(const bvh_header *h, double t)
 }
 
 /* 1 for the rotation channels of a frame, 0 for the position ones. */
-static unsigned char *rotation_mask(const bvh_header *h)
+static unsigned char *rotation_mask(const sisr_skeleton *h)
 {
     unsigned char *rot = calloc((size_t)(h->nchannels > 0 ? h->nchannels : 1), 1);
     if (!rot) return NULL;
     for (int i = 0; i < h->nnodes; i++)
         for (int j = 0; j < h->nodes[i].nch; j++)
-            rot[h->nodes[i].first_channel + j] = BVH_IS_ROT(h->nodes[i].ch[j]) ? 1 : 0;
+            rot[h->nodes[i].first_channel + j] = SISR_IS_ROT(h->nodes[i].ch[j]) ? 1 : 0;
     return rot;
 }
 

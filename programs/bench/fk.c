@@ -23,24 +23,24 @@ static void axis_rot(int axis, double deg, double *m)
     else { m[8] = 1; m[0] = c; m[1] = -s; m[3] = s; m[4] = c; }
 }
 
-void bench_fk(const bvh_header *h, const double *frame, double *pos, double *rot)
+void bench_fk(const sisr_skeleton *h, const double *frame, double *pos, double *rot)
 {
     double local[9], tmp[9], r[9], world[9];
     /* nodes come parents first, so one pass suffices */
     static const double ID[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         double off[3] = {nd->offset[0], nd->offset[1], nd->offset[2]};
         memcpy(local, ID, sizeof local);
         for (int k = 0; k < nd->nch; k++) {
             int kind = nd->ch[k];
             double v = frame[nd->first_channel + k];
-            if (BVH_IS_ROT(kind)) {
-                axis_rot(BVH_AXIS(kind), v, r);
+            if (SISR_IS_ROT(kind)) {
+                axis_rot(SISR_AXIS(kind), v, r);
                 mat_mul(local, r, tmp);
                 memcpy(local, tmp, sizeof local);
             } else {
-                off[BVH_AXIS(kind)] = v;
+                off[SISR_AXIS(kind)] = v;
             }
         }
         const double *pr = NULL, *pp = NULL;

@@ -66,16 +66,16 @@ static void quat_mul(const double *a, const double *b, double *r)
 /* The local rotation of node nd in frame f as a unit quaternion: q1 q2 q3 over the rotation
  * channels in file order, the same rotation as fk.c's R1 R2 R3.  Returns the number of
  * rotation channels. */
-static int local_quat(const bvh_node *nd, const double *f, double *q)
+static int local_quat(const sisr_joint *nd, const double *f, double *q)
 {
     int nrot = 0;
     q[0] = 1.0;
     q[1] = q[2] = q[3] = 0.0;
     for (int k = 0; k < nd->nch; k++) {
         int kind = nd->ch[k];
-        if (!BVH_IS_ROT(kind)) continue;
+        if (!SISR_IS_ROT(kind)) continue;
         double half = 0.5 * f[nd->first_channel + k] * RAD_PER_DEG, a[4] = {cos(half), 0, 0, 0}, t[4];
-        a[1 + BVH_AXIS(kind)] = sin(half);
+        a[1 + SISR_AXIS(kind)] = sin(half);
         quat_mul(q, a, t);
         memcpy(q, t, sizeof t);
         nrot++;
@@ -148,7 +148,7 @@ static uint64_t select_kth(uint64_t *a, size_t n, size_t k)
 /* ------------------------------------------------------------------ per frame */
 
 typedef struct {
-    const bvh_header *h;
+    const sisr_skeleton *h;
     double *pos_o, *rot_o, *pos_d, *rot_d; /* bench_fk output, 3 and 9 per node */
     double *shell;                         /* 3 per joint (non end site) */
 } frame_ws;
@@ -156,7 +156,7 @@ typedef struct {
 /* Forward kinematics of one frame of both clips, then the shell distances. */
 static void frame_fk_shell(frame_ws *w, const double *of, const double *df)
 {
-    const bvh_header *h = w->h;
+    const sisr_skeleton *h = w->h;
     bench_fk(h, of, w->pos_o, w->rot_o);
     bench_fk(h, df, w->pos_d, w->rot_d);
     size_t s = 0;
@@ -231,22 +231,22 @@ static void pct_rescan(pct_pass *p, frame_ws *w, size_t n, const double *o, cons
 
 /* ------------------------------------------------------------------ bench_metrics */
 
-static int check_header(const bvh_header *h)
+static int check_header(const sisr_skeleton *h)
 {
     if (h->nnodes < 0 || h->nchannels < 0 || (h->nnodes > 0 && !h->nodes)) return 0;
     for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         if (nd->parent < -1 || nd->parent >= i) return 0;
         if (nd->nch < 0 || nd->nch > 6) return 0;
         if (nd->nch > 0 && (nd->first_channel < 0 || nd->first_channel > h->nchannels - nd->nch))
             return 0;
         for (int k = 0; k < nd->nch; k++)
-            if (nd->ch[k] > BVH_ZROT) return 0;
+            if (nd->ch[k] > SISR_ZROT) return 0;
     }
     return 1;
 }
 
-int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *d,
+int bench_metrics(const sisr_skeleton *h, size_t n, const double *o, const double *d,
                   bench_errors *e)
 {
     if (!e) return SISR_E_PARAM;
@@ -260,11 +260,11 @@ int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *
 
     size_t njoints = 0, nrot_ch = 0, npos_ch = 0, ngeo = 0;
     for (size_t i = 0; i < nn; i++) {
-        const bvh_node *nd = &h->nodes[i];
+        const sisr_joint *nd = &h->nodes[i];
         int r = 0;
         if (!nd->is_end_site) njoints++;
         for (int k = 0; k < nd->nch; k++) {
-            if (BVH_IS_ROT(nd->ch[k])) r++;
+            if (SISR_IS_ROT(nd->ch[k])) r++;
             else npos_ch++;
         }
         nrot_ch += (size_t)r;
@@ -299,10 +299,10 @@ int bench_metrics(const bvh_header *h, size_t n, const double *o, const double *
     for (size_t f = 0; f < n; f++) {
         const double *of = o + f * C, *df = d + f * C;
         for (size_t i = 0; i < nn; i++) {
-            const bvh_node *nd = &h->nodes[i];
+            const sisr_joint *nd = &h->nodes[i];
             for (int k = 0; k < nd->nch; k++) {
                 size_t c = (size_t)nd->first_channel + (size_t)k;
-                if (BVH_IS_ROT(nd->ch[k])) {
+                if (SISR_IS_ROT(nd->ch[k])) {
                     double x = wrap_err(of[c], df[c]);
                     rot_s += x;
                     rot_ss += x * x;

@@ -29,6 +29,7 @@
 #include <string.h>
 
 #include "bench.h"
+#include "bvh.h"
 #include "check.h"
 #include "sisr.h"
 
