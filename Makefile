@@ -186,6 +186,20 @@ $(BUILD)/libsisr_dec.a: $(DEC_OBJ)
 $(BUILD)/decoder_only: $(BUILD)/tests/decoder_only.o $(BUILD)/libsisr_dec.a
 	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libsisr_dec.a $(DEC_LIBS)
 
+# ---------------------------------------------------------------- experiments
+# make experiments: the research and development tools of tools/ (paper_repro: the paper's
+# Tables 1 and 2; sparse_experiment: model + residual against the predictive coder;
+# segment_dump: the segmentation of BVH files; svgplot_demo: the plot writer), built as the
+# tests are (they may use the library's internal headers); tests/cli/test_experiments.sh
+# keeps them building and running.
+EXPERIMENTS = paper_repro sparse_experiment segment_dump svgplot_demo
+.PHONY: experiments
+experiments: $(EXPERIMENTS:%=$(BUILD)/tools/%)
+$(BUILD)/tools/%: tools/%.c libsisr.a $(BENCH_LIB) | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(LIB_INCS) -Iprograms/common $(DEPFLAGS) -o $@ $< $(BUILD)/programs/common/svgplot.o \
+	    libsisr.a $(ALL_LIBS) $(LA_LIBS)
+
 # ---------------------------------------------------------------- standalone tools
 # Neither uses the library (bvhcmp is the independent checker), nor the packages.
 

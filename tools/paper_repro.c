@@ -2,12 +2,10 @@
  * paper_repro.c - reproduce Table 1 (fitting error) and Table 2 (compression ratio) of Li,
  * Fermuller, Aloimonos and Ji, "Learning Shift-Invariant Sparse Representation of Actions"
  * (../shared/paper, sections 3 to 5) with the sparse model ALONE (no residual coding), on
- * BVH clips given on the command line.  Not built by make; bench/paper.sh builds and runs it.
+ * BVH clips given on the command line.  `make experiments` builds it; bench/paper.sh runs it.
  *
- *   cc -std=c11 -O2 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wvla -Wformat=2 \
- *      -ffp-contract=off -Iinclude -Iformat -Icodec tools/paper_repro.c libsisr.a \
- *      $(pkg-config --cflags --libs fftw3 libzstd openblas lapacke) -lm -o build/paper_repro
- *   build/paper_repro [options] -t TRAIN.bvh... -w WALK.bvh... -r RUN.bvh... > results.md
+ *   make experiments
+ *   build/tools/paper_repro [options] -t TRAIN.bvh... -w WALK.bvh... -r RUN.bvh... > results.md
  *
  *   -t FILES   training clips (the dictionary is learned on them, then they are refitted)
  *   -w FILES   novel walking clips (fitted with the learned dictionary only; optional)
@@ -157,40 +155,15 @@ static int load_clip(clip *c, const char *path, int set, size_t skip, size_t max
     c->path = path;
     c->set = set;
     clip_name(path, c->name, sizeof c->name);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        perror(path);
+    sisr_motion m;
+    char err[1024];
+    if (sisr_motion_read_path(path, &m, err, sizeof err) != SISR_OK) {
+        fprintf(stderr, "%s\n", err);
         return -1;
     }
-    bvh_header h;
-    memset(&h, 0, sizeof h);
-    bvh_reader *rd = bvh_reader_create(f, path);
-    if (!rd || bvh_read_header(rd, &h) != SISR_OK) {
-        fprintf(stderr, "%s: %s\n", path, rd ? bvh_reader_message(rd) : "out of memory");
-        return -1;
-    }
-    size_t nc = (size_t)h.nchannels, cap = 1024, n = 0;
-    double *v = xmalloc(cap * nc * sizeof *v);
-    for (;;) {
-        if (n + 256 > cap) {
-            cap *= 2;
-            double *nv = realloc(v, cap * nc * sizeof *v);
-            if (!nv) {
-                fprintf(stderr, "out of memory\n");
-                exit(2);
-            }
-            v = nv;
-        }
-        long got = bvh_read_frames(rd, v + n * nc, 256, NULL);
-        if (got < 0) {
-            fprintf(stderr, "%s: %s\n", path, bvh_reader_message(rd));
-            return -1;
-        }
-        if (got == 0) break;
-        n += (size_t)got;
-    }
-    bvh_reader_free(rd);
-    fclose(f);
+    bvh_header h = m.skel;
+    size_t nc = (size_t)h.nchannels, n = (size_t)m.frames;
+    double *v = m.values;
     if (n <= skip + 8) {
         fprintf(stderr, "%s: only %zu frames\n", path, n);
         return -1;

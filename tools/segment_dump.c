@@ -1,10 +1,10 @@
 /*
- * segment_dump.c - development tool (not built by make): run the speed normalisation of
- * lib/compress/segment.h on BVH files and print the cuts, segments, average length and factor.
+ * segment_dump.c - development tool (`make experiments` builds it): run the speed
+ * normalisation of lib/compress/segment.h on BVH files and print the cuts, segments, average
+ * length and factor.
  *
- *   cc -std=c11 -O2 -Iinclude -Iformat -Icodec tools/segment_dump.c libsisr.a \
- *      $(pkg-config --libs fftw3 libzstd openblas lapacke) -lm -o /tmp/segment_dump
- *   /tmp/segment_dump [-q] [-v] [-e EPS_S] [-s SUPPORT] [-g GAP_S] [-c ENV_HZ] [-C ENV_ORDER]
+ *   make experiments
+ *   build/tools/segment_dump [-q] [-v] [-e EPS_S] [-s SUPPORT] [-g GAP_S] [-c ENV_HZ] [-C ENV_ORDER]
  *                     [-m SMOOTH_HZ] [-a ACTIVE] [-p PROM] [-L LEN] [-k K] file.bvh...
  * -q prints one summary line per file (no cut list), -v the clusters too; -k K skips the first K frames (the
  * cgspeed files start with a T-pose reference frame).
@@ -28,38 +28,15 @@ static double now(void)
 
 static int dump(const char *path, const seg_params *p, int quiet, int verbose, size_t skip)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        perror(path);
+    sisr_motion m;
+    char err[1024];
+    if (sisr_motion_read_path(path, &m, err, sizeof err) != SISR_OK) {
+        fprintf(stderr, "%s\n", err);
         return 1;
     }
-    bvh_reader *rd = bvh_reader_create(f, path);
-    bvh_header h;
-    memset(&h, 0, sizeof h);
-    if (!rd || bvh_read_header(rd, &h) != SISR_OK) {
-        fprintf(stderr, "%s: %s\n", path, rd ? bvh_reader_message(rd) : "out of memory");
-        bvh_reader_free(rd);
-        fclose(f);
-        return 1;
-    }
-    size_t nc = (size_t)h.nchannels, cap = 1024, n = 0;
-    double *v = malloc(cap * nc * sizeof *v);
-    for (;;) {
-        if (!v) break;
-        if (n + 256 > cap) {
-            cap *= 2;
-            double *nv = realloc(v, cap * nc * sizeof *v);
-            if (!nv) {
-                free(v);
-                v = NULL;
-                break;
-            }
-            v = nv;
-        }
-        long got = bvh_read_frames(rd, v + n * nc, 256, NULL);
-        if (got <= 0) break;
-        n += (size_t)got;
-    }
+    bvh_header h = m.skel;
+    size_t nc = (size_t)h.nchannels, n = (size_t)m.frames;
+    double *v = m.values;
     int ret = 1;
     if (v) {
         seg_result r;
@@ -91,11 +68,8 @@ static int dump(const char *path, const seg_params *p, int quiet, int verbose, s
             fprintf(stderr, "%s: segmentation failed (%d)\n", path, rc);
         }
         seg_result_free(&r);
-        free(v);
     }
-    bvh_header_free(&h);
-    bvh_reader_free(rd);
-    fclose(f);
+    sisr_motion_free(&m);
     return ret;
 }
 

@@ -1,14 +1,13 @@
 /*
- * sparse_experiment.c - measurement tool (not built by make): does the shift-invariant sparse
- * model (codec/sparse*.h) plus the predictive coder on its residual beat the predictive coder
- * alone (lib/compress/block_enc.c) at a max-error bound, on real clips?
+ * sparse_experiment.c - measurement tool (`make experiments` builds it): does the
+ * shift-invariant sparse model (lib/common/sparse.h) plus the predictive coder on its
+ * residual beat the predictive coder alone (lib/compress/block_enc.c) at a max-error bound,
+ * on real clips?  (Its answer, no, is in bench/sparse-experiment-results.md.)
  *
- * Build and run (from /work/main, after `make`):
+ * Build and run (from the top of the repository):
  *
- *   cc -std=c11 -O2 -ffp-contract=off -Iinclude -Iformat -Icodec tools/sparse_experiment.c \
- *      libsisr.a $(pkg-config --cflags --libs fftw3 libzstd openblas lapacke) -lm \
- *      -o /tmp/spx/sparse_experiment
- *   /tmp/spx/sparse_experiment -c /tmp/spx/corpus -s cmu|bandai [-r seg,30,none] [-L 32,100]
+ *   make experiments
+ *   build/tools/sparse_experiment -c CORPUS -s cmu|bandai [-r seg,30,none] [-L 32,100]
  *                              [-K 1,4] [-i ITER] [-D DICTDIR] [-T] > results.tsv
  *   -T tapers the learned bases to zero at both ends (raised cosine over L/8 samples) before
  *   the test activations (the learning is unchanged).
@@ -58,6 +57,7 @@
 #include <zstd.h>
 
 #include "block.h"
+#include "block_enc.h"
 #include "clip_write.h"
 #include "bvh.h"
 #include "container.h"
@@ -118,34 +118,15 @@ static int load_clip(clip *c, const char *path, const char *name, int skip)
 {
     memset(c, 0, sizeof *c);
     snprintf(c->name, sizeof c->name, "%s", name);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        perror(path);
+    sisr_motion mo;
+    char err[1024];
+    if (sisr_motion_read_path(path, &mo, err, sizeof err) != SISR_OK) {
+        fprintf(stderr, "%s\n", err);
         return -1;
     }
-    bvh_reader *rd = bvh_reader_create(f, path);
-    if (!rd || bvh_read_header(rd, &c->h) != SISR_OK) {
-        fprintf(stderr, "%s: %s\n", path, rd ? bvh_reader_message(rd) : "oom");
-        return -1;
-    }
-    size_t nc = (size_t)c->h.nchannels, cap = 1024, n = 0;
-    double *v = xmalloc(cap * nc * sizeof *v);
-    for (;;) {
-        if (n + 256 > cap) {
-            cap *= 2;
-            v = realloc(v, cap * nc * sizeof *v);
-            if (!v) exit(2);
-        }
-        long got = bvh_read_frames(rd, v + n * nc, 256, NULL);
-        if (got < 0) {
-            fprintf(stderr, "%s: %s\n", path, bvh_reader_message(rd));
-            return -1;
-        }
-        if (got == 0) break;
-        n += (size_t)got;
-    }
-    bvh_reader_free(rd);
-    fclose(f);
+    c->h = mo.skel;
+    size_t nc = (size_t)c->h.nchannels, n = (size_t)mo.frames;
+    double *v = mo.values;
     c->v = v;
     c->n = n;
     c->C = (int)nc;
@@ -242,7 +223,7 @@ static double *model_signals(const clip *c, double factor, size_t *m_out)
 static void build_desc(const clip *c, double e, const unsigned char *resid, clip_desc *d)
 {
     d->lossless = 0;
-    d->crlf = 0;
+    d->eol = 0;
     d->nchannels = c->C;
     d->ch = xcalloc((size_t)c->C, sizeof(clip_channel));
     double ep = (c->skel > 0 ? c->skel : 1.0) * 0.1 * e * (3.14159265358979323846 / 180.0);
@@ -870,7 +851,7 @@ static int parse_list(const char *s, int *out, int max)
 
 int main(int argc, char **argv)
 {
-    const char *corpus = "/tmp/spx/corpus", *set = "cmu", *dictdir = "/tmp/spx/dicts";
+    const char *corpus = "corpus", *set = "cmu", *dictdir = "dicts";
     int modes[3] = {RS_SEG, RS_30, RS_NONE}, nmodes = 3;
     int Ls[4] = {32, 100}, nL = 2, Ks[4] = {1, 4}, nK = 2, iters = 8, skip = -1;
     for (int i = 1; i < argc; i++) {

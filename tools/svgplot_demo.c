@@ -1,10 +1,11 @@
 /*
- * svgplot_demo.c - development tool (not built by make): draws the kinds of plot the
- * inspection and benchmark output will use, with synthetic data, to look at programs/common/svgplot.c.
+ * svgplot_demo.c - development tool (`make experiments` builds it): draws the kinds of plot
+ * the inspection and benchmark output use, with synthetic data, to look at
+ * programs/common/svgplot.c.
  *
- *   cc -std=c11 -O2 -Icli tools/svgplot_demo.c programs/common/svgplot.c -lm -o /tmp/svgplot_demo
- *   /tmp/svgplot_demo [DIR]          (DIR defaults to /tmp/svgdemo, created if missing)
- *   cd /tmp/svgdemo && for f in *.svg; do rsvg-convert "$f" -o "${f%.svg}.png"; done
+ *   make experiments
+ *   build/tools/svgplot_demo [DIR]   (DIR defaults to svgdemo, created if missing)
+ *   cd svgdemo && for f in *.svg; do rsvg-convert "$f" -o "${f%.svg}.png"; done
  *
  * bases.svg        15 basis functions (Gaussian-windowed sinusoids, 100 samples) in a 5x3 grid
  *                  sharing one y range, as the paper's Fig. 5 (a)
@@ -123,7 +124,7 @@ static int edge(const char *dir)
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : "/tmp/svgdemo";
+    const char *dir = argc > 1 ? argv[1] : "svgdemo";
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         perror(dir);
         return 1;

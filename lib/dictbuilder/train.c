@@ -67,37 +67,12 @@ static int groups_add(groups *G, double *s, size_t m, size_t n)
 /* Reads a whole clip: header and n x C values. */
 static int read_clip(const char *path, bvh_header *h, double **v, size_t *n, char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot open", path);
-        return SISR_E_IO;
-    }
-    bvh_reader *rd = bvh_reader_create(f, path);
-    int rc = rd ? bvh_read_header(rd, h) : SISR_E_NOMEM;
-    size_t C = (size_t)(rc == SISR_OK ? h->nchannels : 0), cap = 1024, k = 0;
-    double *x = NULL;
-    if (rc == SISR_OK) {
-        x = malloc(cap * (C ? C : 1) * sizeof *x);
-        if (!x) rc = SISR_E_NOMEM;
-    }
-    while (rc == SISR_OK) {
-        if (k + 256 > cap) {
-            double *nx = realloc(x, 2 * cap * (C ? C : 1) * sizeof *x);
-            if (!nx) { rc = SISR_E_NOMEM; break; }
-            x = nx;
-            cap *= 2;
-        }
-        long got = bvh_read_frames(rd, x + k * C, 256, NULL);
-        if (got < 0) rc = (int)got;
-        if (got <= 0) break;
-        k += (size_t)got;
-    }
-    if (rc && rd) snprintf(err, errlen, "%s", bvh_reader_message(rd));
-    if (rd) bvh_reader_free(rd);
-    fclose(f);
-    if (rc) { free(x); return rc; }
-    *v = x;
-    *n = k;
+    sisr_motion m;
+    int rc = sisr_motion_read_path(path, &m, err, errlen);
+    if (rc) return rc;
+    *h = m.skel;
+    *v = m.values;
+    *n = (size_t)m.frames;
     return SISR_OK;
 }
 

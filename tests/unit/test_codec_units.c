@@ -1049,22 +1049,11 @@ static void parse_bvh(const unsigned char *p, size_t n, parsed *out)
 {
     memset(out, 0, sizeof *out);
     FILE *f = stream_of(p, n);
-    bvh_reader *r = bvh_reader_create(f, "t.bvh");
-    out->rc = bvh_read_header(r, &out->h);
-    if (out->rc == SISR_OK) {
-        size_t C = (size_t)out->h.nchannels, cap = 1024;
-        out->v = xmalloc(cap * C * sizeof(double) + 1);
-        long k;
-        while ((k = bvh_read_frames(r, out->v + (size_t)out->frames * C, cap - (size_t)out->frames, NULL)) > 0) {
-            out->frames += k;
-            if ((size_t)out->frames == cap) {
-                cap *= 2;
-                out->v = realloc(out->v, cap * C * sizeof(double));
-            }
-        }
-        if (k < 0) out->rc = (int)k;
-    }
-    bvh_reader_free(r);
+    sisr_motion m;
+    out->rc = sisr_motion_read(f, "t.bvh", &m, NULL, 0);
+    out->h = m.skel;
+    out->v = m.values;
+    out->frames = (long)m.frames;
     fclose(f);
 }
 

@@ -50,31 +50,16 @@ static int near(double a, double b, double tol)
 /* Reads a BVH text through the project's reader: header and every frame (*v malloc'ed). */
 static int load_bvh(const char *text, bvh_header *h, double **v, size_t *n)
 {
-    memset(h, 0, sizeof *h);
-    *v = NULL;
-    *n = 0;
     FILE *f = fmemopen((void *)text, strlen(text), "r");
     if (!f) return SISR_E_IO;
-    bvh_reader *r = bvh_reader_create(f, "test");
-    int rc = r ? bvh_read_header(r, h) : SISR_E_NOMEM;
-    size_t cap = 0, C = rc == SISR_OK ? (size_t)h->nchannels : 0;
-    while (rc == SISR_OK) {
-        if (*n + 16 > cap) {
-            cap = cap ? 2 * cap : 64;
-            double *nv = realloc(*v, cap * (C ? C : 1) * sizeof **v);
-            if (!nv) { rc = SISR_E_NOMEM; break; }
-            *v = nv;
-        }
-        long got = bvh_read_frames(r, *v + *n * C, 16, NULL);
-        if (got < 0) {
-            fprintf(stderr, "%s\n", bvh_reader_message(r));
-            rc = (int)got;
-        }
-        if (got <= 0) break;
-        *n += (size_t)got;
-    }
-    if (r) bvh_reader_free(r);
+    sisr_motion m;
+    char err[256];
+    int rc = sisr_motion_read(f, "test", &m, err, sizeof err);
     fclose(f);
+    if (rc) fprintf(stderr, "%s\n", err);
+    *h = m.skel;
+    *v = m.values;
+    *n = (size_t)m.frames;
     return rc;
 }
 

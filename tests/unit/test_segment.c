@@ -548,20 +548,14 @@ static void test_corpus(void)
     }
     char path[4096];
     snprintf(path, sizeof path, "%s/cmu_daz/02_01.bvh", dir);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    sisr_motion m;
+    if (sisr_motion_read_path(path, &m, NULL, 0) != SISR_OK) {
         SKIP("segmentation of cmu_daz/02_01", "file not in the corpus");
         return;
     }
-    bvh_reader *rd = bvh_reader_create(f, path);
-    bvh_header h;
-    memset(&h, 0, sizeof h);
-    double *v = NULL;
-    long n = 0;
-    if (rd && bvh_read_header(rd, &h) == SISR_OK) {
-        v = malloc(400 * (size_t)h.nchannels * sizeof *v);
-        if (v) n = bvh_read_frames(rd, v, 400, NULL);
-    }
+    bvh_header h = m.skel;
+    double *v = m.values;
+    long n = m.frames > 400 ? 400 : (long)m.frames;
     seg_result r;
     memset(&r, 0, sizeof r);
     int rc = n > 0 ? seg_analyze_bvh(&h, v, (size_t)n, NULL, &r) : SISR_E_GENERIC;
@@ -570,10 +564,7 @@ static void test_corpus(void)
            "cmu_daz/02_01 (walk, %ld frames): %d cuts, average length %.1f frames (a step)", n,
            r.ncuts, r.avg_len);
     seg_result_free(&r);
-    free(v);
-    bvh_header_free(&h);
-    bvh_reader_free(rd);
-    fclose(f);
+    sisr_motion_free(&m);
 }
 
 int main(void)
