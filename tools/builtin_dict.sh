@@ -21,10 +21,10 @@ n=$(echo "$files" | wc -l)
     echo " * (SPEC.md section 13); its ID is in the image. */"
     echo '#include "dict.h"'
     echo
-    echo "const unsigned char sisr_builtin_sisd[] = {"
+    echo "const unsigned char sisri_builtin_sisd[] = {"
     od -An -v -tu1 "$tmp/builtin.sisd" | sed 's/^ *//; s/  */, /g; s/$/,/; s/^/    /'
     echo "};"
-    echo "const size_t sisr_builtin_sisd_len = sizeof sisr_builtin_sisd;"
+    echo "const size_t sisri_builtin_sisd_len = sizeof sisri_builtin_sisd;"
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 echo "builtin-dict: $out from $n clips ($(wc -c < "$tmp/builtin.sisd") bytes)"

@@ -20,7 +20,7 @@
  *              T-pose reference frame)
  *   --max-frames F  use at most F frames of each TRAINING clip (0 = all; subsampling for time)
  *   -i ITERS   alternations of the learning (default 12, the paper's 10-15)
- *   --seed S   dictionary initialisation seed (default: sparse_learn_defaults's)
+ *   --seed S   dictionary initialisation seed (default: sisri_sparse_learn_defaults's)
  *
  * Pipeline per clip (paper sections 3 to 5):
  *   1. BVH read (lib/bvh/bvh.h); every joint with rotation channels is one group (its 1..3
@@ -30,22 +30,22 @@
  *      an offset is not something the model can represent; the mean is stored per channel
  *      and counted in the sizes).  Position channels are not modelled (the paper models
  *      joint angles) and not counted in the float32 original.
- *   2. Speed normalisation (section 4): seg_analyze_bvh gives the average action-instance
- *      length; factor = L / avg_len, m = resample_len(n, factor), Catmull-Rom resampling
- *      (resample_cubic) of every channel to m samples.
+ *   2. Speed normalisation (section 4): sisri_seg_analyze_bvh gives the average action-instance
+ *      length; factor = L / avg_len, m = sisri_resample_len(n, factor), Catmull-Rom resampling
+ *      (sisri_resample_cubic) of every channel to m samples.
  *   3. Dictionary (sections 3.2-3.3.2, parameters of 5.1): sparse_learn_omp with
- *      sparse_learn_defaults (N 15, L 100, K 4, mu1 = mu2 = 1/2, lambda 1000, 12 alternations,
+ *      sisri_sparse_learn_defaults (N 15, L 100, K 4, mu1 = mu2 = 1/2, lambda 1000, 12 alternations,
  *      fixed seed) on the training clips.  The solver has one activation budget per group,
  *      so every training signal is cut into windows of about W = 4 L model samples (the last
  *      window takes the remainder) and the budget is rho * (mean window length) / L.
  *      Joints whose channels are constant (fingers, eyes: nothing left after the mean) are
  *      left out of the learning (they would only cost time).
- *   4. Activations (Eq. 9): sparse_omp_batch per joint with K = 4, mu1 = 1/2 (as in the
+ *   4. Activations (Eq. 9): sisri_sparse_omp_batch per joint with K = 4, mu1 = 1/2 (as in the
  *      learning), max_atoms = ceil(rho * m / L), target_rms = 0: the budget is the only
  *      stopping rule (besides "no atom helps"), so the error is measured at a fixed sparsity,
  *      the paper's.  Training clips are refitted whole (not in windows).
- *   5. Error: reconstruction at the model rate (sparse_reconstruct) + mean, resampled back to
- *      the clip's n frames (resample_cubic), against the ORIGINAL unwrapped channels: mean
+ *   5. Error: reconstruction at the model rate (sisri_sparse_reconstruct) + mean, resampled back to
+ *      the clip's n frames (sisri_resample_cubic), against the ORIGINAL unwrapped channels: mean
  *      absolute error in degrees per rotation channel per frame.  Two populations: the
  *      "moving joints" (a joint with a channel whose standard deviation exceeds 1 deg: 17 of
  *      the 43 joints of a cgspeed Daz clip; the other 26, fingers, eyes, toes, are constant
@@ -221,24 +221,24 @@ static int load_clip(clip *c, const char *path, int set, size_t skip, size_t max
 
     /* speed normalisation (section 4) */
     seg_params sp;
-    seg_params_default(&sp);
+    sisri_seg_params_default(&sp);
     sp.target_len = L;
     seg_result r;
     memset(&r, 0, sizeof r);
-    int rc = seg_analyze_bvh(&h, v1, n1, &sp, &r);
+    int rc = sisri_seg_analyze_bvh(&h, v1, n1, &sp, &r);
     if (rc != SISR_OK) {
         fprintf(stderr, "%s: segmentation failed (%d)\n", path, rc);
         return -1;
     }
     c->avg_len = r.avg_len;
     c->factor = r.factor;
-    seg_result_free(&r);
-    c->m = resample_len(n1, c->factor);
+    sisri_seg_result_free(&r);
+    c->m = sisri_resample_len(n1, c->factor);
     c->S = xmalloc(ns * c->m * sizeof(double));
     double *x = xmalloc(n1 * sizeof(double));
     for (size_t s = 0; s < ns; s++) {
         for (size_t t = 0; t < n1; t++) x[t] = c->u[s * n1 + t] - c->mean[s];
-        resample_cubic(x, n1, 1, c->S + s * c->m, c->m, 1);
+        sisri_resample_cubic(x, n1, 1, c->S + s * c->m, c->m, 1);
     }
     free(x);
     c->gconst = xcalloc((size_t)c->ng, 1);
@@ -251,7 +251,7 @@ static int load_clip(clip *c, const char *path, int set, size_t skip, size_t max
     }
     free(chan);
     free(v);
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     fprintf(stderr, "loaded %-8s %-13s %5zu frames @ %.0f fps, %d joints, %zu rot channels, "
             "avg instance %.1f frames, factor %.3f, %zu model samples\n", c->name,
             SET_NAME[set], n1, c->fps, c->ng, ns, c->avg_len, c->factor, c->m);
@@ -441,7 +441,7 @@ static double ratio(double orig, double bytes) { return bytes > 0 ? orig / bytes
 static double channel_error(const clip *c, size_t s, const double *rec_m, double *rec,
                             double *jerr, double *sq)
 {
-    resample_cubic(rec_m, c->m, 1, rec, c->n, 1);
+    sisri_resample_cubic(rec_m, c->m, 1, rec, c->n, 1);
     const double *u = c->u + s * c->n;
     double a = 0;
     for (size_t t = 0; t < c->n; t++) {
@@ -473,10 +473,10 @@ static void fit_clip(const clip *c, const sparse_dict *d, double rho, double mu1
         fit_stats gs;
         memset(&gs, 0, sizeof gs);
         double t0 = now();
-        int rc = sparse_omp_batch(d, c->S + s0 * m, gm, m, &op, ap, np, NULL);
+        int rc = sisri_sparse_omp_batch(d, c->S + s0 * m, gm, m, &op, ap, np, NULL);
         gs.secs = now() - t0;
         if (rc != SISR_OK) {
-            fprintf(stderr, "sparse_omp_batch failed: %d\n", rc);
+            fprintf(stderr, "sisri_sparse_omp_batch failed: %d\n", rc);
             exit(3);
         }
         /* joint activations: distinct times over the channels (each list is sorted) */
@@ -514,7 +514,7 @@ static void fit_clip(const clip *c, const sparse_dict *d, double rho, double mu1
             }
             if (var / (double)n > 1.0) moving = 1;
             /* float weights */
-            sparse_reconstruct(d, ap[j], np[j], rec_m, m);
+            sisri_sparse_reconstruct(d, ap[j], np[j], rec_m, m);
             gs.abs_err += channel_error(c, s, rec_m, rec_f, jerr, &gs.sq_err);
             /* resampling round trip of the model-rate signal itself */
             gs.resample_abs_err += channel_error(c, s, c->S + s * m, rec, NULL, NULL);
@@ -540,7 +540,7 @@ static void fit_clip(const clip *c, const sparse_dict *d, double rho, double mu1
                 }
             }
             if (nq) gs.scales_q = 1;
-            sparse_reconstruct(d, qa, nq, rec_m, m);
+            sisri_sparse_reconstruct(d, qa, nq, rec_m, m);
             gs.abs_err_q += channel_error(c, s, rec_m, rec, NULL, NULL);
             for (size_t t = 0; t < n; t++) gs.qdiff += fabs(rec[t] - rec_f[t]);
             gs.vals += n;
@@ -637,7 +637,7 @@ int main(int argc, char **argv)
     if (!count[SET_TRAIN]) usage();
 
     sparse_learn_params lp;
-    sparse_learn_defaults(&lp);
+    sisri_sparse_learn_defaults(&lp);
     if (iters > 0) lp.iterations = iters;
     if (have_seed) lp.seed = seed;
 
@@ -681,8 +681,8 @@ int main(int argc, char **argv)
     /* ---------------------------------------------------------------- report */
     printf("### Settings\n\n");
     printf("Dictionary: N = %d bases of L = %d samples, K = %d, mu1 = %g, mu2 = %g, lambda = %g, "
-           "%d alternations (sparse_learn_defaults), seed 0x%016llx.  Activations: "
-           "sparse_omp_batch per joint (its rotation channels share activation times), K = %d, "
+           "%d alternations (sisri_sparse_learn_defaults), seed 0x%016llx.  Activations: "
+           "sisri_sparse_omp_batch per joint (its rotation channels share activation times), K = %d, "
            "mu1 = %g, max_atoms = ceil(rho * m / L) joint activations (m = model samples of "
            "the clip), target_rms = 0.  Main setting rho = %g; weights quantised to %d bits.  "
            "Frames skipped at the start of every clip: %zu.%s\n\n",

@@ -43,7 +43,7 @@ static int dump(const char *path, const seg_params *p, int quiet, int verbose, s
         double t0 = now();
         if (skip > n) skip = n;
         n -= skip;
-        int rc = seg_analyze_bvh(&h, v + skip * nc, n, p, &r);
+        int rc = sisri_seg_analyze_bvh(&h, v + skip * nc, n, p, &r);
         double dt = now() - t0;
         if (rc == SISR_OK) {
             printf("%s: %zu frames @ %.1f fps, %d series (%d active), %d extrema: %d cuts, "
@@ -67,7 +67,7 @@ static int dump(const char *path, const seg_params *p, int quiet, int verbose, s
         } else {
             fprintf(stderr, "%s: segmentation failed (%d)\n", path, rc);
         }
-        seg_result_free(&r);
+        sisri_seg_result_free(&r);
     }
     sisr_motion_free(&m);
     return ret;
@@ -76,7 +76,7 @@ static int dump(const char *path, const seg_params *p, int quiet, int verbose, s
 int main(int argc, char **argv)
 {
     seg_params p;
-    seg_params_default(&p);
+    sisri_seg_params_default(&p);
     int quiet = 0, verbose = 0, bad = 0, i = 1;
     size_t skip = 0;
     for (; i < argc && argv[i][0] == '-'; i++) {

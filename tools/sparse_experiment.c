@@ -16,18 +16,18 @@
  *   - rotation channels of every joint with three rotation channels (a "group", the joint's
  *     activations share times) are 360-unwrapped and their mean removed; the first frame of
  *     the cgspeed CMU files (a T-pose reference) is not modelled (-k, default 1 for cmu);
- *   - resampled to the model rate: seg = seg_analyze_bvh's factor L / avg instance length,
+ *   - resampled to the model rate: seg = sisri_seg_analyze_bvh's factor L / avg instance length,
  *     30 = fixed 30 fps, none = the clip's own rate;
  *   - dictionary: N = 15 bases of L samples, learned by sparse_learn_omp on the training
  *     clips cut into windows of ~8 L samples (K bases per activation, learning budget 2
  *     activations per L samples per window and group, target 0.5 deg), then quantised to 16 bits (step 2^-14); the decoder uses that;
- *   - test activations by sparse_omp_batch (budget rho activations per L samples per group,
+ *   - test activations by sisri_sparse_omp_batch (budget rho activations per L samples per group,
  *     or a target RMS without a budget), weights quantised uniformly with step
  *     wq * sqrt(L) (a basis has unit L2 norm: wq is about the per-sample amplitude step),
  *     bases whose weight rounds to 0 dropped; reconstruction from the DEQUANTISED weights and
- *     the quantised dictionary, resampled back to the clip's rate (resample_cubic);
+ *     the quantised dictionary, resampled back to the clip's rate (sisri_resample_cubic);
  *   - residual = unwrapped original - reconstruction (the mean stays in the residual: the
- *     predictive coder codes a constant offset for nothing), coded by block_encode with the
+ *     predictive coder codes a constant offset for nothing), coded by sisri_block_encode with the
  *     channels' bound e (role POSITION: no branch tracking for a residual; kind rotation);
  *   - model cost: an adaptive (KT-estimator) code of, per group, the activation count, the
  *     time deltas (bit-length bucket adaptive + raw bits), per channel and activation the
@@ -37,7 +37,7 @@
  *     Plus 4 bytes per clip (the model-rate sample count).  Dictionary: zstd -19 of its
  *     16-bit coefficients (or 2 N L bytes if smaller), amortised over the test clips of the
  *     dictionary (reported separately);
- *   - predictive alone = block_encode of the original channels with the codec's clip
+ *   - predictive alone = sisri_block_encode of the original channels with the codec's clip
  *     description (compress_enc.c build_clip: TRIPLE roles, branch tracking);
  *   - best of both: per group (the three channels of a joint, which share activation
  *     times) the cheaper of original (TRIPLE roles) and residual + its atoms, judged on
@@ -164,9 +164,9 @@ static int load_clip(clip *c, const char *path, const char *name, int skip)
     /* speed normalisation: average instance length (factor = L / avg_len) */
     seg_result r;
     memset(&r, 0, sizeof r);
-    if (seg_analyze_bvh(&c->h, v + (size_t)skip * nc, n - (size_t)skip, NULL, &r) == SISR_OK)
+    if (sisri_seg_analyze_bvh(&c->h, v + (size_t)skip * nc, n - (size_t)skip, NULL, &r) == SISR_OK)
         c->avg_len = r.avg_len;
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     /* skeleton size (compress_enc.c skeleton_size) */
     double *pos = xmalloc(sizeof(double) * 3 * (size_t)c->h.nnodes);
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -201,14 +201,14 @@ static double clip_factor(const clip *c, int mode, int L)
 static double *model_signals(const clip *c, double factor, size_t *m_out)
 {
     size_t n = c->n - (size_t)c->skip;
-    size_t m = resample_len(n, factor);
+    size_t m = sisri_resample_len(n, factor);
     size_t ns = (size_t)c->ng * 3;
     double *x = xmalloc(ns * n * sizeof(double));
     double *S = xmalloc(ns * m * sizeof(double));
     for (size_t s = 0; s < ns; s++) {
         for (size_t t = 0; t < n; t++) x[s * n + t] = c->u[s * c->n + (size_t)c->skip + t] - c->mean[s];
         if (m == n) memcpy(S + s * m, x + s * n, n * sizeof(double));
-        else resample_cubic(x + s * n, n, 1, S + s * m, m, 1);
+        else sisri_resample_cubic(x + s * n, n, 1, S + s * m, m, 1);
     }
     free(x);
     *m_out = m;
@@ -240,7 +240,7 @@ static void build_desc(const clip *c, double e, const unsigned char *resid, clip
                 axes |= 1 << BVH_AXIS(nd->ch[k]);
                 d->ch[ch].role = SISR_ROLE_ANGLE;
             } else d->ch[ch].role = SISR_ROLE_POSITION;
-            clip_channel_set_bound(&d->ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
+            sisri_clip_channel_set_bound(&d->ch[ch], BVH_IS_ROT(nd->ch[k]) ? e : ep);
         }
         if (nrot == 3 && axes == 7)
             for (int k = 0; k < 3; k++) {
@@ -256,21 +256,21 @@ static void build_desc(const clip *c, double e, const unsigned char *resid, clip
             }
 }
 
-/* Payload bytes of one block_encode of n frames x C channels. */
+/* Payload bytes of one sisri_block_encode of n frames x C channels. */
 static size_t encode_bytes(const clip_desc *d, const double *vals, size_t n)
 {
     sisr_buf pl;
     memset(&pl, 0, sizeof pl);
     block_text out;
     memset(&out, 0, sizeof out);
-    int rc = block_encode(d, vals, NULL, n, 0, NULL, &pl, &out);
+    int rc = sisri_block_encode(d, vals, NULL, n, 0, NULL, &pl, &out);
     if (rc) {
-        fprintf(stderr, "block_encode failed: %d\n", rc);
+        fprintf(stderr, "sisri_block_encode failed: %d\n", rc);
         exit(3);
     }
     size_t len = pl.len;
     sisr_buf_free(&pl);
-    block_text_free(&out);
+    sisri_block_text_free(&out);
     return len;
 }
 
@@ -544,7 +544,7 @@ static void learn_dict(clip *train, int ntrain, int mode, int L, int K, int iter
         }
         free(di->d.b);
     }
-    /* sparse_learn has one activation budget for all groups: cut every training signal into
+    /* sisri_sparse_learn has one activation budget for all groups: cut every training signal into
      * windows of about W = 8 L model samples (the last window takes the remainder), so that a
      * budget of 2 activations per L samples means the same for short and long clips. */
     size_t W = (size_t)8 * (size_t)L;
@@ -579,7 +579,7 @@ static void learn_dict(clip *train, int ntrain, int mode, int L, int K, int iter
     for (size_t i = 0; i < ngr; i++) totm += g[i].n;
     int ntrain_w = (int)ngr; /* for the budget below: mean window length */
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = NB;
     p.len = L;
     p.K = K;
@@ -593,7 +593,7 @@ static void learn_dict(clip *train, int ntrain, int mode, int L, int K, int iter
             RS_NAME[mode], L, K, ngr, tot_samples, p.max_atoms);
     int rc = sparse_learn_omp(g, ngr, &p, report_fn, ctx, &di->d, NULL, NULL);
     if (rc) {
-        fprintf(stderr, "sparse_learn failed: %d\n", rc);
+        fprintf(stderr, "sisri_sparse_learn failed: %d\n", rc);
         exit(3);
     }
     di->train_rms = ctx[2];
@@ -651,10 +651,10 @@ static void test_clip(const clip *c, const dict_info *di, int mode, int K, int n
         sparse_omp_params op = {.K = K, .max_atoms = 0, .target_rms = OMPS[oi].target};
         if (OMPS[oi].rho > 0) op.max_atoms = (size_t)ceil(OMPS[oi].rho * (double)m / (double)L);
         for (int g = 0; g < c->ng; g++) {
-            int rc = sparse_omp_batch(&di->d, S + (size_t)g * 3 * m, 3, m, &op,
+            int rc = sisri_sparse_omp_batch(&di->d, S + (size_t)g * 3 * m, 3, m, &op,
                                       atoms + (size_t)g * 3, natoms + (size_t)g * 3, NULL);
             if (rc) {
-                fprintf(stderr, "sparse_omp_batch failed: %d\n", rc);
+                fprintf(stderr, "sisri_sparse_omp_batch failed: %d\n", rc);
                 exit(3);
             }
         }
@@ -682,13 +682,13 @@ static void test_clip(const clip *c, const dict_info *di, int mode, int K, int n
                     size_t s = (size_t)g * 3 + (size_t)k;
                     for (size_t a = 0; a < nq[s]; a++) nbases += qatoms[s][a].nb;
                     (void)w_unq;
-                    sparse_reconstruct(&di->d, qatoms[s], nq[s], rec_m, m);
+                    sisri_sparse_reconstruct(&di->d, qatoms[s], nq[s], rec_m, m);
                     for (size_t t = 0; t < m; t++) {
                         double dd = S[s * m + t] - rec_m[t];
                         se_m += dd * dd;
                     }
                     if (m == n1) memcpy(rec, rec_m, m * sizeof(double));
-                    else resample_cubic(rec_m, m, 1, rec, n1, 1);
+                    else sisri_resample_cubic(rec_m, m, 1, rec, n1, 1);
                     const double *u = c->u + s * n;
                     for (size_t t = 0; t < n; t++) {
                         double r = t < (size_t)c->skip ? u[t] : u[t] - rec[t - (size_t)c->skip];

@@ -22,7 +22,7 @@ typedef struct {
     uint64_t group_len;     /* bytes from CLIP to the end of CLIP_END */
     uint64_t frames, original_size, output_size;
     uint32_t channels;
-    char *name;             /* relative path, NUL-terminated (validated: archive_name_ok) */
+    char *name;             /* relative path, NUL-terminated (validated: sisri_archive_name_ok) */
     char *frame_time_text;
 } archive_entry;
 
@@ -31,30 +31,30 @@ typedef struct {
     size_t n, cap;
 } archive_index;
 
-void archive_index_free(archive_index *ix);
+void sisri_archive_index_free(archive_index *ix);
 /* Appends a copy of *e (its strings duplicated); SISR_OK or SISR_E_NOMEM. */
-int archive_index_add(archive_index *ix, const archive_entry *e);
+int sisri_archive_index_add(archive_index *ix, const archive_entry *e);
 /* Payload of ARCHIVE_INDEX (SPEC.md 5.6). */
-int archive_index_write(const archive_index *ix, sisr_buf *out);
+int sisri_archive_index_write(const archive_index *ix, sisr_buf *out);
 /* Parses and checks an ARCHIVE_INDEX payload found at index_off: groups in file order,
  * not overlapping, each ending before the next starts and the last before the index; names
  * valid and distinct.  SISR_OK, SISR_E_CORRUPT, SISR_E_NOMEM or SISR_E_MEMLIMIT. */
-int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, uint64_t index_off,
+int sisri_archive_index_read(archive_index *ix, const unsigned char *p, size_t len, uint64_t index_off,
                        uint64_t memlimit);
 
 /* Whether NAME may be a clip's path in an archive (SPEC.md 14): non-empty, relative, '/'
  * separated, no empty, "." or ".." component, no backslash, no control character. */
-int archive_name_ok(const char *name, size_t len);
+int sisri_archive_name_ok(const char *name, size_t len);
 
 /* The entry whose name is NAME, or -1. */
-long archive_index_find(const archive_index *ix, const char *name);
+long sisri_archive_index_find(const archive_index *ix, const char *name);
 /* SISR_OK if every name is distinct, SISR_E_CORRUPT if not (SISR_E_NOMEM). */
-int archive_index_names_distinct(const archive_index *ix);
+int sisri_archive_index_names_distinct(const archive_index *ix);
 
 /* For the writer's append (archive_write.c): the index of an open archive and the offset
  * where its last group ends (where new clips go). */
 struct sisr_archive_s;
-const archive_index *archive_reader_index(const struct sisr_archive_s *a);
-uint64_t archive_reader_groups_end(const struct sisr_archive_s *a);
+const archive_index *sisri_archive_reader_index(const struct sisr_archive_s *a);
+uint64_t sisri_archive_reader_groups_end(const struct sisr_archive_s *a);
 
 #endif

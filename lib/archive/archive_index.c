@@ -9,7 +9,7 @@
 #include "container.h"
 #include "sisr.h"
 
-void archive_index_free(archive_index *ix)
+void sisri_archive_index_free(archive_index *ix)
 {
     for (size_t i = 0; i < ix->n; i++) {
         free(ix->e[i].name);
@@ -29,7 +29,7 @@ static char *dup_text(const char *s, size_t n)
     return d;
 }
 
-int archive_index_add(archive_index *ix, const archive_entry *e)
+int sisri_archive_index_add(archive_index *ix, const archive_entry *e)
 {
     if (ix->n == ix->cap) {
         size_t cap = ix->cap ? 2 * ix->cap : 16;
@@ -51,7 +51,7 @@ int archive_index_add(archive_index *ix, const archive_entry *e)
     return SISR_OK;
 }
 
-int archive_index_write(const archive_index *ix, sisr_buf *out)
+int sisri_archive_index_write(const archive_index *ix, sisr_buf *out)
 {
     sisr_buf_varint(out, ix->n);
     for (size_t i = 0; i < ix->n; i++) {
@@ -69,7 +69,7 @@ int archive_index_write(const archive_index *ix, sisr_buf *out)
     return out->oom ? SISR_E_NOMEM : SISR_OK;
 }
 
-int archive_name_ok(const char *name, size_t len)
+int sisri_archive_name_ok(const char *name, size_t len)
 {
     if (len == 0 || len > SISR_LIMIT_NAME || name[0] == '/') return 0;
     size_t start = 0;
@@ -94,7 +94,7 @@ static int cmp_names(const void *a, const void *b)
 }
 
 /* Every name distinct: sort a copy of the pointers, compare neighbours. */
-int archive_index_names_distinct(const archive_index *ix)
+int sisri_archive_index_names_distinct(const archive_index *ix)
 {
     if (ix->n < 2) return SISR_OK;
     char **names = malloc(ix->n * sizeof *names);
@@ -108,7 +108,7 @@ int archive_index_names_distinct(const archive_index *ix)
     return rc;
 }
 
-int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, uint64_t index_off,
+int sisri_archive_index_read(archive_index *ix, const unsigned char *p, size_t len, uint64_t index_off,
                        uint64_t memlimit)
 {
     memset(ix, 0, sizeof *ix);
@@ -139,7 +139,7 @@ int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, ui
         if (e->clip_off < prev_end || to_end < SISR_SECTION_OVERHEAD ||
             end_len < SISR_SECTION_OVERHEAD || e->clip_off > index_off ||
             to_end > index_off - e->clip_off || end_len > index_off - e->clip_off - to_end ||
-            ch == 0 || ch > SISR_LIMIT_CHANNELS || !archive_name_ok((const char *)nm, nl) ||
+            ch == 0 || ch > SISR_LIMIT_CHANNELS || !sisri_archive_name_ok((const char *)nm, nl) ||
             memchr(ft, 0, fl)) {
             rc = SISR_E_CORRUPT;
             break;
@@ -152,15 +152,15 @@ int archive_index_read(archive_index *ix, const unsigned char *p, size_t len, ui
         e->frame_time_text = dup_text((const char *)ft, fl);
         ix->n++;
         if (!e->name || !e->frame_time_text) { rc = SISR_E_NOMEM; break; }
-        if (!clip_frame_time_ok(e->frame_time_text)) { rc = SISR_E_CORRUPT; break; }
+        if (!sisri_clip_frame_time_ok(e->frame_time_text)) { rc = SISR_E_CORRUPT; break; }
     }
     if (rc == SISR_OK && sisr_rd_left(&r) != 0) rc = SISR_E_CORRUPT;
-    if (rc == SISR_OK) rc = archive_index_names_distinct(ix);
-    if (rc) archive_index_free(ix);
+    if (rc == SISR_OK) rc = sisri_archive_index_names_distinct(ix);
+    if (rc) sisri_archive_index_free(ix);
     return rc;
 }
 
-long archive_index_find(const archive_index *ix, const char *name)
+long sisri_archive_index_find(const archive_index *ix, const char *name)
 {
     for (size_t i = 0; i < ix->n; i++)
         if (strcmp(ix->e[i].name, name) == 0) return (long)i;

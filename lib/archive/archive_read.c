@@ -41,13 +41,13 @@ static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *
     memset(&ci, 0, sizeof ci);
     clip_end ce;
     memset(&ce, 0, sizeof ce);
-    int rc = dctx_section_at(d, a->in, ce_off, &s, buf);
+    int rc = sisri_dctx_section_at(d, a->in, ce_off, &s, buf);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP_END) rc = SISR_E_CORRUPT;
     uint64_t ce_len = section_size(buf);
-    if (rc == SISR_OK) rc = clip_end_read(&ce, buf->data, buf->len, d->memlimit);
-    if (rc == SISR_OK) rc = dctx_section_at(d, a->in, at, &s, buf);
+    if (rc == SISR_OK) rc = sisri_clip_end_read(&ce, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_OK) rc = sisri_dctx_section_at(d, a->in, at, &s, buf);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
-    if (rc == SISR_OK) rc = clip_info_read(&ci, buf->data, buf->len, d->memlimit);
+    if (rc == SISR_OK) rc = sisri_clip_info_read(&ci, buf->data, buf->len, d->memlimit);
     if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* a plain file has no other clip */
     if (rc == SISR_OK && (ce_off < at || ce_off + ce_len + SISR_END_SECTION_LEN > a->size))
         rc = SISR_E_CORRUPT;
@@ -56,8 +56,8 @@ static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *
     if (rc == SISR_OK && p + SISR_END_SECTION_LEN < a->size && fseeko(a->in, (off_t)p, SEEK_SET) != 0)
         rc = SISR_E_IO;
     while (rc == SISR_OK && p + SISR_END_SECTION_LEN < a->size) {
-        rc = sisr_read_section(a->in, &s, buf, 0, &p);
-        if (rc == SISR_OK && sisr_section_known(s.type)) rc = SISR_E_CORRUPT;
+        rc = sisri_read_section(a->in, &s, buf, 0, &p);
+        if (rc == SISR_OK && sisri_section_known(s.type)) rc = SISR_E_CORRUPT;
         if (rc == SISR_OK && !(s.flags & SISR_SECTION_F_OPTIONAL)) rc = SISR_E_UNSUPPORTED;
         if (rc == SISR_E_TRUNCATED || rc == SISR_E_MEMLIMIT) rc = SISR_E_CORRUPT;
     }
@@ -65,11 +65,11 @@ static int plain_entry(sisr_archive *a, uint64_t at, uint64_t ce_off, sisr_buf *
     if (rc == SISR_OK) {
         archive_entry e = {at, ce_off, ce_off + ce_len - at, ce.frames, ce.original_size,
                            ce.output_size, (uint32_t)ci.desc.nchannels, ci.name, ci.frame_time_text};
-        rc = archive_index_add(&a->ix, &e);
+        rc = sisri_archive_index_add(&a->ix, &e);
         a->bytes_read += ce_len + section_size(buf);
     }
-    clip_info_free(&ci);
-    clip_end_free(&ce);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&ce);
     return rc;
 }
 
@@ -80,31 +80,31 @@ int sisr_archive_open(sisr_dctx *d, FILE *in, sisr_archive **out)
     const char *where = NULL;
     sisr_buf buf = {0};
     sisr_archive *a = calloc(1, sizeof *a);
-    if (!a) return dctx_fail_code(d, SISR_E_NOMEM, NULL);
+    if (!a) return sisri_dctx_fail_code(d, SISR_E_NOMEM, NULL);
     a->d = d;
     a->in = in;
     a->loaded = -1;
     uint64_t off, nclips;
-    int rc = fseeko(in, 0, SEEK_SET) == 0 ? sisr_read_file_header(in) : SISR_E_PARAM;
+    int rc = fseeko(in, 0, SEEK_SET) == 0 ? sisri_read_file_header(in) : SISR_E_PARAM;
     if (rc == SISR_E_PARAM) {
-        rc = dctx_fail(d, rc, "an archive needs a seekable input (a file, not a pipe)");
+        rc = sisri_dctx_fail(d, rc, "an archive needs a seekable input (a file, not a pipe)");
         goto done;
     }
     if (rc) goto done;
     where = "index";
-    rc = dctx_read_end(d, in, &off, &nclips, &a->size);
+    rc = sisri_dctx_read_end(d, in, &off, &nclips, &a->size);
     if (rc) goto done;
     a->bytes_read = SISR_FILE_HEADER_LEN + SISR_END_SECTION_LEN;
     /* the dictionaries, up to the first CLIP */
     where = "dictionary";
     if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
     a->clips_start = SISR_FILE_HEADER_LEN;
-    rc = dctx_read_file_dicts(d, in, &a->clips_start, &buf);
+    rc = sisri_dctx_read_file_dicts(d, in, &a->clips_start, &buf);
     if (rc) goto done;
     a->bytes_read += a->clips_start - SISR_FILE_HEADER_LEN;
     where = "index";
     sisr_section s;
-    rc = dctx_section_at(d, in, off, &s, &buf);
+    rc = sisri_dctx_section_at(d, in, off, &s, &buf);
     if (rc) goto done;
     if (s.type == SISR_SEC_CLIP_END) {
         rc = nclips == 1 ? plain_entry(a, a->clips_start, off, &buf) : SISR_E_CORRUPT;
@@ -118,7 +118,7 @@ int sisr_archive_open(sisr_dctx *d, FILE *in, sisr_archive **out)
     a->indexed = 1;
     a->index_off = off;
     a->bytes_read += section_size(&buf);
-    rc = archive_index_read(&a->ix, buf.data, buf.len, off, d->memlimit);
+    rc = sisri_archive_index_read(&a->ix, buf.data, buf.len, off, d->memlimit);
     if (rc) goto done;
     /* the groups tile the file from the first CLIP to the index */
     uint64_t expect = a->clips_start;
@@ -130,7 +130,7 @@ int sisr_archive_open(sisr_dctx *d, FILE *in, sisr_archive **out)
 done:
     sisr_buf_free(&buf);
     if (rc) {
-        if (!d->message[0]) dctx_fail_code(d, rc, where);
+        if (!d->message[0]) sisri_dctx_fail_code(d, rc, where);
         sisr_archive_close(a);
         return rc;
     }
@@ -140,8 +140,8 @@ done:
 
 static void unload(sisr_archive *a)
 {
-    clip_info_free(&a->ci);
-    clip_end_free(&a->ce);
+    sisri_clip_info_free(&a->ci);
+    sisri_clip_end_free(&a->ce);
     memset(&a->ci, 0, sizeof a->ci);
     memset(&a->ce, 0, sizeof a->ce);
     a->loaded = -1;
@@ -151,7 +151,7 @@ void sisr_archive_close(sisr_archive *a)
 {
     if (!a) return;
     unload(a);
-    archive_index_free(&a->ix);
+    sisri_archive_index_free(&a->ix);
     free(a);
 }
 
@@ -181,7 +181,7 @@ void sisr_archive_entry(const sisr_archive *a, size_t i, sisr_clip_entry *e)
 
 long sisr_archive_find(const sisr_archive *a, const char *name)
 {
-    return archive_index_find(&a->ix, name);
+    return sisri_archive_index_find(&a->ix, name);
 }
 
 /* The clip must be what its entry says: a plain file's name is free (it came from there). */
@@ -202,18 +202,18 @@ static int load(sisr_archive *a, size_t i, const char **where)
     sisr_buf buf = {0};
     sisr_section s;
     *where = "index";
-    int rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
+    int rc = sisri_dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
     if (rc == SISR_OK && (s.type != SISR_SEC_CLIP_END ||
                           e->clip_end_off + section_size(&buf) != e->clip_off + e->group_len))
         rc = SISR_E_CORRUPT;
     if (rc == SISR_OK) {
         a->bytes_read += section_size(&buf);
-        rc = clip_end_read(&a->ce, buf.data, buf.len, a->d->memlimit);
+        rc = sisri_clip_end_read(&a->ce, buf.data, buf.len, a->d->memlimit);
     }
     *where = "clip header";
     uint64_t pos = e->clip_off;
     if (rc == SISR_OK && fseeko(a->in, (off_t)pos, SEEK_SET) != 0) rc = SISR_E_IO;
-    if (rc == SISR_OK) rc = dctx_read_clip(a->d, a->in, &a->ci, &buf, &pos, &a->mo, 1);
+    if (rc == SISR_OK) rc = sisri_dctx_read_clip(a->d, a->in, &a->ci, &buf, &pos, &a->mo, 1);
     if (rc == SISR_OK) a->bytes_read += pos - e->clip_off;
     if (rc == SISR_OK && !matches_entry(a, e, &a->ci, &a->ce)) rc = SISR_E_CORRUPT;
     /* every block inside the group */
@@ -229,7 +229,7 @@ static int bad_clip(sisr_archive *a, size_t i)
 {
     a->d->message[0] = 0;
     if (i < a->ix.n) return 0;
-    dctx_fail(a->d, SISR_E_PARAM, "no clip %zu: the archive has %zu", i, a->ix.n);
+    sisri_dctx_fail(a->d, SISR_E_PARAM, "no clip %zu: the archive has %zu", i, a->ix.n);
     return 1;
 }
 
@@ -245,7 +245,7 @@ int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
         else if (fgetc(a->in) == SISR_SEC_MODEL_BLOCK) model_blocks++;
     }
     if (rc == SISR_OK) {
-        /* dctx_fill_info takes the strings: give it a copy of the CLIP */
+        /* sisri_dctx_fill_info takes the strings: give it a copy of the CLIP */
         clip_info copy = a->ci;
         copy.name = strdup(a->ci.name);
         copy.frame_time_text = strdup(a->ci.frame_time_text);
@@ -255,12 +255,12 @@ int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
             /* the lossy header needs the prefix: borrow it */
             copy.prefix = a->ci.prefix;
             copy.desc.ch = a->ci.desc.ch;
-            rc = dctx_fill_info(a->d, &copy, &a->ce, model_blocks, a->ix.e[i].group_len, info);
+            rc = sisri_dctx_fill_info(a->d, &copy, &a->ce, model_blocks, a->ix.e[i].group_len, info);
         }
         free(copy.name); /* NULL once moved to the context */
         free(copy.frame_time_text);
     }
-    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
     return rc;
 }
 
@@ -277,13 +277,13 @@ int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
     sisr_buf buf = {0};
     sisr_section s;
     uint64_t ce_pos = 0, pos = e->clip_off;
-    int rc = dctx_check_output(a->d, e->output_size, 0);
+    int rc = sisri_dctx_check_output(a->d, e->output_size, 0);
     if (rc) return rc; /* the message is set */
-    rc = dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
+    rc = sisri_dctx_section_at(a->d, a->in, e->clip_end_off, &s, &buf);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP_END) rc = SISR_E_CORRUPT;
-    if (rc == SISR_OK) rc = clip_end_read(&idx, buf.data, buf.len, a->d->memlimit);
+    if (rc == SISR_OK) rc = sisri_clip_end_read(&idx, buf.data, buf.len, a->d->memlimit);
     if (rc == SISR_OK && fseeko(a->in, (off_t)pos, SEEK_SET) != 0) rc = SISR_E_IO;
-    if (rc == SISR_OK) rc = dctx_decode_group(a->d, a->in, &pos, &idx, out, &ci, &ce, &ce_pos, &where);
+    if (rc == SISR_OK) rc = sisri_dctx_decode_group(a->d, a->in, &pos, &idx, out, &ci, &ce, &ce_pos, &where);
     if (rc == SISR_OK) {
         a->bytes_read += pos - e->clip_off + section_size(&buf);
         where = "index";
@@ -291,11 +291,11 @@ int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
             rc = SISR_E_CORRUPT;
     }
     if (rc == SISR_OK && out && fflush(out) != 0) rc = SISR_E_IO;
-    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
     sisr_buf_free(&buf);
-    clip_info_free(&ci);
-    clip_end_free(&idx);
-    clip_end_free(&ce);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&idx);
+    sisri_clip_end_free(&ce);
     return rc;
 }
 
@@ -312,8 +312,8 @@ int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_
     const char *where = NULL;
     int rc = load(a, i, &where);
     if (rc == SISR_OK)
-        rc = dctx_range_text(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, out, &a->bytes_read, &where);
-    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+        rc = sisri_dctx_range_text(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, out, &a->bytes_read, &where);
+    if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
     return rc;
 }
 
@@ -324,21 +324,21 @@ int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64
     const char *where = NULL;
     int rc = load(a, i, &where);
     if (rc == SISR_OK && (first > a->ce.frames || count > a->ce.frames - first))
-        return dctx_fail(a->d, SISR_E_PARAM, "frames %llu..%llu: the clip has %llu",
+        return sisri_dctx_fail(a->d, SISR_E_PARAM, "frames %llu..%llu: the clip has %llu",
                          (unsigned long long)first, (unsigned long long)(first + count),
                          (unsigned long long)a->ce.frames);
     if (rc == SISR_OK) {
         clamp_range(a->ce.frames, &first, &count);
-        rc = dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, NULL, NULL,
+        rc = sisri_dctx_decode_frames(a->d, a->in, &a->ci, &a->mo, &a->ce, first, count, NULL, NULL,
                                 values, &a->bytes_read, &where);
     }
-    if (rc && !a->d->message[0]) dctx_fail_code(a->d, rc, where);
+    if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
     return rc;
 }
 
-const archive_index *archive_reader_index(const sisr_archive *a) { return &a->ix; }
+const archive_index *sisri_archive_reader_index(const sisr_archive *a) { return &a->ix; }
 
-uint64_t archive_reader_groups_end(const sisr_archive *a)
+uint64_t sisri_archive_reader_groups_end(const sisr_archive *a)
 {
     const archive_entry *last = &a->ix.e[a->ix.n - 1];
     return last->clip_off + last->group_len;

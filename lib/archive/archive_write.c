@@ -64,7 +64,7 @@ sisr_archive_writer *sisr_archive_writer_create(FILE *out)
 void sisr_archive_writer_free(sisr_archive_writer *w)
 {
     if (!w) return;
-    archive_index_free(&w->ix);
+    sisri_archive_index_free(&w->ix);
     free(w->base_prefix);
     free(w);
 }
@@ -75,7 +75,7 @@ static int start(sisr_archive_writer *w)
 {
     if (w->started) return SISR_OK;
     errno = 0;
-    if (sisr_write_file_header(w->out)) return write_failed(w);
+    if (sisri_write_file_header(w->out)) return write_failed(w);
     w->pos = SISR_FILE_HEADER_LEN;
     w->started = 1;
     return SISR_OK;
@@ -84,7 +84,7 @@ static int start(sisr_archive_writer *w)
 static int put_section(sisr_archive_writer *w, unsigned type, const void *p, size_t n)
 {
     errno = 0;
-    return sisr_write_section(w->out, type, 0, p, n, &w->pos) ? write_failed(w)
+    return sisri_write_section(w->out, type, 0, p, n, &w->pos) ? write_failed(w)
                                                                : SISR_OK;
 }
 
@@ -92,9 +92,9 @@ int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image
 {
     if (w->has_clips) return wfail(w, SISR_E_PARAM, "a dictionary must come before the clips");
     sisr_dict d;
-    int rc = sisr_dict_parse(image, len, &d);
-    sisr_dict_free(&d);
-    if (rc) return wfail(w, rc, "%s", sisr_dict_error(rc));
+    int rc = sisri_dict_parse(image, len, &d);
+    sisri_dict_free(&d);
+    if (rc) return wfail(w, rc, "%s", sisri_dict_error(rc));
     rc = start(w);
     return rc ? rc : put_section(w, SISR_SEC_DICTIONARY, image, len);
 }
@@ -115,7 +115,7 @@ static int copy_checked(sisr_archive_writer *w, FILE *f, uint64_t end)
     while (at < end) {
         unsigned char sh[SISR_SECTION_HEADER_LEN];
         if (end - at < SISR_SECTION_OVERHEAD || fread(sh, 1, sizeof sh, f) != sizeof sh ||
-            sisr_le32(sh + 8) != sisr_crc32(0, sh, 8) || sh[1] || sh[2] || sh[3])
+            sisr_le32(sh + 8) != sisri_crc32(0, sh, 8) || sh[1] || sh[2] || sh[3])
             return wfail(w, SISR_E_CORRUPT, "the archive is damaged (section at offset %llu): not "
                          "appended to; sisrz -t tells more", (unsigned long long)at);
         unsigned type = sh[0];
@@ -135,7 +135,7 @@ static int copy_checked(sisr_archive_writer *w, FILE *f, uint64_t end)
         for (uint64_t n = len; n > 0;) {
             size_t k = n < sizeof buf ? (size_t)n : sizeof buf;
             if (fread(buf, 1, k, f) != k) return wfail(w, SISR_E_IO, "read error");
-            crc = sisr_crc32(crc, buf, k);
+            crc = sisri_crc32(crc, buf, k);
             errno = 0;
             if (fwrite(buf, 1, k, w->out) != k) return write_failed(w);
             n -= k;
@@ -163,11 +163,11 @@ int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old)
     int rc = sisr_archive_open(dctx, old, &a);
     if (rc) return wfail(w, rc, "%s", sisr_dctx_message(dctx));
     /* everything up to the end of the last group, byte for byte (its offsets stay true) */
-    uint64_t end = archive_reader_groups_end(a);
+    uint64_t end = sisri_archive_reader_groups_end(a);
     rc = copy_checked(w, old, end);
-    const archive_index *ix = archive_reader_index(a);
+    const archive_index *ix = sisri_archive_reader_index(a);
     for (size_t i = 0; i < ix->n && rc == SISR_OK; i++)
-        if (archive_index_add(&w->ix, &ix->e[i])) rc = wfail(w, SISR_E_NOMEM, "out of memory");
+        if (sisri_archive_index_add(&w->ix, &ix->e[i])) rc = wfail(w, SISR_E_NOMEM, "out of memory");
     sisr_archive_close(a);
     if (rc) return rc;
     w->started = 1;
@@ -183,9 +183,9 @@ static int mem_section(const unsigned char *p, size_t len, size_t *off, unsigned
     if (len - *off < SISR_SECTION_OVERHEAD) return SISR_E_TRUNCATED;
     const unsigned char *h = p + *off;
     uint32_t l = sisr_le32(h + 4);
-    if (sisr_le32(h + 8) != sisr_crc32(0, h, 8) || h[1] || h[2] || h[3]) return SISR_E_CORRUPT;
+    if (sisr_le32(h + 8) != sisri_crc32(0, h, 8) || h[1] || h[2] || h[3]) return SISR_E_CORRUPT;
     if (l > len - *off - SISR_SECTION_OVERHEAD) return SISR_E_TRUNCATED;
-    if (sisr_le32(h + 12 + l) != sisr_crc32(0, h + 12, l)) return SISR_E_CORRUPT;
+    if (sisr_le32(h + 12 + l) != sisri_crc32(0, h + 12, l)) return SISR_E_CORRUPT;
     *type = h[0];
     *payload = h + 12;
     *plen = l;
@@ -239,7 +239,7 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
 {
     const unsigned char *img = data;
     size_t nlen = strlen(name);
-    if (!archive_name_ok(name, nlen))
+    if (!sisri_archive_name_ok(name, nlen))
         return wfail(w, SISR_E_PARAM, "'%s': not a valid clip path (relative, '/' separated, "
                      "no '.' or '..' component)", name);
     if (len < SISR_FILE_HEADER_LEN + 3 * SISR_SECTION_OVERHEAD + SISR_END_PAYLOAD_LEN ||
@@ -274,9 +274,9 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
     memset(&ce, 0, sizeof ce);
     sisr_buf np = {0}, nce = {0};
     size_t name_at, after;
-    rc = clip_info_read(&ci, clip, clip_len, UINT64_MAX);
+    rc = sisri_clip_info_read(&ci, clip, clip_len, UINT64_MAX);
     if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* an archive's clip, not a file's */
-    if (rc == SISR_OK) rc = clip_end_read(&ce, cep, cel, UINT64_MAX);
+    if (rc == SISR_OK) rc = sisri_clip_end_read(&ce, cep, cel, UINT64_MAX);
     if (rc == SISR_OK) rc = clip_name_field(clip, clip_len, &name_at, &after);
     if (rc) {
         rc = wfail(w, SISR_E_PARAM, "not a valid .sisr image (%s)", sisr_error_name(rc));
@@ -312,7 +312,7 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
     /* where the blocks land minus where they were */
     int64_t shift = (int64_t)(clip_off + SISR_SECTION_OVERHEAD + np.len) - (int64_t)blocks_at;
     for (size_t b = 0; b < ce.nblocks; b++) ce.blocks[b].offset = (uint64_t)((int64_t)ce.blocks[b].offset + shift);
-    if (clip_end_write(&ce, &nce)) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
+    if (sisri_clip_end_write(&ce, &nce)) { rc = wfail(w, SISR_E_NOMEM, "out of memory"); goto done; }
     w->has_clips = 1;
     if ((rc = put_section(w, SISR_SEC_CLIP, np.data, np.len))) goto done;
     errno = 0;
@@ -325,10 +325,10 @@ int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len
     if ((rc = put_section(w, SISR_SEC_CLIP_END, nce.data, nce.len))) goto done;
     archive_entry e = {clip_off, clip_end_off, w->pos - clip_off, ce.frames, ce.original_size,
                        ce.output_size, (uint32_t)ci.desc.nchannels, (char *)name, ci.frame_time_text};
-    if (archive_index_add(&w->ix, &e)) rc = wfail(w, SISR_E_NOMEM, "out of memory");
+    if (sisri_archive_index_add(&w->ix, &e)) rc = wfail(w, SISR_E_NOMEM, "out of memory");
 done:
-    clip_info_free(&ci);
-    clip_end_free(&ce);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&ce);
     sisr_buf_free(&np);
     sisr_buf_free(&nce);
     return rc;
@@ -337,11 +337,11 @@ done:
 int sisr_archive_writer_finish(sisr_archive_writer *w)
 {
     if (w->ix.n == 0) return wfail(w, SISR_E_PARAM, "an archive needs at least one clip");
-    int rc = archive_index_names_distinct(&w->ix);
+    int rc = sisri_archive_index_names_distinct(&w->ix);
     if (rc == SISR_E_CORRUPT) return wfail(w, SISR_E_PARAM, "two clips have the same path");
     if (rc) return wfail(w, rc, "out of memory");
     sisr_buf b = {0};
-    if (archive_index_write(&w->ix, &b)) {
+    if (sisri_archive_index_write(&w->ix, &b)) {
         sisr_buf_free(&b);
         return wfail(w, SISR_E_NOMEM, "out of memory");
     }

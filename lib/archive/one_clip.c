@@ -24,13 +24,13 @@ static int read_index(sisr_dctx *d, FILE *in, clip_end *idx, int *archive, uint6
     uint64_t off = 0, nclips;
     sisr_buf buf = {0};
     *archive = 0;
-    int rc = dctx_read_end(d, in, &off, &nclips, size);
+    int rc = sisri_dctx_read_end(d, in, &off, &nclips, size);
     if (rc == SISR_OK) {
         sisr_section s;
-        rc = dctx_section_at(d, in, off, &s, &buf);
+        rc = sisri_dctx_section_at(d, in, off, &s, &buf);
         if (rc == SISR_OK && s.type == SISR_SEC_ARCHIVE_INDEX) *archive = 1;
         else if (rc == SISR_OK && (s.type != SISR_SEC_CLIP_END || nclips != 1)) rc = SISR_E_CORRUPT;
-        else if (rc == SISR_OK) rc = clip_end_read(idx, buf.data, buf.len, d->memlimit);
+        else if (rc == SISR_OK) rc = sisri_clip_end_read(idx, buf.data, buf.len, d->memlimit);
     }
     sisr_buf_free(&buf);
     *idx_off = off;
@@ -43,7 +43,7 @@ static int open_single(sisr_dctx *d, FILE *in, sisr_archive **a)
     int rc = sisr_archive_open(d, in, a);
     if (rc) return rc;
     if (sisr_archive_clips(*a) != 1) {
-        rc = dctx_fail(d, SISR_E_PARAM, "an archive of %zu clips: name one with --clip, or extract "
+        rc = sisri_dctx_fail(d, SISR_E_PARAM, "an archive of %zu clips: name one with --clip, or extract "
                        "them all", sisr_archive_clips(*a));
         sisr_archive_close(*a);
         *a = NULL;
@@ -54,7 +54,7 @@ static int open_single(sisr_dctx *d, FILE *in, sisr_archive **a)
 int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
 {
     d->message[0] = 0;
-    dctx_forget_file_dicts(d);
+    sisri_dctx_forget_file_dicts(d);
     clip_info ci;
     memset(&ci, 0, sizeof ci);
     clip_end idx, ce;
@@ -64,10 +64,10 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
     const char *where = NULL;
     int have_index = 0, archive = 0;
     uint64_t size = 0, ce_pos = 0, idx_off = 0;
-    int rc = sisr_read_file_header(in);
+    int rc = sisri_read_file_header(in);
     if (rc) goto done;
     uint64_t pos = SISR_FILE_HEADER_LEN;
-    if (dctx_seekable(in)) {
+    if (sisri_dctx_seekable(in)) {
         where = "index";
         rc = read_index(d, in, &idx, &archive, &size, &idx_off);
         if (rc) goto done;
@@ -83,38 +83,38 @@ int sisr_decompress_stream(sisr_dctx *d, FILE *in, FILE *out)
         have_index = 1;
         if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
     }
-    rc = dctx_decode_group(d, in, &pos, have_index ? &idx : NULL, out, &ci, &ce, &ce_pos, &where);
+    rc = sisri_dctx_decode_group(d, in, &pos, have_index ? &idx : NULL, out, &ci, &ce, &ce_pos, &where);
     if (rc) goto done;
     where = "index";
     if (have_index && ce_pos != idx_off) { rc = SISR_E_CORRUPT; goto done; } /* END names it */
     where = "end of file";
     sisr_section s;
-    rc = dctx_next_section(d, in, &s, &buf, &pos);
+    rc = sisri_dctx_next_section(d, in, &s, &buf, &pos);
     if (rc) goto done;
     if (s.type == SISR_SEC_CLIP || s.type == SISR_SEC_ARCHIVE_INDEX) {
-        rc = dctx_fail(d, SISR_E_PARAM, "an archive of several clips, read from a pipe: archives "
+        rc = sisri_dctx_fail(d, SISR_E_PARAM, "an archive of several clips, read from a pipe: archives "
                        "need a seekable input (a file)");
         goto done;
     }
     if (s.type != SISR_SEC_END || s.len != SISR_END_PAYLOAD_LEN) { rc = SISR_E_CORRUPT; goto done; }
     if (fgetc(in) != EOF) {
-        rc = dctx_fail(d, SISR_E_CORRUPT, "corrupt data: trailing bytes after the end of the .sisr stream");
+        rc = sisri_dctx_fail(d, SISR_E_CORRUPT, "corrupt data: trailing bytes after the end of the .sisr stream");
         goto done;
     }
     if (out && fflush(out) != 0) rc = SISR_E_IO;
 done:
-    if (rc && !d->message[0]) dctx_fail_code(d, rc, where);
+    if (rc && !d->message[0]) sisri_dctx_fail_code(d, rc, where);
     sisr_buf_free(&buf);
-    clip_info_free(&ci);
-    clip_end_free(&idx);
-    clip_end_free(&ce);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&idx);
+    sisri_clip_end_free(&ce);
     return rc;
 }
 
 int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count, FILE *out)
 {
     d->message[0] = 0;
-    dctx_forget_file_dicts(d);
+    sisri_dctx_forget_file_dicts(d);
     clip_info ci;
     memset(&ci, 0, sizeof ci);
     clip_end idx;
@@ -124,10 +124,10 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     const char *where = NULL;
     uint64_t pos = SISR_FILE_HEADER_LEN, size = 0, idx_off = 0;
     int archive = 0;
-    int rc = sisr_read_file_header(in);
+    int rc = sisri_read_file_header(in);
     if (rc) goto done;
-    if (!dctx_seekable(in)) {
-        rc = dctx_fail(d, SISR_E_PARAM, "a frame range needs a seekable input (a file, not a pipe)");
+    if (!sisri_dctx_seekable(in)) {
+        rc = sisri_dctx_fail(d, SISR_E_PARAM, "a frame range needs a seekable input (a file, not a pipe)");
         goto done;
     }
     where = "index";
@@ -145,16 +145,16 @@ int sisr_decompress_range(sisr_dctx *d, FILE *in, uint64_t first, uint64_t count
     if (fseeko(in, SISR_FILE_HEADER_LEN, SEEK_SET) != 0) { rc = SISR_E_IO; goto done; }
     where = "clip header";
     block_model_opt mo;
-    rc = dctx_read_clip(d, in, &ci, &buf, &pos, &mo, 1);
+    rc = sisri_dctx_read_clip(d, in, &ci, &buf, &pos, &mo, 1);
     if (rc) goto done;
-    rc = dctx_range_text(d, in, &ci, &mo, &idx, first, count, out, NULL, &where);
+    rc = sisri_dctx_range_text(d, in, &ci, &mo, &idx, first, count, out, NULL, &where);
     if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
 done:
-    if (rc && !d->message[0]) dctx_fail_code(d, rc, where);
+    if (rc && !d->message[0]) sisri_dctx_fail_code(d, rc, where);
     sisr_buf_free(&buf);
-    block_text_free(&text);
-    clip_info_free(&ci);
-    clip_end_free(&idx);
+    sisri_block_text_free(&text);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&idx);
     return rc;
 }
 
@@ -184,10 +184,10 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     unsigned model_blocks = 0;
     int archive = 0;
     uint64_t size = 0;
-    dctx_forget_file_dicts(d);
-    int rc = sisr_read_file_header(in);
+    sisri_dctx_forget_file_dicts(d);
+    int rc = sisri_read_file_header(in);
     if (rc) goto done;
-    if (dctx_seekable(in)) {
+    if (sisri_dctx_seekable(in)) {
         where = "index";
         uint64_t ce_off;
         rc = read_index(d, in, &ce, &archive, &size, &ce_off);
@@ -202,7 +202,7 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
         where = "clip header";
         uint64_t p2 = 0;
         block_model_opt mo;
-        rc = dctx_read_clip(d, in, &ci, &buf, &p2, &mo, 0);
+        rc = sisri_dctx_read_clip(d, in, &ci, &buf, &p2, &mo, 0);
         if (rc) goto done;
         /* the type byte of each block section, through the index */
         for (size_t b = 0; b < ce.nblocks; b++) {
@@ -212,23 +212,23 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
     } else {
         where = "clip header";
         block_model_opt mo;
-        rc = dctx_read_clip(d, in, &ci, &buf, &pos, &mo, 0);
+        rc = sisri_dctx_read_clip(d, in, &ci, &buf, &pos, &mo, 0);
         if (rc) goto done;
         for (;;) {
             sisr_section s;
             where = "block";
-            rc = dctx_next_section(d, in, &s, &buf, &pos);
+            rc = sisri_dctx_next_section(d, in, &s, &buf, &pos);
             if (rc) goto done;
             if (s.type == SISR_SEC_BLOCK) continue;
             if (s.type == SISR_SEC_MODEL_BLOCK) { model_blocks++; continue; }
             if (s.type == SISR_SEC_CLIP_END) {
-                rc = clip_end_read(&ce, buf.data, buf.len, d->memlimit);
+                rc = sisri_clip_end_read(&ce, buf.data, buf.len, d->memlimit);
                 if (rc) goto done;
                 continue;
             }
             if (s.type == SISR_SEC_END) break;
             if (s.type == SISR_SEC_CLIP || s.type == SISR_SEC_ARCHIVE_INDEX) {
-                rc = dctx_fail(d, SISR_E_PARAM, "an archive of several clips, read from a pipe: "
+                rc = sisri_dctx_fail(d, SISR_E_PARAM, "an archive of several clips, read from a pipe: "
                                "archives need a seekable input (a file)");
                 goto done;
             }
@@ -236,11 +236,11 @@ int sisr_get_info(sisr_dctx *d, FILE *in, sisr_info *info)
             goto done;
         }
     }
-    rc = dctx_fill_info(d, &ci, &ce, model_blocks, pos, info);
+    rc = sisri_dctx_fill_info(d, &ci, &ce, model_blocks, pos, info);
 done:
-    if (rc && !d->message[0]) dctx_fail_code(d, rc, where);
+    if (rc && !d->message[0]) sisri_dctx_fail_code(d, rc, where);
     sisr_buf_free(&buf);
-    clip_info_free(&ci);
-    clip_end_free(&ce);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&ce);
     return rc;
 }

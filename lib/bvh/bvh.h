@@ -47,7 +47,7 @@ static inline const char *bvh_eol_text(int eol)
     return eol == BVH_EOL_CRLF ? "\r\n" : eol == BVH_EOL_CR ? "\r" : "\n";
 }
 
-void bvh_header_free(bvh_header *h); /* frees the members; accepts a zeroed struct */
+void sisri_bvh_header_free(bvh_header *h); /* frees the members; accepts a zeroed struct */
 
 /* Text of one block of frames, for the lossless coder.  The motion section after the prefix is
  *   sep_0 tok_0 sep_1 tok_1 ... sep_{N-1} tok_{N-1} tail
@@ -63,19 +63,19 @@ typedef struct {
     size_t tok_cap;
 } bvh_block_text;
 
-void bvh_block_text_free(bvh_block_text *t);
+void sisri_bvh_block_text_free(bvh_block_text *t);
 
 typedef struct bvh_reader bvh_reader;
 
 /* `name` is used in messages ("name:line:col: expected ...") and may be "-" or "(stdin)".
  * Returns NULL only when out of memory. */
-bvh_reader *bvh_reader_create(FILE *in, const char *name);
-void bvh_reader_free(bvh_reader *r);
+bvh_reader *sisri_bvh_reader_create(FILE *in, const char *name);
+void sisri_bvh_reader_free(bvh_reader *r);
 
 /* Parse everything up to the first motion value.  Returns SISR_OK or a negative sisr_error
  * (SISR_E_BVH_SYNTAX, SISR_E_LIMIT, SISR_E_IO, SISR_E_NOMEM); the message is then available
- * from bvh_reader_message(); *h is then left zeroed (bvh_header_free on it is harmless). */
-int bvh_read_header(bvh_reader *r, bvh_header *h);
+ * from sisri_bvh_reader_message(); *h is then left zeroed (sisri_bvh_header_free on it is harmless). */
+int sisri_bvh_read_header(bvh_reader *r, bvh_header *h);
 
 /* Read up to max_frames frames into values (row-major, max_frames * nchannels doubles).
  * If text is not NULL, the block's text is stored there too (buffers grown as needed).
@@ -83,34 +83,34 @@ int bvh_read_header(bvh_reader *r, bvh_header *h);
  * SISR_E_BVH_VALUE for NaN/inf or a token that is not a number ("file:line:col: expected a
  * number"), SISR_E_BVH_SYNTAX for an incomplete last frame ("expected N values per frame, the
  * last frame has M"). */
-long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block_text *text);
+long sisri_bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block_text *text);
 
-/* After bvh_read_frames returned 0: the bytes after the last token (the tail), verbatim.
+/* After sisri_bvh_read_frames returned 0: the bytes after the last token (the tail), verbatim.
  * (Without block text the reader keeps at most 64 KiB of trailing whitespace: if the data was
  * read with text == NULL and the tail is longer, this returns NULL with *len = its length.) */
-const char *bvh_reader_tail(const bvh_reader *r, size_t *len);
+const char *sisri_bvh_reader_tail(const bvh_reader *r, size_t *len);
 
 /* Refuse (SISR_E_LIMIT, "name:line:col: ... too large ...") any motion value whose magnitude
  * is not below max_abs[c] for its channel c; bound[c] is named in the message.  Both arrays
  * (nchannels entries, or NULL for none) are the caller's and must outlive the reading. */
-void bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound);
+void sisri_bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound);
 
 /* Bytes consumed so far (for progress). */
-uint64_t bvh_reader_position(const bvh_reader *r);
+uint64_t sisri_bvh_reader_position(const bvh_reader *r);
 
 /* Detail of the last error: "name:line:col: expected ...". */
-const char *bvh_reader_message(const bvh_reader *r);
+const char *sisri_bvh_reader_message(const bvh_reader *r);
 
 /* ------------------------------------------------------------------ writer */
 
 /* Canonical motion line writer.  Values are given as integers m with a per-channel number of
  * decimals d (value = m / 10^d), so no floating-point formatting happens on the hot path:
  * the caller rounds once.  Writes the C values of one frame, separated by one space, ended
- * by the line ending eol (BVH_EOL_*).  dst must have room for bvh_frame_bound(C) bytes.
+ * by the line ending eol (BVH_EOL_*).  dst must have room for sisri_bvh_frame_bound(C) bytes.
  * Returns bytes written. */
-size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
+size_t sisri_bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
                         int eol);
-size_t bvh_frame_bound(int nchannels);
+size_t sisri_bvh_frame_bound(int nchannels);
 
 /* Writes `m / 10^d` in fixed point ("-12.3400", "0.5000", "-0.000" never: a zero is "0.000").
  * Returns bytes written (at most 21).  Any int64 m; d is clamped to 0..BVH_MAX_DECIMALS.
@@ -118,6 +118,6 @@ size_t bvh_frame_bound(int nchannels);
 #define BVH_MAX_DECIMALS 18
 /* Largest |value * 10^d| a caller may round to int64 and write (below 2^63). */
 #define BVH_MAX_FIXED 9.0e18
-size_t bvh_format_fixed(char *dst, int64_t m, int decimals);
+size_t sisri_bvh_format_fixed(char *dst, int64_t m, int decimals);
 
 #endif /* SISR_BVH_H */

@@ -36,7 +36,7 @@
 
 #define RD_BUF (64u << 10)
 /* Without block text, the whitespace after the last token is kept up to this size so that
- * bvh_reader_tail() can still return it; beyond, the tail is reported as unavailable (NULL). */
+ * sisri_bvh_reader_tail() can still return it; beyond, the tail is reported as unavailable (NULL). */
 #define PEND_MAX (64u << 10)
 
 /* Exact fast path needs plain double evaluation (no x87 extended precision). */
@@ -93,7 +93,7 @@ struct bvh_reader {
     char *tail;
     size_t tail_len;
     int tail_lost;
-    const double *max_abs, *bound; /* bvh_reader_set_limits: per channel, or NULL */
+    const double *max_abs, *bound; /* sisri_bvh_reader_set_limits: per channel, or NULL */
 
     char msg[1024];
 };
@@ -574,7 +574,7 @@ static int new_node(bvh_reader *r, int sp, int kind /* 0 root, 1 joint, 2 end si
     nd->depth = sp;
     nd->is_end_site = kind == 2;
     nd->first_channel = h->nchannels;
-    h->nnodes++; /* counted now so that bvh_header_free frees the name on error */
+    h->nnodes++; /* counted now so that sisri_bvh_header_free frees the name on error */
     int brace = 0;
     if (read_name(r, &nd->name, &brace) < 0)
         return r->err;
@@ -832,7 +832,7 @@ static int parse_header(bvh_reader *r)
 
 /* ------------------------------------------------------------------ public */
 
-bvh_reader *bvh_reader_create(FILE *in, const char *name)
+bvh_reader *sisri_bvh_reader_create(FILE *in, const char *name)
 {
     bvh_reader *r = calloc(1, sizeof *r);
     if (!r)
@@ -843,7 +843,7 @@ bvh_reader *bvh_reader_create(FILE *in, const char *name)
     r->name = malloc(n + 1);
     r->buf = malloc(RD_BUF + 1);
     if (!r->name || !r->buf) {
-        bvh_reader_free(r);
+        sisri_bvh_reader_free(r);
         return NULL;
     }
     memcpy(r->name, name, n + 1);
@@ -853,7 +853,7 @@ bvh_reader *bvh_reader_create(FILE *in, const char *name)
     return r;
 }
 
-void bvh_reader_free(bvh_reader *r)
+void sisri_bvh_reader_free(bvh_reader *r)
 {
     if (!r)
         return;
@@ -864,7 +864,7 @@ void bvh_reader_free(bvh_reader *r)
     free(r);
 }
 
-int bvh_read_header(bvh_reader *r, bvh_header *h)
+int sisri_bvh_read_header(bvh_reader *r, bvh_header *h)
 {
     memset(h, 0, sizeof *h);
     h->frames_declared = -1;
@@ -875,8 +875,8 @@ int bvh_read_header(bvh_reader *r, bvh_header *h)
     if (rc == 0 && r->err)
         rc = r->err;
     if (rc < 0) {
-        /* on error the header is released and zeroed (bvh_header_free on it is harmless) */
-        bvh_header_free(h);
+        /* on error the header is released and zeroed (sisri_bvh_header_free on it is harmless) */
+        sisri_bvh_header_free(h);
         h->frames_declared = -1;
         r->h = NULL;
         return rc;
@@ -1032,7 +1032,7 @@ static long padding_to_end(bvh_reader *r, bvh_block_text *t, size_t k, size_t se
     }
 }
 
-long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block_text *t)
+long sisri_bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block_text *t)
 {
     if (r->state == ST_ERROR)
         return r->err;
@@ -1170,7 +1170,7 @@ long bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh_block
     return (long)(k / C);
 }
 
-const char *bvh_reader_tail(const bvh_reader *r, size_t *len)
+const char *sisri_bvh_reader_tail(const bvh_reader *r, size_t *len)
 {
     if (len)
         *len = r->tail_len;
@@ -1179,23 +1179,23 @@ const char *bvh_reader_tail(const bvh_reader *r, size_t *len)
     return r->tail ? r->tail : "";
 }
 
-void bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound)
+void sisri_bvh_reader_set_limits(bvh_reader *r, const double *max_abs, const double *bound)
 {
     r->max_abs = max_abs;
     r->bound = bound;
 }
 
-uint64_t bvh_reader_position(const bvh_reader *r)
+uint64_t sisri_bvh_reader_position(const bvh_reader *r)
 {
     return r->base + r->pos;
 }
 
-const char *bvh_reader_message(const bvh_reader *r)
+const char *sisri_bvh_reader_message(const bvh_reader *r)
 {
     return r->msg;
 }
 
-void bvh_header_free(bvh_header *h)
+void sisri_bvh_header_free(bvh_header *h)
 {
     if (!h)
         return;
@@ -1208,7 +1208,7 @@ void bvh_header_free(bvh_header *h)
     memset(h, 0, sizeof *h);
 }
 
-void bvh_block_text_free(bvh_block_text *t)
+void sisri_bvh_block_text_free(bvh_block_text *t)
 {
     if (!t)
         return;

@@ -48,7 +48,7 @@ static inline char *utoa_rev(char *end, uint64_t u)
     return p;
 }
 
-size_t bvh_format_fixed(char *dst, int64_t m, int decimals)
+size_t sisri_bvh_format_fixed(char *dst, int64_t m, int decimals)
 {
     if (decimals < 0) decimals = 0;
     if (decimals > BVH_MAX_DECIMALS) decimals = BVH_MAX_DECIMALS;
@@ -87,21 +87,21 @@ size_t bvh_format_fixed(char *dst, int64_t m, int decimals)
     return (size_t)(o - dst);
 }
 
-size_t bvh_frame_bound(int nchannels)
+size_t sisri_bvh_frame_bound(int nchannels)
 {
-    /* per value: sign + "0." + 18 decimals = 21 bytes at most (see bvh_format_fixed), plus one
+    /* per value: sign + "0." + 18 decimals = 21 bytes at most (see sisri_bvh_format_fixed), plus one
      * separator; "\r\n" at the end */
     return (size_t)(nchannels > 0 ? nchannels : 0) * 22 + 2;
 }
 
-size_t bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
+size_t sisri_bvh_format_frame(char *dst, const int64_t *m, const unsigned char *decimals, int nchannels,
                         int eol)
 {
     char *o = dst;
     for (int i = 0; i < nchannels; i++) {
         if (i)
             *o++ = ' ';
-        o += bvh_format_fixed(o, m[i], decimals[i]);
+        o += sisri_bvh_format_fixed(o, m[i], decimals[i]);
     }
     if (eol != BVH_EOL_LF)
         *o++ = '\r';

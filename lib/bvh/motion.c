@@ -1,7 +1,7 @@
 /*
  * motion.c - whole clips in memory (sisr_motion, sisr.h): the one place a BVH file is read
  * into numbers and written back.  Programs and tests read clips through it; the encoder
- * itself streams (bvh_read_frames) and never holds a whole clip.
+ * itself streams (sisri_bvh_read_frames) and never holds a whole clip.
  */
 #include <math.h>
 #include <stdio.h>
@@ -14,7 +14,7 @@
 void sisr_motion_free(sisr_motion *m)
 {
     if (!m) return;
-    bvh_header_free(&m->skel);
+    sisri_bvh_header_free(&m->skel);
     free(m->values);
     memset(m, 0, sizeof *m);
 }
@@ -23,12 +23,12 @@ int sisr_motion_read(FILE *in, const char *name, sisr_motion *m, char *err, size
 {
     memset(m, 0, sizeof *m);
     if (err && errlen) err[0] = 0;
-    bvh_reader *r = bvh_reader_create(in, name ? name : "(stdin)");
+    bvh_reader *r = sisri_bvh_reader_create(in, name ? name : "(stdin)");
     if (!r) {
         if (err && errlen) snprintf(err, errlen, "out of memory");
         return SISR_E_NOMEM;
     }
-    int rc = bvh_read_header(r, &m->skel);
+    int rc = sisri_bvh_read_header(r, &m->skel);
     size_t C = rc == SISR_OK ? (size_t)m->skel.nchannels : 0, cap = 0, n = 0;
     while (rc == SISR_OK) {
         if (n + 256 > cap) { /* grow by doubling: the clip length is not known in advance */
@@ -38,15 +38,15 @@ int sisr_motion_read(FILE *in, const char *name, sisr_motion *m, char *err, size
             m->values = nv;
             cap = nc;
         }
-        long got = bvh_read_frames(r, m->values + n * C, 256, NULL);
+        long got = sisri_bvh_read_frames(r, m->values + n * C, 256, NULL);
         if (got < 0) rc = (int)got;
         if (got <= 0) break;
         n += (size_t)got;
     }
     if (rc && err && errlen)
-        snprintf(err, errlen, "%s", rc == SISR_E_NOMEM && !*bvh_reader_message(r) ? "out of memory"
-                                                                               : bvh_reader_message(r));
-    bvh_reader_free(r);
+        snprintf(err, errlen, "%s", rc == SISR_E_NOMEM && !*sisri_bvh_reader_message(r) ? "out of memory"
+                                                                               : sisri_bvh_reader_message(r));
+    sisri_bvh_reader_free(r);
     m->frames = n;
     if (rc) sisr_motion_free(m);
     return rc;
@@ -78,7 +78,7 @@ int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals)
         return SISR_E_IO;
     int64_t *q = malloc((size_t)(C ? C : 1) * sizeof *q);
     unsigned char *dec = malloc((size_t)(C ? C : 1));
-    char *line = malloc(bvh_frame_bound(C));
+    char *line = malloc(sisri_bvh_frame_bound(C));
     int rc = q && dec && line ? SISR_OK : SISR_E_NOMEM;
     double scale = pow(10.0, decimals);
     for (int c = 0; c < C && rc == SISR_OK; c++) dec[c] = (unsigned char)decimals;
@@ -89,7 +89,7 @@ int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals)
             q[c] = (int64_t)llround(v);
         }
         if (rc) break;
-        size_t len = bvh_format_frame(line, q, dec, C, s->eol);
+        size_t len = sisri_bvh_format_frame(line, q, dec, C, s->eol);
         if (fwrite(line, 1, len, out) != len) rc = SISR_E_IO;
     }
     free(q);

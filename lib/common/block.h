@@ -65,7 +65,7 @@ typedef struct {
     rc_prob muse[1], mform[1], mnb[8], mid[64];
 } block_models;
 
-void block_models_init(block_models *m);
+void sisri_block_models_init(block_models *m);
 
 /* Branch state of every channel of every frame: o = sigma * c + 180 * a. */
 typedef struct {
@@ -79,7 +79,7 @@ typedef struct {
     size_t len, cap;
 } block_text;
 
-void block_text_free(block_text *t);
+void sisri_block_text_free(block_text *t);
 
 struct sisr_x_bases;
 struct model_params_s;
@@ -97,14 +97,14 @@ typedef struct {
 } block_model_opt;
 
 /* Shared helpers (block_common.c). */
-int block_text_reserve(block_text *t, size_t extra);
+int sisri_block_text_reserve(block_text *t, size_t extra);
 /* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */
-int block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
+int sisri_block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
                        size_t n, block_text *out);
-int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
+int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
 /* The kind, role and triple of every channel of d (d->ch: h->nchannels entries, zeroed by the
  * caller) from the skeleton: a joint's three rotation channels of distinct axes are a
  * Tait-Bryan triple (roles first, middle, last), any other rotation a lone angle. */
-void clip_desc_roles(clip_desc *d, const sisr_skeleton *h);
+void sisri_clip_desc_roles(clip_desc *d, const sisr_skeleton *h);
 
 #endif

@@ -8,15 +8,15 @@
 #include "container.h"
 #include "sisr.h"
 
-void block_models_init(block_models *m)
+void sisri_block_models_init(block_models *m)
 {
     rc_probs_init(&m->res_zero[0][0][0], CLS_N * PRED_CTX_LEVELS * IC_BUCKETS);
-    ic_model_init(&m->res[0][0], CLS_N * PRED_CTX_LEVELS);
-    ic_model_init(&m->konst, 1);
-    ic_model_init(&m->brk, 1);
-    ic_model_init(&m->xdelta, 1);
-    ic_model_init(&m->vlen, 1);
-    ic_model_init(&m->seplen, 1);
+    sisri_ic_model_init(&m->res[0][0], CLS_N * PRED_CTX_LEVELS);
+    sisri_ic_model_init(&m->konst, 1);
+    sisri_ic_model_init(&m->brk, 1);
+    sisri_ic_model_init(&m->xdelta, 1);
+    sisri_ic_model_init(&m->vlen, 1);
+    sisri_ic_model_init(&m->seplen, 1);
     rc_probs_init(m->mode, 1 << PRED_MODE_BITS);
     rc_probs_init(m->br_changed, 2);
     rc_probs_init(m->br_flip, 2);
@@ -25,25 +25,25 @@ void block_models_init(block_models *m)
     rc_probs_init(m->vbyte, 256);
     rc_probs_init(m->sepbyte, 256);
     rc_probs_init(m->sep_same, 2);
-    ic_model_init(&m->mseg, 1);
-    ic_model_init(&m->mcount, 1);
-    ic_model_init(&m->mtime, 1);
-    ic_model_init(&m->mw, 1);
-    ic_model_init(&m->mstr, 1);
+    sisri_ic_model_init(&m->mseg, 1);
+    sisri_ic_model_init(&m->mcount, 1);
+    sisri_ic_model_init(&m->mtime, 1);
+    sisri_ic_model_init(&m->mw, 1);
+    sisri_ic_model_init(&m->mstr, 1);
     rc_probs_init(m->mform, 1);
     rc_probs_init(m->muse, 1);
     rc_probs_init(m->mnb, 8);
     rc_probs_init(m->mid, 64);
 }
 
-void block_text_free(block_text *t)
+void sisri_block_text_free(block_text *t)
 {
     free(t->text);
     t->text = NULL;
     t->len = t->cap = 0;
 }
 
-int block_text_reserve(block_text *t, size_t extra)
+int sisri_block_text_reserve(block_text *t, size_t extra)
 {
     if (extra <= t->cap - t->len) return 0;
     size_t cap = t->cap ? t->cap : 4096;
@@ -61,7 +61,7 @@ int block_text_reserve(block_text *t, size_t extra)
 /* Units of branch tracking: a triple or a lone rotation channel, in channel order.  Fills
  * unit_ch[3 u + j] with the unit's channels (first, middle, last of a triple) and
  * unit_size[u] with 3 or 1; returns the number of units.  Arrays: 3 C and C entries. */
-int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
+int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
 {
     int n = 0;
     for (int c = 0; c < clip->nchannels; c++) {
@@ -82,13 +82,13 @@ int branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
 
 static const double P10D[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
 
-int block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
+int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
                        size_t n, block_text *out)
 {
     int C = clip->nchannels;
     int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
     unsigned char *dec = malloc((size_t)(C ? C : 1));
-    if (!mm || !dec || block_text_reserve(out, n * bvh_frame_bound(C))) {
+    if (!mm || !dec || sisri_block_text_reserve(out, n * sisri_bvh_frame_bound(C))) {
         free(mm);
         free(dec);
         return SISR_E_NOMEM;
@@ -108,14 +108,14 @@ int block_render_lossy(const clip_desc *clip, const double *vals, const block_br
             }
             mm[c] = (int64_t)llround(s);
         }
-        out->len += bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
+        out->len += sisri_bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
     }
     free(mm);
     free(dec);
     return SISR_OK;
 }
 
-void clip_desc_roles(clip_desc *d, const sisr_skeleton *h)
+void sisri_clip_desc_roles(clip_desc *d, const sisr_skeleton *h)
 {
     for (int j = 0; j < h->nnodes; j++) {
         const sisr_joint *nd = &h->nodes[j];

@@ -5,7 +5,7 @@
 
 #include "container.h"
 
-void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_branch *br,
+void sisri_branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_branch *br,
                    size_t n)
 {
     int C = clip->nchannels;
@@ -15,7 +15,7 @@ void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_bran
     }
     int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
     if (!chs || !us) { d->over = 1; free(chs); free(us); return; }
-    int nu = branch_units(clip, chs, us);
+    int nu = sisri_branch_units(clip, chs, us);
     for (size_t t = 0; t < n && !d->over; t++) {
         for (int u = 0; u < nu; u++) {
             int *ch = chs + 3 * u;

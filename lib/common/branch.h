@@ -13,7 +13,7 @@
 #include "rc.h"
 
 /* Decoder: fills br (all channels; non-rotation channels get sigma 1, a 0). */
-void branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_branch *br,
+void sisri_branch_decode(rc_dec *d, block_models *m, const clip_desc *clip, block_branch *br,
                    size_t n);
 
 #endif

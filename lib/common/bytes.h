@@ -52,8 +52,8 @@ static inline void sisr_put_le64(unsigned char *p, uint64_t v)
 }
 
 /* CRC-32 (ISO-HDLC, as gzip/zlib/PNG): start with crc = 0. */
-uint32_t sisr_crc32(uint32_t crc, const void *data, size_t n);
+uint32_t sisri_crc32(uint32_t crc, const void *data, size_t n);
 /* CRC-32 of A followed by B, from crc(A), crc(B) and the length of B. */
-uint32_t sisr_crc32_combine(uint32_t crc_a, uint32_t crc_b, uint64_t len_b);
+uint32_t sisri_crc32_combine(uint32_t crc_a, uint32_t crc_b, uint64_t len_b);
 
 #endif

@@ -11,7 +11,7 @@
 #include "container.h"
 #include "sisr.h"
 
-void clip_info_free(clip_info *ci)
+void sisri_clip_info_free(clip_info *ci)
 {
     free(ci->name);
     free(ci->frame_time_text);
@@ -55,7 +55,7 @@ static int derive_triples(clip_desc *d)
 /* The frame-time text goes verbatim into the header a decoder writes: it must be what an
  * encoder can have stored, one decimal number token (SPEC.md 5.1), never text that would
  * forge lines ("0.03\nHIERARCHY"). */
-int clip_frame_time_ok(const char *s)
+int sisri_clip_frame_time_ok(const char *s)
 {
     if (!*s) return 0;
     for (const char *p = s; *p; p++)
@@ -65,12 +65,12 @@ int clip_frame_time_ok(const char *s)
     return *end == 0 && isfinite(v);
 }
 
-int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
+int sisri_clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
 {
-    return clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
+    return sisri_clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
 }
 
-int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
+int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
                        const char *ref_prefix, size_t ref_len)
 {
     memset(ci, 0, sizeof *ci);
@@ -93,7 +93,7 @@ int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64
     unsigned ncls = sisr_rd_u8(&r);
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
-    if (!clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
+    if (!sisri_clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
     if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
     if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
@@ -168,14 +168,14 @@ int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64
     return SISR_OK;
 }
 
-void clip_end_free(clip_end *ce)
+void sisri_clip_end_free(clip_end *ce)
 {
     free(ce->blocks);
     free(ce->tail);
     memset(ce, 0, sizeof *ce);
 }
 
-int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc)
+int sisri_clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc)
 {
     if (ce->nblocks == ce->cap) {
         size_t cap = ce->cap ? ce->cap * 2 : 64;
@@ -189,7 +189,7 @@ int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint
 }
 
 
-int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit)
+int sisri_clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit)
 {
     memset(ce, 0, sizeof *ce);
     sisr_rd r;
@@ -203,7 +203,7 @@ int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t mem
         uint32_t crc = sisr_rd_le32(&r);
         if (r.err || n == 0 || n > SISR_LIMIT_BLOCK_FRAMES || d == 0 || off + d < off) return SISR_E_CORRUPT;
         off += d;
-        int rc = clip_end_add(ce, first, n, off, crc);
+        int rc = sisri_clip_end_add(ce, first, n, off, crc);
         if (rc) return rc;
         first += n;
     }
@@ -221,7 +221,7 @@ int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t mem
     return SISR_OK;
 }
 
-int clip_end_same(const clip_end *a, const clip_end *b)
+int sisri_clip_end_same(const clip_end *a, const clip_end *b)
 {
     if (a->nblocks != b->nblocks || a->frames != b->frames || a->original_size != b->original_size ||
         a->output_size != b->output_size || a->header_crc != b->header_crc ||
@@ -236,11 +236,11 @@ int clip_end_same(const clip_end *a, const clip_end *b)
     return 1;
 }
 
-int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
+int sisri_clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out)
 {
     const char *eol = bvh_eol_text(ci->desc.eol);
     size_t need = ci->skeleton_len + strlen(ci->frame_time_text) + 80;
-    if (block_text_reserve(out, need)) return SISR_E_NOMEM;
+    if (sisri_block_text_reserve(out, need)) return SISR_E_NOMEM;
     memcpy(out->text + out->len, ci->prefix + ci->skeleton_off, ci->skeleton_len);
     out->len += ci->skeleton_len;
     int k = snprintf(out->text + out->len, out->cap - out->len, "MOTION%sFrames: %llu%sFrame Time: %s%s",

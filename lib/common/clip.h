@@ -31,12 +31,12 @@ typedef struct {
     size_t prefix_field;   /* where the prefix fields end in the payload (the writer splices) */
 } clip_info;
 
-void clip_info_free(clip_info *ci);
-int clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit);
+void sisri_clip_info_free(clip_info *ci);
+int sisri_clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit);
 /* The same for a CLIP whose prefix names another clip's (flag PREFIX_REF): without
  * ref_prefix it returns SISR_E_DICTIONARY with ci->prefix_ref set (everything else read), and
  * the caller calls again with that clip's decoded prefix. */
-int clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
+int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit,
                        const char *ref_prefix, size_t ref_len);
 
 typedef struct {
@@ -53,16 +53,16 @@ typedef struct {
     size_t tail_len;
 } clip_end;
 
-void clip_end_free(clip_end *ce);
-int clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc);
-int clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit);
+void sisri_clip_end_free(clip_end *ce);
+int sisri_clip_end_add(clip_end *ce, uint64_t first, uint64_t n, uint64_t offset, uint32_t crc);
+int sisri_clip_end_read(clip_end *ce, const unsigned char *p, size_t len, uint64_t memlimit);
 /* Whether two CLIP_ENDs say the same (the index read through END and the one met after the
  * blocks). */
-int clip_end_same(const clip_end *a, const clip_end *b);
+int sisri_clip_end_same(const clip_end *a, const clip_end *b);
 /* Whether a stored Frame Time: text is one decimal number (as any encoder stores it). */
-int clip_frame_time_ok(const char *s);
+int sisri_clip_frame_time_ok(const char *s);
 
 /* The lossy header text: skeleton, MOTION, Frames: N, Frame Time: as the input spelt it. */
-int clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out);
+int sisri_clip_lossy_header(const clip_info *ci, uint64_t frames, block_text *out);
 
 #endif

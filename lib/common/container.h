@@ -68,13 +68,13 @@ enum {
 #define SISR_DEFAULT_MEMLIMIT ((uint64_t)512 << 20)
 #define SISR_BYTES_PER_VALUE 96
 
-int sisr_write_file_header(FILE *out);
+int sisri_write_file_header(FILE *out);
 /* SISR_OK, SISR_E_FORMAT (not .sisr), SISR_E_TRUNCATED, SISR_E_CORRUPT (header CRC),
  * SISR_E_UNSUPPORTED (version or reserved bits). */
-int sisr_read_file_header(FILE *in);
+int sisri_read_file_header(FILE *in);
 
 /* Writes one section; adds the bytes written to *pos. */
-int sisr_write_section(FILE *out, unsigned type, unsigned flags, const void *payload, size_t len,
+int sisri_write_section(FILE *out, unsigned type, unsigned flags, const void *payload, size_t len,
                        uint64_t *pos);
 
 typedef struct {
@@ -89,10 +89,10 @@ typedef struct {
  * know that has the optional flag is read through without being kept (its CRC checked, so
  * its size is not bounded by max_len: SPEC.md 4 says such a section is skipped): *s tells
  * its type and payload->len is 0. */
-int sisr_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max_len,
+int sisri_read_section(FILE *in, sisr_section *s, sisr_buf *payload, uint64_t max_len,
                       uint64_t *pos);
 
 /* Whether this version of the format knows the section type. */
-int sisr_section_known(unsigned type);
+int sisri_section_known(unsigned type);
 
 #endif

@@ -8,7 +8,7 @@
 
 #include "sisr.h"
 
-void sisr_dict_free(sisr_dict *d)
+void sisri_dict_free(sisr_dict *d)
 {
     free(d->d.b);
     free(d->about);
@@ -17,7 +17,7 @@ void sisr_dict_free(sisr_dict *d)
 
 
 /* ID = CRC-32 of: varint n, varint len, the n * len binary32 values (LE); 0 becomes 1. */
-uint32_t sisr_dict_content_id(int n, int len, const float *b)
+uint32_t sisri_dict_content_id(int n, int len, const float *b)
 {
     unsigned char hdr[20], v[4];
     sisr_buf h = {0};
@@ -26,16 +26,16 @@ uint32_t sisr_dict_content_id(int n, int len, const float *b)
     size_t hl = h.len < sizeof hdr ? h.len : sizeof hdr;
     memcpy(hdr, h.data, hl);
     sisr_buf_free(&h);
-    uint32_t crc = sisr_crc32(0, hdr, hl);
+    uint32_t crc = sisri_crc32(0, hdr, hl);
     for (size_t i = 0; i < (size_t)n * (size_t)len; i++) {
         sisr_put_f32le(v, b[i]);
-        crc = sisr_crc32(crc, v, 4);
+        crc = sisri_crc32(crc, v, 4);
     }
     return crc ? crc : 1;
 }
 
 
-int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
+int sisri_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
 {
     memset(out, 0, sizeof *out);
     if (len < SISD_MAGIC_LEN || memcmp(p, SISD_MAGIC, SISD_MAGIC_LEN) != 0)
@@ -45,7 +45,7 @@ int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
     /* The whole image is covered by the trailing CRC: check it before trusting any field,
      * except the version, so that a newer dictionary reads "unsupported", not "corrupt". */
     uint32_t crc = sisr_le32(p + len - 4);
-    int crc_ok = sisr_crc32(0, p, len - 4) == crc;
+    int crc_ok = sisri_crc32(0, p, len - 4) == crc;
     sisr_rd r;
     sisr_rd_init(&r, p + SISD_MAGIC_LEN, len - SISD_MAGIC_LEN - 4);
     unsigned ver = sisr_rd_u8(&r);
@@ -66,7 +66,7 @@ int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out)
         out->d.b[i] = (double)f[i];
     }
     r.p += nv * 4;
-    uint32_t cid = sisr_dict_content_id((int)n, (int)L, f);
+    uint32_t cid = sisri_dict_content_id((int)n, (int)L, f);
     free(f);
     size_t al;
     const unsigned char *a = sisr_rd_bytes(&r, &al, 1 << 16);
@@ -91,17 +91,17 @@ static pthread_once_t builtin_once = PTHREAD_ONCE_INIT;
 
 static void parse_builtin(void)
 {
-    builtin_ok = sisr_dict_parse(sisr_builtin_sisd, sisr_builtin_sisd_len, &builtin) == SISR_OK;
+    builtin_ok = sisri_dict_parse(sisri_builtin_sisd, sisri_builtin_sisd_len, &builtin) == SISR_OK;
 }
 
 /* Parsed once, by whichever thread asks first (contexts of several threads share it). */
-const sisr_dict *sisr_dict_builtin(void)
+const sisr_dict *sisri_dict_builtin(void)
 {
     pthread_once(&builtin_once, parse_builtin);
     return builtin_ok ? &builtin : NULL;
 }
 
-const char *sisr_dict_error(int rc)
+const char *sisri_dict_error(int rc)
 {
     switch (rc) {
     case SISR_E_FORMAT: return "not a .sisd dictionary (wrong magic)";

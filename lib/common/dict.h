@@ -6,7 +6,7 @@
  * other dictionary ("dictionary mismatch").
  *
  * The serialised form (a .sisd file, and the built-in dictionary compiled into the library)
- * is parsed by sisr_dict_parse; sisr_dict_serialise writes it (the trainer uses it).
+ * is parsed by sisri_dict_parse; sisri_dict_serialise writes it (the trainer uses it).
  */
 #ifndef SISR_DICT_H
 #define SISR_DICT_H
@@ -29,25 +29,25 @@ typedef sisr_x_dict sisr_dict;
 
 /* Parses a .sisd image; SISR_OK, SISR_E_FORMAT (not a dictionary), SISR_E_UNSUPPORTED
  * (another version), SISR_E_CORRUPT, SISR_E_TRUNCATED or SISR_E_NOMEM.  *out is
- * overwritten; free with sisr_dict_free (also after an error). */
-int sisr_dict_parse(const unsigned char *p, size_t len, sisr_dict *out);
+ * overwritten; free with sisri_dict_free (also after an error). */
+int sisri_dict_parse(const unsigned char *p, size_t len, sisr_dict *out);
 
-/* What a sisr_dict_parse error means for a .sisd image, in words ("not a .sisd dictionary",
+/* What a sisri_dict_parse error means for a .sisd image, in words ("not a .sisd dictionary",
  * "damaged .sisd dictionary (checksum mismatch)", ...): the .sisr wording of
  * sisr_error_name would name the wrong format. */
-const char *sisr_dict_error(int rc);
+const char *sisri_dict_error(int rc);
 
 /* The content ID of n bases of len samples given as binary32 values (SPEC.md 13). */
-uint32_t sisr_dict_content_id(int n, int len, const float *b);
+uint32_t sisri_dict_content_id(int n, int len, const float *b);
 
-void sisr_dict_free(sisr_dict *d);
+void sisri_dict_free(sisr_dict *d);
 
 /* The dictionary compiled into the library (dict_builtin.c), parsed once; NULL if it
  * could not be (out of memory). */
-const sisr_dict *sisr_dict_builtin(void);
+const sisr_dict *sisri_dict_builtin(void);
 
 /* The built-in image itself (generated source: see `make builtin-dict`). */
-extern const unsigned char sisr_builtin_sisd[];
-extern const size_t sisr_builtin_sisd_len;
+extern const unsigned char sisri_builtin_sisd[];
+extern const size_t sisri_builtin_sisd_len;
 
 #endif

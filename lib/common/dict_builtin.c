@@ -6,7 +6,7 @@
  * (SPEC.md section 13); its ID is in the image. */
 #include "dict.h"
 
-const unsigned char sisr_builtin_sisd[] = {
+const unsigned char sisri_builtin_sisd[] = {
     137, 83, 73, 83, 68, 13, 10, 26, 1, 0, 0, 0, 86, 123, 82, 106,
     15, 32, 79, 82, 143, 61, 63, 169, 82, 62, 138, 103, 129, 62, 129, 183,
     155, 62, 198, 110, 169, 62, 247, 147, 174, 62, 117, 137, 180, 62, 31, 244,
@@ -134,4 +134,4 @@ const unsigned char sisr_builtin_sisd[] = {
     75, 32, 49, 44, 32, 49, 50, 32, 105, 116, 101, 114, 97, 116, 105, 111,
     110, 115, 44, 32, 115, 101, 101, 100, 32, 49, 41, 241, 226, 154, 158,
 };
-const size_t sisr_builtin_sisd_len = sizeof sisr_builtin_sisd;
+const size_t sisri_builtin_sisd_len = sizeof sisri_builtin_sisd;

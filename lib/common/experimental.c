@@ -12,29 +12,29 @@
 #include "resample.h"
 #include "sparse.h"
 
-const sisr_x_dict *sisr_x_dict_builtin(void) { return sisr_dict_builtin(); }
+const sisr_x_dict *sisr_x_dict_builtin(void) { return sisri_dict_builtin(); }
 int sisr_x_dict_load(const void *image, size_t len, sisr_x_dict *out)
 {
-    return sisr_dict_parse(image, len, out);
+    return sisri_dict_parse(image, len, out);
 }
-void sisr_x_dict_free(sisr_x_dict *d) { sisr_dict_free(d); }
-const char *sisr_x_dict_error(int rc) { return sisr_dict_error(rc); }
+void sisr_x_dict_free(sisr_x_dict *d) { sisri_dict_free(d); }
+const char *sisr_x_dict_error(int rc) { return sisri_dict_error(rc); }
 
 void sisr_x_reconstruct(const sisr_x_bases *d, const sisr_x_atom *atoms, size_t natoms,
                         double *out, size_t n)
 {
-    sparse_reconstruct(d, atoms, natoms, out, n);
+    sisri_sparse_reconstruct(d, atoms, natoms, out, n);
 }
 
 int sisr_x_resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                           size_t out_stride)
 {
-    return resample_cubic(in, n, in_stride, out, m, out_stride);
+    return sisri_resample_cubic(in, n, in_stride, out, m, out_stride);
 }
-size_t sisr_x_resample_len(size_t n, double factor) { return resample_len(n, factor); }
+size_t sisr_x_resample_len(size_t n, double factor) { return sisri_resample_len(n, factor); }
 
 void sisr_x_probs_init(sisr_x_prob *p, size_t n) { rc_probs_init(p, n); }
-void sisr_x_intmodels_init(sisr_x_intmodel *m, int n) { ic_model_init(m, n); }
+void sisr_x_intmodels_init(sisr_x_intmodel *m, int n) { sisri_ic_model_init(m, n); }
 int sisr_x_bucket(int64_t v) { return ic_bucket(v); }
 int sisr_x_bitlen(uint64_t v) { return ic_bitlen(v); }
 

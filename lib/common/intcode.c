@@ -1,7 +1,7 @@
 /* intcode.c - model initialisation shared by encoder and decoder. */
 #include "intcode.h"
 
-void ic_model_init(ic_model *m, int n)
+void sisri_ic_model_init(ic_model *m, int n)
 {
     for (int i = 0; i < n; i++) {
         rc_probs_init(&m[i].zero, 1);

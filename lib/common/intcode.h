@@ -16,7 +16,7 @@
 
 typedef sisr_x_intmodel ic_model; /* zero, sign, tree[1 << IC_TREE_BITS], second[64] */
 
-void ic_model_init(ic_model *m, int n);
+void sisri_ic_model_init(ic_model *m, int n);
 
 static inline int ic_bitlen(uint64_t v)
 {

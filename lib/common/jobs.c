@@ -18,7 +18,7 @@ static void *run_one(void *p)
     return NULL;
 }
 
-void jobs_run(int n, job_fn fn, void *arg)
+void sisri_jobs_run(int n, job_fn fn, void *arg)
 {
     if (n <= 0) return;
     if (n > JOBS_MAX) n = JOBS_MAX;

@@ -11,6 +11,6 @@
 typedef void (*job_fn)(void *arg, int j);
 
 /* n <= 0: nothing runs. */
-void jobs_run(int n, job_fn fn, void *arg);
+void sisri_jobs_run(int n, job_fn fn, void *arg);
 
 #endif

@@ -7,7 +7,7 @@
 #include "resample.h"
 #include "sisr.h"
 
-void block_model_free(block_model *m)
+void sisri_block_model_free(block_model *m)
 {
     if (m->atoms)
         for (int c = 0; c < m->nchannels; c++) free(m->atoms[c]);
@@ -26,7 +26,7 @@ void block_model_free(block_model *m)
     memset(m, 0, sizeof *m);
 }
 
-int block_model_alloc(block_model *m, int nchannels, int nseg)
+int sisri_block_model_alloc(block_model *m, int nchannels, int nseg)
 {
     memset(m, 0, sizeof *m);
     m->nchannels = nchannels;
@@ -42,19 +42,19 @@ int block_model_alloc(block_model *m, int nchannels, int nseg)
     m->tpl_c = calloc(nc, sizeof *m->tpl_c);
     if (!m->atoms || !m->natoms || !m->seg_frames || !m->seg_samples || !m->form || !m->tpl_nb ||
         !m->tpl_id || !m->tpl_c) {
-        block_model_free(m);
+        sisri_block_model_free(m);
         return SISR_E_NOMEM;
     }
     return SISR_OK;
 }
 
-int model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const sparse_dict *dict,
+int sisri_model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const sparse_dict *dict,
                  size_t n, block_model *m)
 {
     int C = clip->nchannels, L = dict->len;
     int64_t nseg = ic_decode(d, &md->mseg) + 1;
     if (d->over || nseg < 1 || nseg > MODEL_MAX_SEGS || (uint64_t)nseg > n) return SISR_E_CORRUPT;
-    if (block_model_alloc(m, C, (int)nseg)) return SISR_E_NOMEM;
+    if (sisri_block_model_alloc(m, C, (int)nseg)) return SISR_E_NOMEM;
     uint64_t used = 0;
     for (int k = 0; k < nseg - 1; k++) {
         int64_t nk = ic_decode(d, &md->mseg) + 1;
@@ -83,7 +83,7 @@ int model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const spars
     int32_t *times = NULL;
     int rc = SISR_E_NOMEM;
     if (!unit_ch || !unit_size) goto done;
-    int nu = branch_units(clip, unit_ch, unit_size);
+    int nu = sisri_branch_units(clip, unit_ch, unit_size);
     size_t tmax = m->M + (size_t)L - 1; /* distinct times in [-(L-1), M-1] */
     times = malloc(tmax * sizeof *times);
     if (!times) goto done;
@@ -163,12 +163,12 @@ done:
     return rc;
 }
 
-size_t model_work_size(const block_model *m, size_t n)
+size_t sisri_model_work_size(const block_model *m, size_t n)
 {
     return m->M + n + 1;
 }
 
-void model_reconstruct(const block_model *m, const sparse_dict *dict, int c, size_t n,
+void sisri_model_reconstruct(const block_model *m, const sparse_dict *dict, int c, size_t n,
                        double *y, double *work)
 {
     if (m->natoms[c] == 0) {
@@ -176,10 +176,10 @@ void model_reconstruct(const block_model *m, const sparse_dict *dict, int c, siz
         return;
     }
     double *line = work, *y0 = work + m->M;
-    sparse_reconstruct(dict, m->atoms[c], m->natoms[c], line, m->M);
+    sisri_sparse_reconstruct(dict, m->atoms[c], m->natoms[c], line, m->M);
     size_t off = 0, foff = 0;
     for (int k = 0; k < m->nseg; k++) {
-        resample_bspline(line + off, m->seg_samples[k], 1, y + foff, m->seg_frames[k], 1);
+        sisri_resample_bspline(line + off, m->seg_samples[k], 1, y + foff, m->seg_frames[k], 1);
         off += m->seg_samples[k];
         foff += m->seg_frames[k];
     }

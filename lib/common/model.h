@@ -10,9 +10,9 @@
  * its channels (the batch/coherent activations of the paper), and each channel at each time
  * up to MODEL_MAX_NB bases with non-negative quantised weights q * 2^-wexp.
  *
- * Reconstruction of a channel (model_reconstruct): the sparse convolution on the normalised
- * line (sparse_reconstruct), each segment resampled back to its n_k frames by the C2 cubic
- * B-spline (resample_bspline: the Catmull-Rom curve has jumps of curvature at every sample,
+ * Reconstruction of a channel (sisri_model_reconstruct): the sparse convolution on the normalised
+ * line (sisri_sparse_reconstruct), each segment resampled back to its n_k frames by the C2 cubic
+ * B-spline (sisri_resample_bspline: the Catmull-Rom curve has jumps of curvature at every sample,
  * which the residual coder pays for; measured 8 % smaller files), then
  * a centred moving average of 2h + 1 frames over the h frames on each side of every cut
  * between segments ("an averaging filter is used to handle the possible discontinuities
@@ -55,26 +55,26 @@ typedef struct block_model_s {
     uint8_t *tpl_nb;
     uint8_t (*tpl_id)[MODEL_MAX_NB];
     uint32_t (*tpl_c)[MODEL_MAX_NB];
-    /* encoder only: the Eq. 1 alternative of each channel (model_fit), NULL when none */
+    /* encoder only: the Eq. 1 alternative of each channel (sisri_model_fit), NULL when none */
     sparse_atom **alt_atoms;
     size_t *alt_natoms;
 } block_model;
 
-void block_model_free(block_model *m);
+void sisri_block_model_free(block_model *m);
 /* Allocates the per-channel arrays and the segment arrays; SISR_OK or SISR_E_NOMEM. */
-int block_model_alloc(block_model *m, int nchannels, int nseg);
+int sisri_block_model_alloc(block_model *m, int nchannels, int nseg);
 
 /* Decodes the model part of a MODEL_BLOCK (after the branch state).  dict gives N and L; n
  * the frames of the block.  SISR_OK, SISR_E_CORRUPT or SISR_E_NOMEM. */
-int model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const sparse_dict *dict,
+int sisri_model_decode(rc_dec *d, block_models *md, const clip_desc *clip, const sparse_dict *dict,
                  size_t n, block_model *m);
 
 
 /* The model's value of channel c at every frame into y[0..n) (zero if the channel does not
- * use it).  work: at least model_work_size(m, n, dict) doubles.  Deterministic: the encoder
+ * use it).  work: at least sisri_model_work_size(m, n, dict) doubles.  Deterministic: the encoder
  * computes its residual with this very function. */
-size_t model_work_size(const block_model *m, size_t n);
-void model_reconstruct(const block_model *m, const sparse_dict *dict, int c, size_t n,
+size_t sisri_model_work_size(const block_model *m, size_t n);
+void sisri_model_reconstruct(const block_model *m, const sparse_dict *dict, int c, size_t n,
                        double *y, double *work);
 
 #endif

@@ -4,7 +4,7 @@
 
 #include <math.h>
 
-void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
+void sisri_pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
 {
     size_t k = 0;
     if (mode < PRED_INTERP2) {
@@ -29,7 +29,7 @@ void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl)
     }
 }
 
-double pred_value(int mode, const double *v, size_t n, size_t t, int lvl)
+double sisri_pred_value(int mode, const double *v, size_t n, size_t t, int lvl)
 {
     if (lvl == PRED_LVL_TIME) {
         if (t == 0) return 0.0;
@@ -51,7 +51,7 @@ double pred_value(int mode, const double *v, size_t n, size_t t, int lvl)
     return v[t - h];
 }
 
-int64_t pred_round(double scaled)
+int64_t sisri_pred_round(double scaled)
 {
     const double lim = 1152921504606846976.0; /* 2^60 */
     if (!(scaled > -lim)) return -(INT64_C(1) << 60); /* also NaN */

@@ -31,11 +31,11 @@ enum { PRED_CONST = 0, PRED_ORDER2 = 1, PRED_PREV = 2, PRED_INTERP2 = 3 /* .. 10
 #define PRED_CTX_LEVELS 11 /* context levels: 0..8 interpolation levels, time order, anchors */
 
 /* Fills idx[0..n) with the coding order of `mode` and lvl[] with each sample's context level. */
-void pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
+void sisri_pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
 
 /* Prediction of sample t (coded at context level `lvl`) from v[], whose entries at already
  * coded positions are valid. */
-double pred_value(int mode, const double *v, size_t n, size_t t, int lvl);
+double sisri_pred_value(int mode, const double *v, size_t n, size_t t, int lvl);
 
 /* Whether `mode` can code a channel of n samples: interpolation needs more than 2^L of them. */
 static inline int pred_mode_fits(int mode, size_t n)
@@ -44,6 +44,6 @@ static inline int pred_mode_fits(int mode, size_t n)
 }
 
 /* floor(scaled + 0.5) clamped to +-2^60 (NaN to -2^60): the prediction on the grid. */
-int64_t pred_round(double scaled);
+int64_t sisri_pred_round(double scaled);
 
 #endif

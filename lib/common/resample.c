@@ -16,7 +16,7 @@ static double sample_at(const double *in, size_t n, size_t stride, long long j)
     return in[(size_t)j * stride];
 }
 
-int resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+int sisri_resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                    size_t out_stride)
 {
     if (n == 0 || m == 0 || in_stride == 0 || out_stride == 0) return -1;
@@ -52,7 +52,7 @@ int resample_cubic(const double *in, size_t n, size_t in_stride, double *out, si
     return 0;
 }
 
-size_t resample_len(size_t n, double factor)
+size_t sisri_resample_len(size_t n, double factor)
 {
     if (n == 0) return 0;
     if (!(factor > 0.0) || !isfinite(factor)) return n;
@@ -64,7 +64,7 @@ size_t resample_len(size_t n, double factor)
     return r < 2 ? 2 : r;
 }
 
-int resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+int sisri_resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                      size_t out_stride)
 {
     if (n == 0 || m == 0 || in_stride == 0 || out_stride == 0) return -1;

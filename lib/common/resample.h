@@ -41,16 +41,16 @@
 /* out[j * out_stride] for j < m from in[j * in_stride] for j < n (strides in doubles, >= 1,
  * so that one channel of frame-major data can be read or written in place).  in and out must
  * not overlap.  Returns 0, or -1 if n or m is 0 or a stride is 0 (nothing written). */
-int resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+int sisri_resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                    size_t out_stride);
 
 /* The uniform cubic B-spline with the n samples as control points, at the same positions
- * t_i as resample_cubic: C2 (no jumps of curvature at the samples), approximating rather
+ * t_i as sisri_resample_cubic: C2 (no jumps of curvature at the samples), approximating rather
  * than interpolating (it smooths); the model's reconstruction uses it (model.c):
  *     out = (((b0 p0 + b1 p1) + b2 p2) + u^3 p3) * (1/6),  b0 = (1-u)^3,
  *     b1 = (3u^3 - 6u^2) + 4,  b2 = ((-3u^3 + 3u^2) + 3u) + 1,
  * p0..p3 = x[k-1..k+2] with the same end extrapolation, evaluated in that order. */
-int resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+int sisri_resample_bspline(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                      size_t out_stride);
 
 /* The number of samples a clip of n frames becomes at a resampling factor (segment.h):
@@ -58,7 +58,7 @@ int resample_bspline(const double *in, size_t n, size_t in_stride, double *out, 
  * a factor that is not a positive finite number gives n (no resampling), and m is capped
  * at 2^40 so that the size arithmetic of a caller cannot overflow.
  * Store m in the stream, not the factor: the decoder then needs no floating point to know
- * how many samples it will reconstruct, and resample_cubic(..., m, ..., n) restores n. */
-size_t resample_len(size_t n, double factor);
+ * how many samples it will reconstruct, and sisri_resample_cubic(..., m, ..., n) restores n. */
+size_t sisri_resample_len(size_t n, double factor);
 
 #endif

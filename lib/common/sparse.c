@@ -3,7 +3,7 @@
 
 #include <string.h>
 
-void sparse_reconstruct(const sparse_dict *d, const sparse_atom *atoms, size_t natoms,
+void sisri_sparse_reconstruct(const sparse_dict *d, const sparse_atom *atoms, size_t natoms,
                         double *out, size_t n)
 {
     memset(out, 0, n * sizeof *out);

@@ -36,7 +36,7 @@ typedef sisr_x_atom sparse_atom;
 
 /* Reconstruction (decoder side, sparse.c): out[0..n) = sum over atoms of w * b(t - t_k),
  * samples of a basis that fall outside [0, n) are dropped.  out is overwritten. */
-void sparse_reconstruct(const sparse_dict *d, const sparse_atom *atoms, size_t natoms,
+void sisri_sparse_reconstruct(const sparse_dict *d, const sparse_atom *atoms, size_t natoms,
                         double *out, size_t n);
 
 #endif

@@ -9,7 +9,7 @@ static const double P10[TOKEN_MAX_X + 1] = {
     1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23, 1e24, 1e25, 1e26, 1e27,
     1e28, 1e29, 1e30, 1e31, 1e32, 1e33, 1e34, 1e35, 1e36, 1e37, 1e38, 1e39, 1e40};
 
-double token_value(int64_t m, int x)
+double sisri_token_value(int64_t m, int x)
 {
     if (x < -TOKEN_MAX_X || x > TOKEN_MAX_X) return 0; /* never decoded: the caller rejects such x */
     /* Division by an exact power of ten is correctly rounded for |m| < 2^53 and x >= -22;
@@ -18,13 +18,13 @@ double token_value(int64_t m, int x)
     return (double)m * P10[x];
 }
 
-double token_scale(double p, int x)
+double sisri_token_scale(double p, int x)
 {
     if (x < -TOKEN_MAX_X || x > TOKEN_MAX_X) return 0;
     return x < 0 ? p * P10[-x] : p / P10[x];
 }
 
-int64_t token_pow10i(int k)
+int64_t sisri_token_pow10i(int k)
 {
     int64_t p = 1;
     if (k < 0 || k > 18) return 0;
@@ -45,7 +45,7 @@ static int digits_of(uint64_t v, char *buf)
     return n;
 }
 
-size_t token_render(char *dst, int64_t m, int x, unsigned style)
+size_t sisri_token_render(char *dst, int64_t m, int x, unsigned style)
 {
     if (style == TOKEN_VERBATIM || x < -TOKEN_MAX_X || x > TOKEN_MAX_X) return 0;
     char *p = dst;
@@ -103,7 +103,7 @@ size_t token_render(char *dst, int64_t m, int x, unsigned style)
     return (size_t)(p - dst);
 }
 
-double token_verbatim_value(const char *text, size_t len)
+double sisri_token_verbatim_value(const char *text, size_t len)
 {
     char buf[TOKEN_VERBATIM_MAX + 1];
     if (len > TOKEN_VERBATIM_MAX) len = TOKEN_VERBATIM_MAX;

@@ -2,7 +2,7 @@
  * token.h - number tokens of lossless mode.  A token such as "-0.00125238", ".0083333",
  * "1.11442e-15" or "+3." is split into an integer mantissa M, a decimal exponent X (the value
  * is M * 10^X) and a style (the spelling: fixed or scientific, 'e' or 'E', leading zero,
- * signs, exponent digits).  token_render() rebuilds the exact text from the three; the
+ * signs, exponent digits).  sisri_token_render() rebuilds the exact text from the three; the
  * encoder keeps a token this way only if the rebuilt text equals the original, and stores
  * any other token verbatim (TOKEN_VERBATIM), so every byte is reproduced.
  */
@@ -28,20 +28,20 @@
 
 /* Writes the token into dst (room for TOKEN_MAX_LEN bytes); returns its length, 0 if the
  * combination is impossible (then the encoder stores the token verbatim). */
-size_t token_render(char *dst, int64_t m, int x, unsigned style);
+size_t sisri_token_render(char *dst, int64_t m, int x, unsigned style);
 
 
 /* m * 10^x as a double, computed the same way by encoder and decoder. */
-double token_value(int64_t m, int x);
+double sisri_token_value(int64_t m, int x);
 
 /* p / 10^x, the scaling of a prediction onto a token's grid (same in encoder and decoder). */
-double token_scale(double p, int x);
+double sisri_token_scale(double p, int x);
 
 /* strtod of a verbatim token (at most TOKEN_VERBATIM_MAX bytes). */
 #define TOKEN_VERBATIM_MAX 512
-double token_verbatim_value(const char *text, size_t len);
+double sisri_token_verbatim_value(const char *text, size_t len);
 
 /* 10^k for 0 <= k <= 40 as int64 where it fits (k <= 18), else 0. */
-int64_t token_pow10i(int k);
+int64_t sisri_token_pow10i(int k);
 
 #endif

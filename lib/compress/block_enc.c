@@ -78,20 +78,20 @@ static uint64_t cost_bits(const cost_acc *a)
 /* Grid integer of the prediction p for sample t. */
 static int64_t predicted(const scratch *s, int lossless, double step, double p, size_t t)
 {
-    return pred_round(lossless ? token_scale(p, s->x[t]) : p / step);
+    return sisri_pred_round(lossless ? sisri_token_scale(p, s->x[t]) : p / step);
 }
 
 /* Estimated bits of a channel under `mode` (samples with skip[t] set are not coded). */
 static uint64_t mode_cost(scratch *s, int mode, size_t n, int lossless, double step,
                           const unsigned *style)
 {
-    pred_order(mode, n, s->idx, s->lvl);
+    sisri_pred_order(mode, n, s->idx, s->lvl);
     cost_acc acc;
     memset(&acc, 0, sizeof acc);
     for (size_t k = 0; k < n; k++) {
         size_t t = s->idx[k];
         if (style && style[t] == TOKEN_VERBATIM) continue;
-        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
+        double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
         cost_add(&acc, s->lvl[k], s->m[t] - predicted(s, lossless, step, p, t));
     }
     return cost_bits(&acc);
@@ -115,7 +115,7 @@ static int choose_mode(scratch *s, size_t n, int lossless, double step, const un
 static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_t n,
                         int lossless, double step, int cls, const unsigned *style)
 {
-    pred_order(mode, n, s->idx, s->lvl);
+    sisri_pred_order(mode, n, s->idx, s->lvl);
     int bucket = 0;
     for (size_t k = 0; k < n; k++) {
         size_t t = s->idx[k];
@@ -124,9 +124,9 @@ static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_
             if (style[t] == TOKEN_VERBATIM) continue;
             if (style[t] & TOK_SCI) c = CLS_SCI;
         }
-        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
+        double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
         int64_t r = s->m[t] - predicted(s, lossless, step, p, t);
-        ic_encode2(e, &md->res_zero[c][s->lvl[k]][bucket], &md->res[c][s->lvl[k]], r);
+        sisri_ic_encode2(e, &md->res_zero[c][s->lvl[k]][bucket], &md->res[c][s->lvl[k]], r);
         bucket = ic_bucket(r);
     }
 }
@@ -138,13 +138,13 @@ static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_
 static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, double step,
                           int64_t *r)
 {
-    pred_order(mode, n, s->idx, s->lvl);
+    sisri_pred_order(mode, n, s->idx, s->lvl);
     cost_acc acc;
     memset(&acc, 0, sizeof acc);
     for (size_t k = 0; k < n; k++) {
         size_t t = s->idx[k];
-        double p = pred_value(mode, s->v, n, t, s->lvl[k]);
-        int64_t q = pred_round((x[t] - p) / step);
+        double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
+        int64_t q = sisri_pred_round((x[t] - p) / step);
         s->v[t] = p + (double)q * step;
         r[k] = q;
         cost_add(&acc, s->lvl[k], q);
@@ -188,18 +188,18 @@ static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *
     if (fits_const(ch, x, n, &lo, &hi)) {
         /* constant within the bound: one value on a grid of step / 2 */
         int64_t k = (int64_t)llround((lo + hi) / ch->step);
-        rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)PRED_CONST);
-        ic_encode(e, &md->konst, k);
+        sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)PRED_CONST);
+        sisri_ic_encode(e, &md->konst, k);
         for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
         return;
     }
     uint64_t bits;
     int mode = best_mode(ch, x, n, s, r, &bits);
     lossy_run(s, mode, x, n, ch->step, r);
-    rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
+    sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
     int bucket = 0, cls = kind_class(ch);
     for (size_t k = 0; k < n; k++) {
-        ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
+        sisri_ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
         bucket = ic_bucket(r[k]);
     }
 }
@@ -246,11 +246,11 @@ static int rate_select(const clip_channel *ch, const double *x, size_t n, scratc
             if (wa >= wb) break;
             size_t t = order[j]; order[j] = order[j - 1]; order[j - 1] = t;
         }
-    model_reconstruct(m, dict, c, n, y, work);
+    sisri_model_reconstruct(m, dict, c, n, y, work);
     for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
     uint64_t full_bits;
     int mode = best_mode(ch, d, n, s, r, &full_bits);
-    double base = mode_bits(ch, mode, d, n, s, r) + model_channel_bits(m, c, dict);
+    double base = mode_bits(ch, mode, d, n, s, r) + sisri_model_channel_bits(m, c, dict);
     for (size_t i = 0; i < na; i++) {
         alive[order[i]] = 0;
         size_t k = 0;
@@ -258,9 +258,9 @@ static int rate_select(const clip_channel *ch, const double *x, size_t n, scratc
             if (alive[j]) trial[k++] = all[j];
         m->atoms[c] = trial;
         m->natoms[c] = k;
-        model_reconstruct(m, dict, c, n, y, work);
+        sisri_model_reconstruct(m, dict, c, n, y, work);
         for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
-        double cost = mode_bits(ch, mode, d, n, s, r) + (k ? model_channel_bits(m, c, dict) : 0);
+        double cost = mode_bits(ch, mode, d, n, s, r) + (k ? sisri_model_channel_bits(m, c, dict) : 0);
         if (cost < base) base = cost;
         else alive[order[i]] = 1;
     }
@@ -296,13 +296,13 @@ static int prune_model(const clip_desc *clip, const double *cont, size_t n, scra
 {
     int C = clip->nchannels;
     double *x = malloc((n ? n : 1) * sizeof *x), *d = malloc((n ? n : 1) * sizeof *d);
-    double *work = malloc(model_work_size(m, n) * sizeof *work);
+    double *work = malloc(sisri_model_work_size(m, n) * sizeof *work);
     int64_t *r = malloc((n ? n : 1) * sizeof *r);
     int *unit_ch = malloc(sizeof(int) * 3 * (size_t)(C ? C : 1));
     int *unit_size = malloc(sizeof(int) * (size_t)(C ? C : 1));
     int rc = SISR_E_NOMEM;
     if (!x || !d || !work || !r || !unit_ch || !unit_size) goto done;
-    int nu = branch_units(clip, unit_ch, unit_size);
+    int nu = sisri_branch_units(clip, unit_ch, unit_size);
     for (int u = 0; u < nu; u++) {
         double saving = 0, tbits = 0;
         int kept = 0;
@@ -310,25 +310,25 @@ static int prune_model(const clip_desc *clip, const double *cont, size_t n, scra
             int c = unit_ch[3 * u + j];
             double *yc = y + (size_t)c * n;
             if (!m->natoms[c]) { memset(yc, 0, n * sizeof *yc); continue; }
-            if (tbits == 0) tbits = model_times_bits(m->atoms[c], m->natoms[c]);
-            model_reconstruct(m, dict, c, n, yc, work);
+            if (tbits == 0) tbits = sisri_model_times_bits(m->atoms[c], m->natoms[c]);
+            sisri_model_reconstruct(m, dict, c, n, yc, work);
             for (size_t t = 0; t < n; t++) {
                 x[t] = cont[t * (size_t)C + (size_t)c];
                 d[t] = x[t] - yc[t];
             }
             double pbits = lossy_channel_bits(&clip->ch[c], x, n, s, r);
             double sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                        model_channel_bits(m, c, dict);
+                        sisri_model_channel_bits(m, c, dict);
             if (m->alt_atoms && m->alt_natoms[c]) {
                 /* the Eq. 1 form instead, if it is estimated cheaper */
                 swap_forms(m, c);
-                model_reconstruct(m, dict, c, n, d, work);
+                sisri_model_reconstruct(m, dict, c, n, d, work);
                 for (size_t t = 0; t < n; t++) d[t] = x[t] - d[t];
                 double sv1 = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                             model_channel_bits(m, c, dict);
+                             sisri_model_channel_bits(m, c, dict);
                 if (sv1 > sv) {
                     sv = sv1;
-                    model_reconstruct(m, dict, c, n, yc, work);
+                    sisri_model_reconstruct(m, dict, c, n, yc, work);
                 } else {
                     swap_forms(m, c);
                 }
@@ -336,10 +336,10 @@ static int prune_model(const clip_desc *clip, const double *cont, size_t n, scra
             if (mp->rate && m->natoms[c]) {
                 rc = rate_select(&clip->ch[c], x, n, s, r, m, dict, c, yc, d, work);
                 if (rc) goto done;
-                model_reconstruct(m, dict, c, n, yc, work);
+                sisri_model_reconstruct(m, dict, c, n, yc, work);
                 for (size_t t = 0; t < n; t++) d[t] = x[t] - yc[t];
                 sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                     (m->natoms[c] ? model_channel_bits(m, c, dict) : 0);
+                     (m->natoms[c] ? sisri_model_channel_bits(m, c, dict) : 0);
                 rc = SISR_E_NOMEM;
             }
             if ((force || sv > 0) && m->natoms[c]) {
@@ -417,11 +417,11 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
             int64_t m;
             int x;
             unsigned st;
-            int ok = token_parse(tok, len, &m, &x, &st);
+            int ok = sisri_token_parse(tok, len, &m, &x, &st);
             int32_t a = br->a[i];
             if (ok && a != 0) {
                 /* m_c = sigma * (m - 180 a 10^-x), exactly, or verbatim. */
-                int64_t p = token_pow10i(-x), off;
+                int64_t p = sisri_token_pow10i(-x), off;
                 if (x > 0 || p == 0 || __builtin_mul_overflow((int64_t)180 * a, p, &off) ||
                     __builtin_sub_overflow(m, off, &m))
                     ok = 0;
@@ -433,33 +433,33 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
                 s->m[t] = m;
                 s->x[t] = x;
                 s->style[t] = st;
-                s->v[t] = token_value(m, x);
+                s->v[t] = sisri_token_value(m, x);
             } else {
                 if (len > TOKEN_VERBATIM_MAX) return SISR_E_LIMIT;
                 s->m[t] = 0;
                 s->x[t] = 0;
                 s->style[t] = TOKEN_VERBATIM;
-                s->v[t] = br->sigma[i] * (token_verbatim_value(tok, len) - 180.0 * a);
+                s->v[t] = br->sigma[i] * (sisri_token_verbatim_value(tok, len) - 180.0 * a);
             }
         }
         int mode = choose_mode(s, n, 1, 1.0, s->style);
-        rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
+        sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
         int xref = 0;
         for (size_t t = 0; t < n; t++) {
             if (t > 0) {
                 int same = s->style[t] == s->style[t - 1];
-                rc_enc_bit(e, &md->style_same[0], (unsigned)!same);
-                if (!same) rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
+                sisri_rc_enc_bit(e, &md->style_same[0], (unsigned)!same);
+                if (!same) sisri_rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
             } else {
-                rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
+                sisri_rc_enc_tree(e, md->style_tree, TOKEN_STYLE_BITS, s->style[t]);
             }
             if (s->style[t] == TOKEN_VERBATIM) {
                 size_t i = t * (size_t)C + (size_t)c;
                 const unsigned char *tok = (const unsigned char *)txt->text + txt->tok_off[i];
-                ic_encode(e, &md->vlen, txt->tok_len[i]);
-                for (size_t b = 0; b < txt->tok_len[i]; b++) rc_enc_tree(e, md->vbyte, 8, tok[b]);
+                sisri_ic_encode(e, &md->vlen, txt->tok_len[i]);
+                for (size_t b = 0; b < txt->tok_len[i]; b++) sisri_rc_enc_tree(e, md->vbyte, 8, tok[b]);
             } else {
-                ic_encode(e, &md->xdelta, s->x[t] - xref);
+                sisri_ic_encode(e, &md->xdelta, s->x[t] - xref);
                 xref = s->x[t];
             }
         }
@@ -478,18 +478,18 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
                 size_t rstart = r == 0 ? 0 : txt->tok_off[r - 1] + txt->tok_len[r - 1];
                 int same = rend - rstart == len &&
                            memcmp(txt->text + rstart, txt->text + start, len) == 0;
-                rc_enc_bit(e, &md->sep_same[c == 0], (unsigned)!same);
+                sisri_rc_enc_bit(e, &md->sep_same[c == 0], (unsigned)!same);
                 if (same) continue;
             }
-            ic_encode(e, &md->seplen, (int64_t)len);
+            sisri_ic_encode(e, &md->seplen, (int64_t)len);
             for (size_t b = 0; b < len; b++)
-                rc_enc_tree(e, md->sepbyte, 8, (unsigned char)txt->text[start + b]);
+                sisri_rc_enc_tree(e, md->sepbyte, 8, (unsigned char)txt->text[start + b]);
         }
     }
     return SISR_OK;
 }
 
-int block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
+int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
                  size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
                  block_text *out)
 {
@@ -504,18 +504,18 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
     memset(&model, 0, sizeof model);
     scratch s = {0};
     rc_enc e;
-    rc_enc_init(&e);
+    sisri_rc_enc_init(&e);
     int rc = SISR_E_NOMEM;
     if (!cont || !dec || !br.a || !br.sigma || !md || scratch_alloc(&s, n)) goto done;
-    rc = branch_choose(clip, values, n, &br, cont);
+    rc = sisri_branch_choose(clip, values, n, &br, cont);
     if (rc) goto done;
-    block_models_init(md);
+    sisri_block_models_init(md);
     sisr_buf_varint(payload, first_frame);
     sisr_buf_varint(payload, n);
-    branch_encode(&e, md, clip, &br, n);
+    sisri_branch_encode(&e, md, clip, &br, n);
     if (clip->lossless) {
         rc = encode_lossless(&e, md, clip, txt, &br, n, &s);
-        if (rc == SISR_OK && block_text_reserve(out, txt->text_len) == 0) {
+        if (rc == SISR_OK && sisri_block_text_reserve(out, txt->text_len) == 0) {
             memcpy(out->text + out->len, txt->text, txt->text_len);
             out->len += txt->text_len;
         } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
@@ -523,29 +523,29 @@ int block_encode(const clip_desc *clip, const double *values, const bvh_block_te
         if (mo) {
             y = malloc((N ? N : 1) * sizeof *y);
             if (!y) { rc = SISR_E_NOMEM; goto done; }
-            rc = model_fit(mo->params, mo->dict, clip, cont, n, mo->seg, &model);
+            rc = sisri_model_fit(mo->params, mo->dict, clip, cont, n, mo->seg, &model);
             if (rc == SISR_OK) rc = prune_model(clip, cont, n, &s, &model, mo->dict, mo->params, mo->force, y);
             if (rc) goto done;
             size_t before = e.len;
-            model_encode(&e, md, clip, mo->dict, &model);
+            sisri_model_encode(&e, md, clip, mo->dict, &model);
             mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
             mo->kept_channels = 0;
             for (int c = 0; c < C; c++) mo->kept_channels += model.natoms[c] > 0;
         }
         rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, y, dec);
-        if (rc == SISR_OK) rc = block_render_lossy(clip, dec, &br, n, out);
+        if (rc == SISR_OK) rc = sisri_block_render_lossy(clip, dec, &br, n, out);
     }
     if (rc) goto done;
-    rc_enc_finish(&e);
+    sisri_rc_enc_finish(&e);
     if (e.oom) { rc = SISR_E_NOMEM; goto done; }
     sisr_buf_put(payload, e.buf, e.len);
     rc = payload->oom ? SISR_E_NOMEM : SISR_OK;
 done:
-    rc_enc_free(&e);
+    sisri_rc_enc_free(&e);
     scratch_free(&s);
     free(md);
     free(y);
-    block_model_free(&model);
+    sisri_block_model_free(&model);
     free(cont);
     free(dec);
     free(br.a);

@@ -13,13 +13,13 @@
 
 static int triple_pos(int role) { return role - SISR_ROLE_TRIPLE_1; } /* 0, 1, 2 */
 
-int branch_choose(const clip_desc *clip, const double *values, size_t n, block_branch *br,
+int sisri_branch_choose(const clip_desc *clip, const double *values, size_t n, block_branch *br,
                   double *cont)
 {
     int C = clip->nchannels;
     int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
     if (!chs || !us) { free(chs); free(us); return SISR_E_NOMEM; }
-    int nu = branch_units(clip, chs, us);
+    int nu = sisri_branch_units(clip, chs, us);
     for (size_t i = 0; i < n * (size_t)C; i++) {
         br->a[i] = 0;
         br->sigma[i] = 1;
@@ -83,13 +83,13 @@ static void split_state(int32_t a, int *f, int64_t *k)
     *k = ((int64_t)a - *f) / 2;
 }
 
-void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const block_branch *br,
+void sisri_branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const block_branch *br,
                    size_t n)
 {
     int C = clip->nchannels;
     int *chs = malloc(sizeof(int) * (size_t)(3 * C + 3)), *us = malloc(sizeof(int) * (size_t)(C + 1));
     if (!chs || !us) { e->oom = 1; free(chs); free(us); return; }
-    int nu = branch_units(clip, chs, us);
+    int nu = sisri_branch_units(clip, chs, us);
     for (size_t t = 0; t < n; t++) {
         for (int u = 0; u < nu; u++) {
             int *ch = chs + 3 * u;
@@ -98,11 +98,11 @@ void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const bloc
             int64_t k;
             split_state(br->a[i0], &f, &k);
             if (t == 0) {
-                if (us[u] == 3) rc_enc_bit(e, &m->br_flip[0], (unsigned)f);
+                if (us[u] == 3) sisri_rc_enc_bit(e, &m->br_flip[0], (unsigned)f);
                 for (int j = 0; j < us[u]; j++) {
                     int fj;
                     split_state(br->a[(size_t)ch[j]], &fj, &k);
-                    ic_encode(e, &m->brk, k);
+                    sisri_ic_encode(e, &m->brk, k);
                 }
                 continue;
             }
@@ -111,18 +111,18 @@ void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const bloc
                 size_t i = t * (size_t)C + (size_t)ch[j];
                 if (br->a[i] != br->a[i - (size_t)C]) changed = 1;
             }
-            rc_enc_bit(e, &m->br_changed[us[u] == 3], (unsigned)changed);
+            sisri_rc_enc_bit(e, &m->br_changed[us[u] == 3], (unsigned)changed);
             if (!changed) continue;
             int pf;
             int64_t pk;
             split_state(br->a[i0 - (size_t)C], &pf, &pk);
-            if (us[u] == 3) rc_enc_bit(e, &m->br_flip[1], (unsigned)(f ^ pf));
+            if (us[u] == 3) sisri_rc_enc_bit(e, &m->br_flip[1], (unsigned)(f ^ pf));
             for (int j = 0; j < us[u]; j++) {
                 size_t i = t * (size_t)C + (size_t)ch[j];
                 int fj;
                 split_state(br->a[i], &fj, &k);
                 split_state(br->a[i - (size_t)C], &pf, &pk);
-                ic_encode(e, &m->brk, k - pk);
+                sisri_ic_encode(e, &m->brk, k - pk);
             }
         }
     }

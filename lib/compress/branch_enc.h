@@ -7,9 +7,9 @@
 #include "rc_enc.h"
 
 /* Chooses the branch of every sample (values row-major n x C) and writes c. */
-int branch_choose(const clip_desc *clip, const double *values, size_t n, block_branch *br,
+int sisri_branch_choose(const clip_desc *clip, const double *values, size_t n, block_branch *br,
                   double *cont);
-void branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const block_branch *br,
+void sisri_branch_encode(rc_enc *e, block_models *m, const clip_desc *clip, const block_branch *br,
                    size_t n);
 
 #endif

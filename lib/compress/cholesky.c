@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-int chol_factor(double *a, size_t n)
+int sisri_chol_factor(double *a, size_t n)
 {
     for (size_t j = 0; j < n; j++) {
         double *rj = a + j * n;
@@ -23,7 +23,7 @@ int chol_factor(double *a, size_t n)
     return 0;
 }
 
-void chol_solve(const double *l, size_t n, double *b)
+void sisri_chol_solve(const double *l, size_t n, double *b)
 {
     for (size_t i = 0; i < n; i++) { /* L y = b */
         const double *ri = l + i * n;

@@ -16,9 +16,9 @@
 /* Factor the symmetric n x n matrix a (row-major; only the lower triangle is read) into
  * L L^T in place: afterwards a[i * n + k], k <= i, holds L.  Returns 0, or -1 if the matrix
  * is not numerically positive definite (or holds NaN). */
-int chol_factor(double *a, size_t n);
+int sisri_chol_factor(double *a, size_t n);
 
-/* Solve L L^T x = b in place (b becomes x), L from chol_factor. */
-void chol_solve(const double *l, size_t n, double *b);
+/* Solve L L^T x = b in place (b becomes x), L from sisri_chol_factor. */
+void sisri_chol_solve(const double *l, size_t n, double *b);
 
 #endif

@@ -13,7 +13,7 @@ static int same_class(const clip_channel *a, const clip_channel *b)
     return a->out_dec == b->out_dec && a->bound == b->bound && a->step == b->step;
 }
 
-int clip_info_write(const clip_info *ci, sisr_buf *b)
+int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
 {
     sisr_buf_le64(b, ci->frames);
     sisr_buf_u8(b, ci->flags);
@@ -64,7 +64,7 @@ int clip_info_write(const clip_info *ci, sisr_buf *b)
     return b->oom ? SISR_E_NOMEM : SISR_OK;
 }
 
-int clip_end_write(const clip_end *ce, sisr_buf *b)
+int sisri_clip_end_write(const clip_end *ce, sisr_buf *b)
 {
     sisr_buf_varint(b, ce->nblocks);
     uint64_t prev_off = 0;
@@ -85,7 +85,7 @@ int clip_end_write(const clip_end *ce, sisr_buf *b)
 
 /* Output decimals and quantiser step for a bound: the text rounding (half a unit of the last
  * decimal) plus the grid rounding (step / 2) stay within the bound with a margin. */
-void clip_channel_set_bound(clip_channel *ch, double e)
+void sisri_clip_channel_set_bound(clip_channel *ch, double e)
 {
     int d = (int)ceil(-log10(e)) + 2;
     if (d < 1) d = 1;

@@ -7,10 +7,10 @@
 
 /* Payload of a CLIP section; the 8-byte frames field is at offset 0 so it can be patched.
  * The prefix is compressed with zstd (level 19). */
-int clip_info_write(const clip_info *ci, sisr_buf *out);
-int clip_end_write(const clip_end *ce, sisr_buf *out);
+int sisri_clip_info_write(const clip_info *ci, sisr_buf *out);
+int sisri_clip_end_write(const clip_end *ce, sisr_buf *out);
 
 /* out_dec, bound and step of a lossy channel whose max error is e (SPEC.md section 10). */
-void clip_channel_set_bound(clip_channel *ch, double e);
+void sisri_clip_channel_set_bound(clip_channel *ch, double e);
 
 #endif

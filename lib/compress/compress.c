@@ -59,8 +59,8 @@ sisr_cctx *sisr_cctx_create(void)
     c->block_frames = 4096;
     c->method = SISR_METHOD_AUTO;
     c->threads = 1;
-    model_params_default(&c->mp);
-    seg_params_default(&c->sp);
+    sisri_model_params_default(&c->mp);
+    sisri_seg_params_default(&c->sp);
     c->sp.target_len = c->mp.inst_len;
     return c;
 }
@@ -68,17 +68,17 @@ sisr_cctx *sisr_cctx_create(void)
 void sisr_cctx_free(sisr_cctx *c)
 {
     if (!c) return;
-    sisr_dict_free(&c->user_dict);
+    sisri_dict_free(&c->user_dict);
     free(c);
 }
 
 int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
 {
-    sisr_dict_free(&c->user_dict);
-    int rc = sisr_dict_parse(data, len, &c->user_dict);
+    sisri_dict_free(&c->user_dict);
+    int rc = sisri_dict_parse(data, len, &c->user_dict);
     if (rc) {
-        sisr_dict_free(&c->user_dict);
-        snprintf(c->message, sizeof c->message, "%s", sisr_dict_error(rc));
+        sisri_dict_free(&c->user_dict);
+        snprintf(c->message, sizeof c->message, "%s", sisri_dict_error(rc));
     }
     return rc;
 }
@@ -86,7 +86,7 @@ int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
 /* The dictionary the model uses: -D, else the built-in one. */
 static const sisr_dict *cctx_dict(const sisr_cctx *c)
 {
-    return c->user_dict.id ? &c->user_dict : sisr_dict_builtin();
+    return c->user_dict.id ? &c->user_dict : sisri_dict_builtin();
 }
 
 const char *sisr_cctx_message(const sisr_cctx *c) { return c ? c->message : ""; }
@@ -256,10 +256,10 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
         ci->max_error = e;
         ci->max_pos_error = ep;
     }
-    clip_desc_roles(&ci->desc, h);
+    sisri_clip_desc_roles(&ci->desc, h);
     if (!c->lossless)
         for (int ch = 0; ch < h->nchannels; ch++)
-            clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(ci->desc.ch[ch].kind) ? e : ep);
+            sisri_clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(ci->desc.ch[ch].kind) ? e : ep);
     return SISR_OK;
 }
 
@@ -279,7 +279,7 @@ static int set_value_limits(bvh_reader *r, const clip_info *ci, double **out)
         lim[k] = exact < 1e9 ? exact : 1e9;
         lim[C + k] = ch->bound;
     }
-    bvh_reader_set_limits(r, lim, lim + C);
+    sisri_bvh_reader_set_limits(r, lim, lim + C);
     *out = lim;
     return SISR_OK;
 }
@@ -308,7 +308,7 @@ static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const cli
     seg_result sr;
     memset(&sr, 0, sizeof sr);
     model_segments seg = {NULL, 0, 0};
-    if (seg_analyze_bvh(h, values, n, &c->sp, &sr) == SISR_OK) {
+    if (sisri_seg_analyze_bvh(h, values, n, &c->sp, &sr) == SISR_OK) {
         seg.cuts = sr.cuts;
         seg.ncuts = sr.ncuts;
         seg.avg_len = sr.avg_len;
@@ -316,17 +316,17 @@ static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const cli
     block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0, 0};
     int rc;
     if (ci->method == SISR_METHOD_SISR) {
-        rc = block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
+        rc = sisri_block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
         *sec_type = SISR_SEC_MODEL_BLOCK;
         st->model_blocks++;
         st->model_channels += mo.kept_channels;
         st->model_bytes += mo.model_bytes;
     } else {
-        rc = block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
+        rc = sisri_block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
         *sec_type = SISR_SEC_BLOCK;
         alt->len = 0;
         alt_text->len = 0;
-        if (rc == SISR_OK) rc = block_encode(&ci->desc, values, NULL, n, first, &mo, alt, alt_text);
+        if (rc == SISR_OK) rc = sisri_block_encode(&ci->desc, values, NULL, n, first, &mo, alt, alt_text);
         if (rc == SISR_OK && mo.kept_channels > 0 && alt->len < payload->len) {
             sisr_buf tb = *payload;
             *payload = *alt;
@@ -340,7 +340,7 @@ static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const cli
             st->model_bytes += mo.model_bytes;
         }
     }
-    seg_result_free(&sr);
+    sisri_seg_result_free(&sr);
     return rc;
 }
 
@@ -373,7 +373,7 @@ static void code_block(void *arg, int j)
     jb->sec_type = SISR_SEC_BLOCK;
     memset(&jb->st, 0, sizeof jb->st);
     jb->rc = b->ci->method == SISR_METHOD_PREDICTIVE
-                 ? block_encode(&b->ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
+                 ? sisri_block_encode(&b->ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
                                 jb->first, NULL, &jb->payload, &jb->text)
                  : encode_model_block(b->c, b->h, b->ci, jb->values, jb->n, jb->first, &jb->payload,
                                       &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
@@ -383,11 +383,11 @@ static void free_jobs(block_job *jobs, int n)
 {
     for (int j = 0; jobs && j < n; j++) {
         free(jobs[j].values);
-        bvh_block_text_free(&jobs[j].txt);
+        sisri_bvh_block_text_free(&jobs[j].txt);
         sisr_buf_free(&jobs[j].payload);
         sisr_buf_free(&jobs[j].alt);
-        block_text_free(&jobs[j].text);
-        block_text_free(&jobs[j].alt_text);
+        sisri_block_text_free(&jobs[j].text);
+        sisri_block_text_free(&jobs[j].alt_text);
     }
     free(jobs);
 }
@@ -397,7 +397,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     c->message[0] = 0;
     memset(&c->stats, 0, sizeof c->stats);
     const char *name = in_name ? in_name : "(stdin)";
-    bvh_reader *r = bvh_reader_create(in, name);
+    bvh_reader *r = sisri_bvh_reader_create(in, name);
     if (!r) return fail(c, SISR_E_NOMEM, "out of memory");
     bvh_header h;
     memset(&h, 0, sizeof h);
@@ -413,9 +413,9 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     uint64_t pos = 0, clip_pos = 0;
     off_t start = ftello(out);
 
-    int rc = bvh_read_header(r, &h);
+    int rc = sisri_bvh_read_header(r, &h);
     if (rc) {
-        fail(c, rc, "%s", bvh_reader_message(r));
+        fail(c, rc, "%s", sisri_bvh_reader_message(r));
         goto done;
     }
     rc = build_clip(c, &h, in_name, &ci);
@@ -436,13 +436,13 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     if (!jobs) goto oom;
     for (int j = 0; j < nthreads; j++)
         if (!(jobs[j].values = malloc(nval * sizeof *jobs[j].values))) goto oom;
-    rc = sisr_write_file_header(out);
+    rc = sisri_write_file_header(out);
     if (rc) goto io;
     pos = SISR_FILE_HEADER_LEN;
-    rc = clip_info_write(&ci, &clip_payload);
+    rc = sisri_clip_info_write(&ci, &clip_payload);
     if (rc) goto oom;
     clip_pos = pos;
-    rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
+    rc = sisri_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
     if (rc) goto io;
 
     uint64_t frames = 0;
@@ -453,10 +453,10 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         uint64_t next = frames;
         while (nb < nthreads) {
             block_job *jb = &jobs[nb];
-            long got = bvh_read_frames(r, jb->values, block_frames, c->lossless ? &jb->txt : NULL);
+            long got = sisri_bvh_read_frames(r, jb->values, block_frames, c->lossless ? &jb->txt : NULL);
             if (got < 0) {
                 rc = (int)got;
-                fail(c, rc, "%s", bvh_reader_message(r));
+                fail(c, rc, "%s", sisri_bvh_reader_message(r));
                 goto done;
             }
             if (got == 0) {
@@ -468,7 +468,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             next += (uint64_t)got;
             nb++;
         }
-        jobs_run(nb, code_block, &bt);
+        sisri_jobs_run(nb, code_block, &bt);
         for (int j = 0; j < nb; j++) {
             block_job *jb = &jobs[j];
             rc = jb->rc;
@@ -481,12 +481,12 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
                 goto done;
             }
             if (rc) goto oom;
-            uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
-            ce.motion_crc = sisr_crc32_combine(ce.motion_crc, tcrc, jb->text.len);
+            uint32_t tcrc = sisri_crc32(0, jb->text.text, jb->text.len);
+            ce.motion_crc = sisri_crc32_combine(ce.motion_crc, tcrc, jb->text.len);
             ce.output_size += jb->text.len;
-            rc = clip_end_add(&ce, frames, (uint64_t)jb->n, pos, tcrc);
+            rc = sisri_clip_end_add(&ce, frames, (uint64_t)jb->n, pos, tcrc);
             if (rc) goto oom;
-            rc = sisr_write_section(out, jb->sec_type, 0, jb->payload.data, jb->payload.len, &pos);
+            rc = sisri_write_section(out, jb->sec_type, 0, jb->payload.data, jb->payload.len, &pos);
             if (rc) goto io;
             frames += (uint64_t)jb->n;
             c->stats.blocks++;
@@ -494,7 +494,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             c->stats.model_channels += jb->st.model_channels;
             c->stats.model_bytes += jb->st.model_bytes;
         }
-        if (nb && c->progress && c->progress(c->opaque, bvh_reader_position(r), c->input_size)) {
+        if (nb && c->progress && c->progress(c->opaque, sisri_bvh_reader_position(r), c->input_size)) {
             rc = fail(c, SISR_E_INTERRUPTED, "interrupted");
             goto done;
         }
@@ -506,34 +506,34 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
         warn(c, "Frames: says %lld but the file has %llu frames; the data is trusted",
              h.frames_declared, (unsigned long long)frames);
     ce.frames = frames;
-    ce.original_size = bvh_reader_position(r);
+    ce.original_size = sisri_bvh_reader_position(r);
     if (c->lossless) {
         size_t tl;
-        const char *tail = bvh_reader_tail(r, &tl);
+        const char *tail = sisri_bvh_reader_tail(r, &tl);
         ce.tail = malloc(tl ? tl : 1);
         if (!ce.tail) goto oom;
         memcpy(ce.tail, tail, tl);
         ce.tail_len = tl;
-        ce.motion_crc = sisr_crc32(ce.motion_crc, tail, tl);
+        ce.motion_crc = sisri_crc32(ce.motion_crc, tail, tl);
         ce.output_size += tl + ci.prefix_len;
-        ce.header_crc = sisr_crc32(0, ci.prefix, ci.prefix_len);
+        ce.header_crc = sisri_crc32(0, ci.prefix, ci.prefix_len);
     } else {
         out_text.len = 0;
-        rc = clip_lossy_header(&ci, frames, &out_text);
+        rc = sisri_clip_lossy_header(&ci, frames, &out_text);
         if (rc) goto oom;
-        ce.header_crc = sisr_crc32(0, out_text.text, out_text.len);
+        ce.header_crc = sisri_crc32(0, out_text.text, out_text.len);
         ce.output_size += out_text.len;
     }
     payload.len = 0;
-    rc = clip_end_write(&ce, &payload);
+    rc = sisri_clip_end_write(&ce, &payload);
     if (rc) goto oom;
     uint64_t clip_end_pos = pos;
-    rc = sisr_write_section(out, SISR_SEC_CLIP_END, 0, payload.data, payload.len, &pos);
+    rc = sisri_write_section(out, SISR_SEC_CLIP_END, 0, payload.data, payload.len, &pos);
     if (rc) goto io;
     unsigned char endp[SISR_END_PAYLOAD_LEN];
     sisr_put_le64(endp, clip_end_pos);
     sisr_put_le64(endp + 8, 1);
-    rc = sisr_write_section(out, SISR_SEC_END, 0, endp, sizeof endp, &pos);
+    rc = sisri_write_section(out, SISR_SEC_END, 0, endp, sizeof endp, &pos);
     if (rc) goto io;
     /* Patch the final frame count into CLIP when the output can seek.  (A failed flush is
      * a write error, a full disk, and must not be cleared below with a failed seek's.) */
@@ -541,7 +541,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     if (start >= 0 && fseeko(out, start + (off_t)clip_pos, SEEK_SET) == 0) {
         sisr_put_le64(clip_payload.data, frames);
         clip_payload.data[8] |= SISR_CLIP_F_FRAMES_EXACT;
-        rc = sisr_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, NULL);
+        rc = sisri_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, NULL);
         if (rc || fseeko(out, 0, SEEK_END) != 0) goto io;
     } else {
         clearerr(out);
@@ -559,10 +559,10 @@ done:
     free_jobs(jobs, nthreads);
     sisr_buf_free(&payload);
     sisr_buf_free(&clip_payload);
-    block_text_free(&out_text);
-    clip_info_free(&ci);
-    clip_end_free(&ce);
-    bvh_header_free(&h);
-    bvh_reader_free(r);
+    sisri_block_text_free(&out_text);
+    sisri_clip_info_free(&ci);
+    sisri_clip_end_free(&ce);
+    sisri_bvh_header_free(&h);
+    sisri_bvh_reader_free(r);
     return rc;
 }

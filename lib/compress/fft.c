@@ -5,7 +5,7 @@
 
 static pthread_mutex_t planner = PTHREAD_MUTEX_INITIALIZER;
 
-fftw_plan fft_plan_r2c(int n, double *in, fftw_complex *out)
+fftw_plan sisri_fft_plan_r2c(int n, double *in, fftw_complex *out)
 {
     pthread_mutex_lock(&planner);
     fftw_plan p = fftw_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
@@ -13,7 +13,7 @@ fftw_plan fft_plan_r2c(int n, double *in, fftw_complex *out)
     return p;
 }
 
-fftw_plan fft_plan_c2r(int n, fftw_complex *in, double *out)
+fftw_plan sisri_fft_plan_c2r(int n, fftw_complex *in, double *out)
 {
     pthread_mutex_lock(&planner);
     fftw_plan p = fftw_plan_dft_c2r_1d(n, in, out, FFTW_ESTIMATE);
@@ -21,7 +21,7 @@ fftw_plan fft_plan_c2r(int n, fftw_complex *in, double *out)
     return p;
 }
 
-void fft_destroy(fftw_plan p)
+void sisri_fft_destroy(fftw_plan p)
 {
     if (!p) return;
     pthread_mutex_lock(&planner);

@@ -8,8 +8,8 @@
 
 #include <fftw3.h>
 
-fftw_plan fft_plan_r2c(int n, double *in, fftw_complex *out);
-fftw_plan fft_plan_c2r(int n, fftw_complex *in, double *out);
-void fft_destroy(fftw_plan p); /* NULL is fine */
+fftw_plan sisri_fft_plan_r2c(int n, double *in, fftw_complex *out);
+fftw_plan sisri_fft_plan_c2r(int n, fftw_complex *in, double *out);
+void sisri_fft_destroy(fftw_plan p); /* NULL is fine */
 
 #endif

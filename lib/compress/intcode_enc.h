@@ -5,7 +5,7 @@
 #include "intcode.h"
 #include "rc_enc.h"
 
-void ic_encode2(rc_enc *e, rc_prob *zero, ic_model *m, int64_t r); /* |r| < 2^63 */
-void ic_encode(rc_enc *e, ic_model *m, int64_t r);
+void sisri_ic_encode2(rc_enc *e, rc_prob *zero, ic_model *m, int64_t r); /* |r| < 2^63 */
+void sisri_ic_encode(rc_enc *e, ic_model *m, int64_t r);
 
 #endif

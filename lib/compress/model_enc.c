@@ -1,4 +1,4 @@
-/* model_enc.c - model_fit and the writer of the model syntax (model_enc.h, SPEC.md 6.8). */
+/* model_enc.c - sisri_model_fit and the writer of the model syntax (model_enc.h, SPEC.md 6.8). */
 #include "model_enc.h"
 #include "intcode_enc.h"
 
@@ -10,7 +10,7 @@
 #include "sisr.h"
 #include "sparse_omp.h"
 
-void model_params_default(model_params *p)
+void sisri_model_params_default(model_params *p)
 {
     p->K = 1;
     p->rho = 0.5;
@@ -43,15 +43,15 @@ static size_t unit_times(const block_model *m, const int *ch, int nch, int32_t *
     }
 }
 
-void model_encode(rc_enc *e, block_models *md, const clip_desc *clip, const sparse_dict *dict,
+void sisri_model_encode(rc_enc *e, block_models *md, const clip_desc *clip, const sparse_dict *dict,
                   const block_model *m)
 {
     int C = clip->nchannels, L = dict->len;
-    ic_encode(e, &md->mseg, m->nseg - 1);
-    for (int k = 0; k + 1 < m->nseg; k++) ic_encode(e, &md->mseg, (int64_t)m->seg_frames[k] - 1);
-    for (int k = 0; k < m->nseg; k++) ic_encode(e, &md->mseg, (int64_t)m->seg_samples[k] - 1);
-    ic_encode(e, &md->mseg, m->smooth);
-    ic_encode(e, &md->mseg, m->wexp);
+    sisri_ic_encode(e, &md->mseg, m->nseg - 1);
+    for (int k = 0; k + 1 < m->nseg; k++) sisri_ic_encode(e, &md->mseg, (int64_t)m->seg_frames[k] - 1);
+    for (int k = 0; k < m->nseg; k++) sisri_ic_encode(e, &md->mseg, (int64_t)m->seg_samples[k] - 1);
+    sisri_ic_encode(e, &md->mseg, m->smooth);
+    sisri_ic_encode(e, &md->mseg, m->wexp);
     double inv = ldexp(1.0, m->wexp);
     int *unit_ch = malloc(sizeof(int) * 3 * (size_t)(C ? C : 1));
     int *unit_size = malloc(sizeof(int) * (size_t)(C ? C : 1));
@@ -60,41 +60,41 @@ void model_encode(rc_enc *e, block_models *md, const clip_desc *clip, const spar
         e->oom = 1;
         goto done;
     }
-    int nu = branch_units(clip, unit_ch, unit_size);
+    int nu = sisri_branch_units(clip, unit_ch, unit_size);
     for (int u = 0; u < nu; u++) {
         const int *ch = unit_ch + 3 * u;
         size_t T = unit_times(m, ch, unit_size[u], times);
-        ic_encode(e, &md->mcount, (int64_t)T);
+        sisri_ic_encode(e, &md->mcount, (int64_t)T);
         if (T == 0) continue;
-        ic_encode(e, &md->mtime, (int64_t)times[0] + (L - 1));
-        for (size_t k = 1; k < T; k++) ic_encode(e, &md->mtime, (int64_t)times[k] - times[k - 1] - 1);
+        sisri_ic_encode(e, &md->mtime, (int64_t)times[0] + (L - 1));
+        for (size_t k = 1; k < T; k++) sisri_ic_encode(e, &md->mtime, (int64_t)times[k] - times[k - 1] - 1);
         for (int j = 0; j < unit_size[u]; j++) {
             int c = ch[j];
-            rc_enc_bit(e, &md->muse[0], m->natoms[c] > 0);
+            sisri_rc_enc_bit(e, &md->muse[0], m->natoms[c] > 0);
             if (!m->natoms[c]) continue;
-            rc_enc_bit(e, &md->mform[0], m->form[c]);
+            sisri_rc_enc_bit(e, &md->mform[0], m->form[c]);
             size_t p = 0;
             if (m->form[c]) {
                 int nb = m->tpl_nb[c];
-                rc_enc_tree(e, md->mnb, 3, (unsigned)nb);
+                sisri_rc_enc_tree(e, md->mnb, 3, (unsigned)nb);
                 for (int q = 0; q < nb; q++) {
-                    rc_enc_tree(e, md->mid, 6, m->tpl_id[c][q]);
-                    ic_encode(e, &md->mw, (int64_t)m->tpl_c[c][q] - 1);
+                    sisri_rc_enc_tree(e, md->mid, 6, m->tpl_id[c][q]);
+                    sisri_ic_encode(e, &md->mw, (int64_t)m->tpl_c[c][q] - 1);
                 }
                 /* strength: the first weight over its template weight, in steps */
                 for (size_t k = 0; k < T; k++) {
                     const sparse_atom *a = p < m->natoms[c] && m->atoms[c][p].t == times[k] ? &m->atoms[c][p++] : NULL;
-                    ic_encode(e, &md->mstr, a ? (int64_t)llround(a->w[0] * inv / m->tpl_c[c][0]) : 0);
+                    sisri_ic_encode(e, &md->mstr, a ? (int64_t)llround(a->w[0] * inv / m->tpl_c[c][0]) : 0);
                 }
                 continue;
             }
             for (size_t k = 0; k < T; k++) {
                 const sparse_atom *a = p < m->natoms[c] && m->atoms[c][p].t == times[k] ? &m->atoms[c][p++] : NULL;
-                rc_enc_tree(e, md->mnb, 3, a ? a->nb : 0);
+                sisri_rc_enc_tree(e, md->mnb, 3, a ? a->nb : 0);
                 if (!a) continue;
                 for (int q = 0; q < a->nb; q++) {
-                    rc_enc_tree(e, md->mid, 6, a->basis[q]);
-                    ic_encode(e, &md->mw, (int64_t)llround(a->w[q] * inv) - 1);
+                    sisri_rc_enc_tree(e, md->mid, 6, a->basis[q]);
+                    sisri_ic_encode(e, &md->mw, (int64_t)llround(a->w[q] * inv) - 1);
                 }
             }
         }
@@ -114,14 +114,14 @@ static double ic_bits(uint64_t v)
     return v == 0 ? 1.0 : 2.5 + 1.0 * ic_bitlen(v);
 }
 
-double model_times_bits(const sparse_atom *a, size_t na)
+double sisri_model_times_bits(const sparse_atom *a, size_t na)
 {
     double b = 4;
     for (size_t k = 0; k < na; k++) b += ic_bits(k ? (uint64_t)(a[k].t - a[k - 1].t - 1) : 64);
     return b;
 }
 
-double model_channel_bits(const block_model *m, int c, const sparse_dict *dict)
+double sisri_model_channel_bits(const block_model *m, int c, const sparse_dict *dict)
 {
     double idb = log2((double)dict->n) * 0.8 + 0.5, b = 2;
     double inv = ldexp(1.0, m->wexp);
@@ -142,17 +142,17 @@ double model_channel_bits(const block_model *m, int c, const sparse_dict *dict)
 /* ------------------------------------------------------------------ fitting */
 
 
-int model_line(const model_params *p, const model_segments *seg, size_t n, int nchannels,
+int sisri_model_line(const model_params *p, const model_segments *seg, size_t n, int nchannels,
                block_model *m)
 {
     if (p->K < 1 || p->K > MODEL_MAX_NB || !(p->inst_len >= 2) || n == 0) return SISR_E_PARAM;
     int nseg = seg && seg->ncuts > 0 && seg->ncuts < MODEL_MAX_SEGS ? seg->ncuts + 1 : 1;
-    int rc = block_model_alloc(m, nchannels, nseg);
+    int rc = sisri_block_model_alloc(m, nchannels, nseg);
     if (rc) return rc;
     size_t prev = 0;
     for (int k = 0; k < nseg; k++) {
         size_t end = k + 1 < nseg ? (size_t)seg->cuts[k] : n;
-        if (end <= prev || end > n) { block_model_free(m); return SISR_E_PARAM; }
+        if (end <= prev || end > n) { sisri_block_model_free(m); return SISR_E_PARAM; }
         m->seg_frames[k] = (uint32_t)(end - prev);
         prev = end;
     }
@@ -161,7 +161,7 @@ int model_line(const model_params *p, const model_segments *seg, size_t n, int n
     m->M = 0;
     for (int k = 0; k < nseg; k++) {
         size_t nk = m->seg_frames[k];
-        size_t mk = resample_len(nk, factor);
+        size_t mk = sisri_resample_len(nk, factor);
         if (p->speed == MODEL_SPEED_INSTANCE && k > 0 && k + 1 < nseg) mk = (size_t)llround(p->inst_len);
         if (mk < 1) mk = 1;
         if (mk > 2 * nk + 2) mk = 2 * nk + 2;
@@ -173,7 +173,7 @@ int model_line(const model_params *p, const model_segments *seg, size_t n, int n
     return SISR_OK;
 }
 
-void model_line_signal(const block_model *m, const double *x, size_t stride, double *out)
+void sisri_model_line_signal(const block_model *m, const double *x, size_t stride, double *out)
 {
     size_t n = 0;
     for (int k = 0; k < m->nseg; k++) n += m->seg_frames[k];
@@ -182,7 +182,7 @@ void model_line_signal(const block_model *m, const double *x, size_t stride, dou
     mean /= (double)n;
     size_t off = 0, foff = 0;
     for (int k = 0; k < m->nseg; k++) {
-        resample_cubic(x + foff * stride, m->seg_frames[k], stride, out + off, m->seg_samples[k], 1);
+        sisri_resample_cubic(x + foff * stride, m->seg_frames[k], stride, out + off, m->seg_samples[k], 1);
         off += m->seg_samples[k];
         foff += m->seg_frames[k];
     }
@@ -223,7 +223,7 @@ static int fit_eq1(const model_params *p, const sparse_dict *dict, const double 
     o1.K = 1;
     sparse_atom *a = NULL;
     size_t na = 0;
-    int rc = sparse_omp_batch(&one, s, 1, M, &o1, &a, &na, NULL);
+    int rc = sisri_sparse_omp_batch(&one, s, 1, M, &o1, &a, &na, NULL);
     free(u);
     if (rc) return rc;
     double wstep = ldexp(1.0, -p->wexp);
@@ -246,15 +246,15 @@ static int fit_eq1(const model_params *p, const sparse_dict *dict, const double 
     return SISR_OK;
 }
 
-int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *clip,
+int sisri_model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *clip,
               const double *cont, size_t n, const model_segments *seg, block_model *m)
 {
     int C = clip->nchannels, L = dict->len;
-    int rc = model_line(p, seg, n, C, m);
+    int rc = sisri_model_line(p, seg, n, C, m);
     if (rc) return rc;
     m->alt_atoms = calloc((size_t)(C ? C : 1), sizeof *m->alt_atoms);
     m->alt_natoms = calloc((size_t)(C ? C : 1), sizeof *m->alt_natoms);
-    if (!m->alt_atoms || !m->alt_natoms) { block_model_free(m); return SISR_E_NOMEM; }
+    if (!m->alt_atoms || !m->alt_natoms) { sisri_block_model_free(m); return SISR_E_NOMEM; }
     if (n < 16 || m->M < (size_t)L / 2) return SISR_OK; /* too short: no activations */
 
     double wstep = ldexp(1.0, -p->wexp);
@@ -263,7 +263,7 @@ int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *c
     double *S = malloc(3 * m->M * sizeof *S);
     rc = SISR_E_NOMEM;
     if (!unit_ch || !unit_size || !S) goto done;
-    int nu = branch_units(clip, unit_ch, unit_size);
+    int nu = sisri_branch_units(clip, unit_ch, unit_size);
     sparse_omp_params op = {p->K, 0, p->target_rms, 0};
     op.max_atoms = (size_t)ceil(p->rho * (double)m->M / (double)L);
     if (op.max_atoms < 1) op.max_atoms = 1;
@@ -273,15 +273,15 @@ int model_fit(const model_params *p, const sparse_dict *dict, const clip_desc *c
         /* the channels on the normalised line, their block means removed (the residual coder
          * carries the mean for free; the non-negative model need not) */
         for (int j = 0; j < ns; j++)
-            model_line_signal(m, cont + ch[j], (size_t)C, S + (size_t)j * m->M);
+            sisri_model_line_signal(m, cont + ch[j], (size_t)C, S + (size_t)j * m->M);
         sparse_atom *atoms[3] = {NULL, NULL, NULL};
         size_t na[3] = {0, 0, 0};
         if (p->shared) {
-            rc = sparse_omp_batch(dict, S, (size_t)ns, m->M, &op, atoms, na, NULL);
+            rc = sisri_sparse_omp_batch(dict, S, (size_t)ns, m->M, &op, atoms, na, NULL);
         } else {
             rc = SISR_OK;
             for (int j = 0; j < ns && rc == SISR_OK; j++)
-                rc = sparse_omp_batch(dict, S + (size_t)j * m->M, 1, m->M, &op, &atoms[j], &na[j], NULL);
+                rc = sisri_sparse_omp_batch(dict, S + (size_t)j * m->M, 1, m->M, &op, &atoms[j], &na[j], NULL);
         }
         if (rc) {
             for (int j = 0; j < ns; j++) free(atoms[j]);
@@ -324,6 +324,6 @@ done:
     free(unit_ch);
     free(unit_size);
     free(S);
-    if (rc) block_model_free(m);
+    if (rc) sisri_block_model_free(m);
     return rc;
 }

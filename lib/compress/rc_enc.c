@@ -4,7 +4,7 @@
 
 #include <stdlib.h>
 
-void rc_enc_init(rc_enc *e)
+void sisri_rc_enc_init(rc_enc *e)
 {
     e->buf = NULL;
     e->len = e->cap = 0;
@@ -42,7 +42,7 @@ static void shift_low(rc_enc *e)
     e->low = (e->low & 0x00FFFFFFu) << 8;
 }
 
-void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit)
+void sisri_rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit)
 {
     uint32_t bound = (e->range >> RC_PROB_BITS) * rc_p0(prob);
     if (!bit) {
@@ -58,7 +58,7 @@ void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit)
     }
 }
 
-void rc_enc_direct(rc_enc *e, uint64_t v, int n)
+void sisri_rc_enc_direct(rc_enc *e, uint64_t v, int n)
 {
     while (n-- > 0) {
         e->range >>= 1;
@@ -70,22 +70,22 @@ void rc_enc_direct(rc_enc *e, uint64_t v, int n)
     }
 }
 
-void rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym)
+void sisri_rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym)
 {
     unsigned m = 1;
     for (int i = bits - 1; i >= 0; i--) {
         unsigned bit = (sym >> i) & 1;
-        rc_enc_bit(e, probs + m, bit);
+        sisri_rc_enc_bit(e, probs + m, bit);
         m = (m << 1) | bit;
     }
 }
 
-void rc_enc_finish(rc_enc *e)
+void sisri_rc_enc_finish(rc_enc *e)
 {
     for (int i = 0; i < 5; i++) shift_low(e);
 }
 
-void rc_enc_free(rc_enc *e)
+void sisri_rc_enc_free(rc_enc *e)
 {
     free(e->buf);
     e->buf = NULL;

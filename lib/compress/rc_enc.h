@@ -8,14 +8,14 @@
 
 #include "rc.h"
 
-typedef sisr_x_enc rc_enc; /* buf[0..len) after rc_enc_finish (sisr_experimental.h) */
+typedef sisr_x_enc rc_enc; /* buf[0..len) after sisri_rc_enc_finish (sisr_experimental.h) */
 
-void rc_enc_init(rc_enc *e);
-void rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit);
-void rc_enc_direct(rc_enc *e, uint64_t v, int n);
-void rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym);
+void sisri_rc_enc_init(rc_enc *e);
+void sisri_rc_enc_bit(rc_enc *e, rc_prob *prob, unsigned bit);
+void sisri_rc_enc_direct(rc_enc *e, uint64_t v, int n);
+void sisri_rc_enc_tree(rc_enc *e, rc_prob *probs, int bits, unsigned sym);
 /* Flush; the coded bytes are e->buf[0..e->len).  The caller frees e->buf. */
-void rc_enc_finish(rc_enc *e);
-void rc_enc_free(rc_enc *e);
+void sisri_rc_enc_finish(rc_enc *e);
+void sisri_rc_enc_free(rc_enc *e);
 
 #endif

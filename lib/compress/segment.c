@@ -23,7 +23,7 @@
  * two instances: the clip is one segment. */
 #define SEG_MIN_FRAMES 8
 
-void seg_params_default(seg_params *p)
+void sisri_seg_params_default(seg_params *p)
 {
     /* Chosen on the synthetic clips of tests/unit/test_segment.c and on corpus clips at 30,
      * 60 and 120 fps (walks, runs, jumping jacks), where they give one segment per step
@@ -48,7 +48,7 @@ void seg_params_default(seg_params *p)
     p->keep_env = 0;
 }
 
-void seg_result_free(seg_result *r)
+void sisri_seg_result_free(seg_result *r)
 {
     if (!r) return;
     free(r->cuts);
@@ -73,7 +73,7 @@ static void quat_mul(const double a[4], const double b[4], double out[4])
     out[3] = z;
 }
 
-void seg_quat_from_euler(const int *axis, const double *deg, int nrot, double q[4])
+void sisri_seg_quat_from_euler(const int *axis, const double *deg, int nrot, double q[4])
 {
     /* Hamilton product in channel order: the matrix of q1 q2 q3 is R1 R2 R3, the BVH
      * composition of the channels as listed. */
@@ -89,7 +89,7 @@ void seg_quat_from_euler(const int *axis, const double *deg, int nrot, double q[
     memcpy(q, acc, sizeof acc);
 }
 
-int seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int node, double *q)
+int sisri_seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int node, double *q)
 {
     const bvh_node *nd = &h->nodes[node];
     int axis[6], idx[6], nrot = 0;
@@ -104,7 +104,7 @@ int seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int nod
         double deg[6];
         for (int i = 0; i < nrot; i++) deg[i] = frames[t * nc + (size_t)idx[i]];
         double *qt = q + 4 * t;
-        seg_quat_from_euler(axis, deg, nrot, qt);
+        sisri_seg_quat_from_euler(axis, deg, nrot, qt);
         if (t > 0) {
             /* q and -q are the same rotation: keep the series continuous so that the jerk
              * sees the motion, not the double cover (or an Euler angle wrapping by 360) */
@@ -119,7 +119,7 @@ int seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int nod
 
 /* ------------------------------------------------------------------ Butterworth */
 
-int seg_butter_design(seg_butter *f, int order, double fc, double fs)
+int sisri_seg_butter_design(seg_butter *f, int order, double fc, double fs)
 {
     if ((order != 2 && order != 4) || !(fs > 0.0) || !(fc > 0.0) || !(fc < 0.5 * fs) ||
         !isfinite(fs))
@@ -146,7 +146,7 @@ int seg_butter_design(seg_butter *f, int order, double fc, double fs)
     return SISR_OK;
 }
 
-void seg_butter_filter(const seg_butter *f, double *x, size_t n)
+void sisri_seg_butter_filter(const seg_butter *f, double *x, size_t n)
 {
     if (n == 0) return;
     for (int s = 0; s < f->nsec; s++) {
@@ -199,14 +199,14 @@ static void filtfilt_work(const seg_butter *f, double *x, size_t n, double *w)
     }
     memcpy(w + pad, x, n * sizeof *x);
     size_t len = n + 2 * pad;
-    seg_butter_filter(f, w, len);
+    sisri_seg_butter_filter(f, w, len);
     reverse(w, len);
-    seg_butter_filter(f, w, len);
+    sisri_seg_butter_filter(f, w, len);
     reverse(w, len);
     memcpy(x, w + pad, n * sizeof *x);
 }
 
-int seg_butter_filtfilt(const seg_butter *f, double *x, size_t n)
+int sisri_seg_butter_filtfilt(const seg_butter *f, double *x, size_t n)
 {
     if (n == 0) return SISR_OK;
     double *w = malloc((n + 2 * filtfilt_pad(f, n)) * sizeof *w);
@@ -228,8 +228,8 @@ typedef struct {
 
 static void hilbert_free(hilbert_ctx *c)
 {
-    fft_destroy(c->fwd);
-    fft_destroy(c->inv);
+    sisri_fft_destroy(c->fwd);
+    sisri_fft_destroy(c->inv);
     fftw_free(c->re);
     fftw_free(c->spec);
     memset(c, 0, sizeof *c);
@@ -250,8 +250,8 @@ static int hilbert_init(hilbert_ctx *c, size_t n)
     }
     /* FFTW_ESTIMATE: no measurement, so the plan (and the result) does not depend on
      * timing, and planning costs microseconds */
-    c->fwd = fft_plan_r2c((int)c->len, c->re, c->spec);
-    c->inv = fft_plan_c2r((int)c->len, c->spec, c->re);
+    c->fwd = sisri_fft_plan_r2c((int)c->len, c->re, c->spec);
+    c->inv = sisri_fft_plan_c2r((int)c->len, c->spec, c->re);
     if (!c->fwd || !c->inv) {
         hilbert_free(c);
         return SISR_E_NOMEM;
@@ -288,7 +288,7 @@ static void hilbert_run(hilbert_ctx *c, const double *x, double *env)
     }
 }
 
-int seg_hilbert_envelope(const double *x, size_t n, double *env)
+int sisri_seg_hilbert_envelope(const double *x, size_t n, double *env)
 {
     if (n == 0) return SISR_OK;
     hilbert_ctx c;
@@ -550,14 +550,14 @@ static int finish_result(seg_result *r, size_t n, double target_len)
     return SISR_OK;
 }
 
-int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double frame_time,
+int sisri_seg_analyze_series(const double *x, int nseries, int dim, size_t n, double frame_time,
                        const seg_params *p, seg_result *r)
 {
     seg_params defp;
     if (!r) return SISR_E_PARAM;
     memset(r, 0, sizeof *r);
     if (!p) {
-        seg_params_default(&defp);
+        sisri_seg_params_default(&defp);
         p = &defp;
     }
     if (nseries < 0 || dim < 1 || dim > SEG_MAX_DIM || !(frame_time > 0.0) ||
@@ -579,8 +579,8 @@ int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double f
      * 30 fps clip has little above 13 Hz anyway */
     double fc_sm = p->smooth_hz < 0.45 * fs ? p->smooth_hz : 0.45 * fs;
     double fc_env = p->env_hz < 0.45 * fs ? p->env_hz : 0.45 * fs;
-    if (seg_butter_design(&fsm, p->smooth_order, fc_sm, fs) != SISR_OK ||
-        seg_butter_design(&fenv, p->env_order, fc_env, fs) != SISR_OK)
+    if (sisri_seg_butter_design(&fsm, p->smooth_order, fc_sm, fs) != SISR_OK ||
+        sisri_seg_butter_design(&fenv, p->env_order, fc_env, fs) != SISR_OK)
         return SISR_E_PARAM;
 
     int rc = SISR_E_NOMEM;
@@ -717,7 +717,7 @@ done:
     return rc;
 }
 
-int seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const seg_params *p,
+int sisri_seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const seg_params *p,
                     seg_result *r)
 {
     if (!r) return SISR_E_PARAM;
@@ -740,10 +740,10 @@ int seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const s
         int has = 0;
         for (int c = 0; c < nd->nch; c++) has |= BVH_IS_ROT(nd->ch[c]);
         if (!has) continue;
-        seg_joint_quats(h, frames, n, j, q + (size_t)s * n * 4);
+        sisri_seg_joint_quats(h, frames, n, j, q + (size_t)s * n * 4);
         s++;
     }
-    int rc = seg_analyze_series(q, ns, 4, n, h->frame_time, p, r);
+    int rc = sisri_seg_analyze_series(q, ns, 4, n, h->frame_time, p, r);
     free(q);
     return rc;
 }

@@ -5,7 +5,7 @@
  * an instance about L samples long (resample.h does the resampling).  Encoder-only
  * (segment.c); the decoder only needs the sample count the encoder chose.
  *
- * The pipeline (seg_analyze_series; seg_analyze_bvh feeds it one quaternion per joint):
+ * The pipeline (sisri_seg_analyze_series; sisri_seg_analyze_bvh feeds it one quaternion per joint):
  *
  *   1. X_j(t): a vector series per joint, the unit quaternion of the joint's local rotation
  *      from its Euler channels in file order (R = R(ch1) R(ch2) R(ch3)), sign-continuous
@@ -58,7 +58,7 @@
 typedef sisr_x_seg_params seg_params; /* sisr_experimental.h */
 
 /* The documented defaults above. */
-void seg_params_default(seg_params *p);
+void sisri_seg_params_default(seg_params *p);
 
 typedef sisr_x_seg_segment seg_segment; /* sisr_experimental.h */
 
@@ -67,21 +67,21 @@ typedef sisr_x_seg_cluster seg_cluster; /* sisr_experimental.h */
 
 typedef sisr_x_segments seg_result; /* sisr_experimental.h */
 
-void seg_result_free(seg_result *r); /* frees the members; accepts a zeroed struct */
+void sisri_seg_result_free(seg_result *r); /* frees the members; accepts a zeroed struct */
 
 /* The generic entry point: nseries vector series of dimension dim (1..8) over n frames,
  * x[(s * n + t) * dim + c] for series s, frame t, component c, sampled every frame_time
  * seconds.  p may be NULL (defaults).  A clip of fewer than 8 frames (no room for the jerk
- * stencil and a cut) is one segment.  *r is overwritten (free it with seg_result_free, also
+ * stencil and a cut) is one segment.  *r is overwritten (free it with sisri_seg_result_free, also
  * after an error).  Returns SISR_OK, SISR_E_PARAM (bad sizes or parameters), SISR_E_LIMIT
  * (nseries * n / 2 above 2^31: the extrema would not fit an int) or SISR_E_NOMEM. */
-int seg_analyze_series(const double *x, int nseries, int dim, size_t n, double frame_time,
+int sisri_seg_analyze_series(const double *x, int nseries, int dim, size_t n, double frame_time,
                        const seg_params *p, seg_result *r);
 
-/* A BVH clip: frames is n * h->nchannels values, frame-major (as bvh_read_frames gives
+/* A BVH clip: frames is n * h->nchannels values, frame-major (as sisri_bvh_read_frames gives
  * them), angles in degrees.  One quaternion series per joint that has rotation channels
  * (position channels are not used: the paper segments on rotations).  Frame time from h. */
-int seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const seg_params *p,
+int sisri_seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const seg_params *p,
                     seg_result *r);
 
 /* ------------------------------------------------------------------ building blocks
@@ -89,11 +89,11 @@ int seg_analyze_bvh(const bvh_header *h, const double *frames, size_t n, const s
 
 /* Unit quaternion q = (w, x, y, z) of R = R(axis[0], deg[0]) R(axis[1], deg[1]) ...
  * for nrot rotations (0..6; nrot == 0 gives the identity); axis 0 = X, 1 = Y, 2 = Z. */
-void seg_quat_from_euler(const int *axis, const double *deg, int nrot, double q[4]);
+void sisri_seg_quat_from_euler(const int *axis, const double *deg, int nrot, double q[4]);
 
 /* The quaternion series of node `node` over n frames into q[4 * t ...], sign-continuous.
  * Returns the number of rotation channels the node has (0: q is the identity). */
-int seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int node, double *q);
+int sisri_seg_joint_quats(const bvh_header *h, const double *frames, size_t n, int node, double *q);
 
 /* A Butterworth low-pass as cascaded biquads (bilinear transform, pre-warped cut-off). */
 typedef struct {
@@ -105,19 +105,19 @@ typedef struct {
 
 /* order 2 or 4; cut-off fc and sampling rate fs in the same unit, 0 < fc < fs / 2.
  * Returns SISR_OK or SISR_E_PARAM. */
-int seg_butter_design(seg_butter *f, int order, double fc, double fs);
+int sisri_seg_butter_design(seg_butter *f, int order, double fc, double fs);
 /* One causal pass in place over x[0..n) (state starting from rest at x[0], i.e. as if x[0]
  * had been the input forever): gain |H(f)|, -3.01 dB at fc. */
-void seg_butter_filter(const seg_butter *f, double *x, size_t n);
+void sisri_seg_butter_filter(const seg_butter *f, double *x, size_t n);
 /* Zero phase: forward then backward over x extended at both ends by an odd reflection
  * (2 x[0] - x[k], as MATLAB's filtfilt) of ceil(3 * period) samples (clamped to n - 1).  The
  * gain is |H(f)|^2: 1 at DC, -6.02 dB at fc (-3.01 dB per pass).  Returns SISR_OK or
  * SISR_E_NOMEM. */
-int seg_butter_filtfilt(const seg_butter *f, double *x, size_t n);
+int sisri_seg_butter_filtfilt(const seg_butter *f, double *x, size_t n);
 
 /* env[t] = |x[t] + i H(x)[t]|, H the Hilbert transform, computed on the even extension
  * x[0..n) x[n-1..0] (so that the circular FFT sees no jump at the wrap).  Returns SISR_OK or
  * SISR_E_NOMEM.  x and env may be the same array. */
-int seg_hilbert_envelope(const double *x, size_t n, double *env);
+int sisri_seg_hilbert_envelope(const double *x, size_t n, double *env);
 
 #endif

@@ -5,7 +5,7 @@
  * Notation: N bases of L samples, m signals of n samples sharing activation times.  A
  * "shift" s = t + (L - 1) indexes the T = n + L - 1 admissible start times t in
  * [-(L-1), n-1] (a basis may overhang either end; samples outside [0, n) are dropped, as in
- * sparse_reconstruct).
+ * sisri_sparse_reconstruct).
  *
  * One step of the greedy:
  *   1. score(s) = sum_j max_i max(c_ji(s), 0)^2 / e_i(s): the residual energy that the best
@@ -62,7 +62,7 @@
  *     decreases".)
  * So with mu1 > 0 every accepted step decreases J: the solver is a descent method for the
  * activation subproblem of Eq. 4 (from a = 0; it does not see earlier activations, which is
- * why sparse_learn also compares with them).  With mu1 = 0 none of this is active and the
+ * why sisri_sparse_learn also compares with them).  With mu1 = 0 none of this is active and the
  * results are bit-identical to the solver without mu1 (the score subtracts 0.0, which is
  * exact; the other two changes are skipped).
  *
@@ -277,8 +277,8 @@ static int corr_all(omp_ctx *c)
     fftw_plan fw = NULL, bw = NULL;
     int rc = SISR_E_NOMEM;
     if (!in || !out || !rs || !bs) goto done;
-    fw = fft_plan_r2c((int)P, in, out);
-    bw = fft_plan_c2r((int)P, out, in);
+    fw = sisri_fft_plan_r2c((int)P, in, out);
+    bw = sisri_fft_plan_c2r((int)P, out, in);
     if (!fw || !bw) goto done;
     for (int i = 0; i < N; i++) {
         const double *b = basis(c, i);
@@ -311,8 +311,8 @@ static int corr_all(omp_ctx *c)
     }
     rc = SISR_OK;
 done:
-    fft_destroy(fw);
-    fft_destroy(bw);
+    sisri_fft_destroy(fw);
+    sisri_fft_destroy(bw);
     fftw_free(in);
     fftw_free(out);
     fftw_free(rs);
@@ -413,8 +413,8 @@ static int solve_passive(omp_ctx *c, int p, const int *idx, int np)
             c->Gp[a * np + a] += ridge;
             c->z[a] = c->h[idx[a]];
         }
-        if (chol_factor(c->Gp, (size_t)np) == 0) {
-            chol_solve(c->Gp, (size_t)np, c->z);
+        if (sisri_chol_factor(c->Gp, (size_t)np) == 0) {
+            sisri_chol_solve(c->Gp, (size_t)np, c->z);
             return 0;
         }
     }
@@ -788,7 +788,7 @@ static void ctx_free(omp_ctx *c)
     free(c);
 }
 
-int sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
+int sisri_sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
                      const sparse_omp_params *p, sparse_atom **atoms, size_t *natoms,
                      double *residual)
 {
@@ -911,10 +911,10 @@ int sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
         }
     }
     if (residual) {
-        /* exactly S - sparse_reconstruct(atoms), as the decoder will see it */
+        /* exactly S - sisri_sparse_reconstruct(atoms), as the decoder will see it */
         for (size_t j = 0; j < m; j++) {
             double *rj = residual + j * n;
-            sparse_reconstruct(d, atoms[j], natoms[j], rj, n);
+            sisri_sparse_reconstruct(d, atoms[j], natoms[j], rj, n);
             for (size_t u = 0; u < n; u++) rj[u] = S[j * n + u] - rj[u];
         }
     }

@@ -27,7 +27,7 @@ typedef sisr_x_omp_params sparse_omp_params; /* K, max_atoms, target_rms, mu1 */
  * On success atoms[j] (malloc'ed, caller frees each) holds natoms[j] activations of signal
  * j, sorted by time, and residual (m * n, may be NULL) the remaining S - reconstruction.
  * Returns SISR_OK or a negative sisr_error. */
-int sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
+int sisri_sparse_omp_batch(const sparse_dict *d, const double *S, size_t m, size_t n,
                      const sparse_omp_params *p, sparse_atom **atoms, size_t *natoms,
                      double *residual);
 

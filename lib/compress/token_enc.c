@@ -4,7 +4,7 @@
 
 #include <string.h>
 
-int token_parse(const char *s, size_t len, int64_t *m, int *x, unsigned *style)
+int sisri_token_parse(const char *s, size_t len, int64_t *m, int *x, unsigned *style)
 {
     if (len == 0 || len > TOKEN_MAX_LEN) return 0;
     size_t i = 0;
@@ -59,7 +59,7 @@ int token_parse(const char *s, size_t len, int64_t *m, int *x, unsigned *style)
     /* The spelling must come back byte for byte (leading zeros, "0.0e0" and the like are
      * not representable and go verbatim). */
     char buf[TOKEN_MAX_LEN + 8];
-    size_t n = token_render(buf, v, ex, st);
+    size_t n = sisri_token_render(buf, v, ex, st);
     if (n != len || memcmp(buf, s, len) != 0) return 0;
     *m = v;
     *x = ex;

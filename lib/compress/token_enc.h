@@ -7,6 +7,6 @@
 
 /* Parses text[0..len) into (m, x, style); returns 0 if it does not re-render byte-exactly
  * (the caller then stores it verbatim). */
-int token_parse(const char *text, size_t len, int64_t *m, int *x, unsigned *style);
+int sisri_token_parse(const char *text, size_t len, int64_t *m, int *x, unsigned *style);
 
 #endif

@@ -17,7 +17,7 @@ static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int l
                           double step, int cls, const int *x, const unsigned *style, int64_t *m,
                           double *v, uint32_t *idx, uint8_t *lvl)
 {
-    pred_order(mode, n, idx, lvl);
+    sisri_pred_order(mode, n, idx, lvl);
     int bucket = 0;
     for (size_t k = 0; k < n; k++) {
         size_t t = idx[k];
@@ -26,12 +26,12 @@ static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int l
             if (style[t] == TOKEN_VERBATIM) continue;
             if (style[t] & TOK_SCI) c = CLS_SCI;
         }
-        double p = pred_value(mode, v, n, t, lvl[k]);
-        int64_t pr = pred_round(lossless ? token_scale(p, x[t]) : p / step);
+        double p = sisri_pred_value(mode, v, n, t, lvl[k]);
+        int64_t pr = sisri_pred_round(lossless ? sisri_token_scale(p, x[t]) : p / step);
         int64_t r = ic_decode2(d, &md->res_zero[c][lvl[k]][bucket], &md->res[c][lvl[k]]);
         bucket = ic_bucket(r);
         if (__builtin_add_overflow(pr, r, &m[t])) { d->over = 1; m[t] = 0; }
-        v[t] = lossless ? token_value(m[t], x[t]) : (double)m[t] * step;
+        v[t] = lossless ? sisri_token_value(m[t], x[t]) : (double)m[t] * step;
     }
 }
 
@@ -39,11 +39,11 @@ static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int l
 static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double step, int cls,
                          double *v, uint32_t *idx, uint8_t *lvl)
 {
-    pred_order(mode, n, idx, lvl);
+    sisri_pred_order(mode, n, idx, lvl);
     int bucket = 0;
     for (size_t k = 0; k < n; k++) {
         size_t t = idx[k];
-        double p = pred_value(mode, v, n, t, lvl[k]);
+        double p = sisri_pred_value(mode, v, n, t, lvl[k]);
         int64_t r = ic_decode2(d, &md->res_zero[cls][lvl[k]][bucket], &md->res[cls][lvl[k]]);
         bucket = ic_bucket(r);
         v[t] = p + (double)r * step;
@@ -71,14 +71,14 @@ static int lossy_floats(const clip_desc *clip, const double *fv, const block_bra
     return SISR_OK;
 }
 
-int block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
+int sisri_block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
                  size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
                  size_t *n_out, block_text *out)
 {
-    return block_decode_floats(clip, payload, len, max_frames, mo, first_frame, n_out, out, NULL, 0, 0);
+    return sisri_block_decode_floats(clip, payload, len, max_frames, mo, first_frame, n_out, out, NULL, 0, 0);
 }
 
-int block_decode_floats(const clip_desc *clip, const unsigned char *payload, size_t len,
+int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payload, size_t len,
                         size_t max_frames, const block_model_opt *mo, uint64_t *first_frame,
                         size_t *n_out, block_text *out, float *vals, size_t skip, size_t take)
 {
@@ -117,13 +117,13 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
     if (!md || !br.a || !br.sigma || !v || !idx || !lvl || (!clip->lossless && !fv) ||
         (clip->lossless && (!q || !x || !style || !voff || !soff)))
         goto done;
-    block_models_init(md);
+    sisri_block_models_init(md);
     rc_dec d;
     rc_dec_init(&d, rd.p, sisr_rd_left(&rd));
-    branch_decode(&d, md, clip, &br, n);
+    sisri_branch_decode(&d, md, clip, &br, n);
     if (mo) {
         /* the model (lossy only) comes before the channels, its values are added after */
-        rc = clip->lossless ? SISR_E_CORRUPT : model_decode(&d, md, clip, mo->dict, n, &model);
+        rc = clip->lossless ? SISR_E_CORRUPT : sisri_model_decode(&d, md, clip, mo->dict, n, &model);
         if (rc) goto done;
         has_model = 1;
     }
@@ -157,11 +157,11 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
             voff[i] = vb.len;
             if (sc[t] == TOKEN_VERBATIM) {
                 int64_t l = ic_decode(&d, &md->vlen);
-                if (l <= 0 || l > TOKEN_VERBATIM_MAX || block_text_reserve(&vb, (size_t)l))
+                if (l <= 0 || l > TOKEN_VERBATIM_MAX || sisri_block_text_reserve(&vb, (size_t)l))
                     goto done;
                 for (int64_t b = 0; b < l; b++) vb.text[vb.len++] = (char)rc_dec_tree(&d, md->vbyte, 8);
                 size_t ti = t * (size_t)C + (size_t)c;
-                v[t] = br.sigma[ti] * (token_verbatim_value(vb.text + voff[i], (size_t)l) -
+                v[t] = br.sigma[ti] * (sisri_token_verbatim_value(vb.text + voff[i], (size_t)l) -
                                        180.0 * br.a[ti]);
                 xc[t] = 0;
                 m[t] = 0;
@@ -181,12 +181,12 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
     }
     if (d.over) goto done;
     if (has_model) {
-        double *work = malloc(model_work_size(&model, n) * sizeof *work);
+        double *work = malloc(sisri_model_work_size(&model, n) * sizeof *work);
         double *y = malloc((n ? n : 1) * sizeof *y);
         if (!work || !y) { free(work); free(y); rc = SISR_E_NOMEM; goto done; }
         for (int c = 0; c < C; c++) {
             if (!model.natoms[c]) continue;
-            model_reconstruct(&model, mo->dict, c, n, y, work);
+            sisri_model_reconstruct(&model, mo->dict, c, n, y, work);
             double *dv = fv + (size_t)c * n;
             for (size_t t = 0; t < n; t++) dv[t] = y[t] + dv[t];
         }
@@ -203,7 +203,7 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
         if (!fq) { rc = SISR_E_NOMEM; goto done; }
         for (int c = 0; c < C; c++)
             for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = fv[(size_t)c * n + t];
-        rc = block_render_lossy(clip, fq, &br, n, out);
+        rc = sisri_block_render_lossy(clip, fq, &br, n, out);
         free(fq);
         goto done;
     }
@@ -218,7 +218,7 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
                 continue;
             }
             int64_t l = ic_decode(&d, &md->seplen);
-            if (l < 0 || l > (int64_t)(64u << 20) || block_text_reserve(&sb, (size_t)l)) goto done;
+            if (l < 0 || l > (int64_t)(64u << 20) || sisri_block_text_reserve(&sb, (size_t)l)) goto done;
             soff[2 * i] = sb.len;
             for (int64_t b = 0; b < l && !d.over; b++) sb.text[sb.len++] = (char)rc_dec_tree(&d, md->sepbyte, 8);
             soff[2 * i + 1] = sb.len;
@@ -230,7 +230,7 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
         for (int c = 0; c < C; c++) {
             size_t i = t * (size_t)C + (size_t)c, ci = (size_t)c * n + t;
             size_t sl = soff[2 * i + 1] - soff[2 * i];
-            if (block_text_reserve(out, sl + TOKEN_VERBATIM_MAX + 1)) { rc = SISR_E_NOMEM; goto done; }
+            if (sisri_block_text_reserve(out, sl + TOKEN_VERBATIM_MAX + 1)) { rc = SISR_E_NOMEM; goto done; }
             if (sl) memcpy(out->text + out->len, sb.text + soff[2 * i], sl);
             out->len += sl;
             if (style[ci] == TOKEN_VERBATIM) {
@@ -242,12 +242,12 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
             /* Undo the branch: m_o = sigma * m_c + 180 a 10^-x, exactly. */
             int64_t mval = br.sigma[i] < 0 ? -q[ci] : q[ci];
             if (br.a[i] != 0) {
-                int64_t p = token_pow10i(-x[ci]), off;
+                int64_t p = sisri_token_pow10i(-x[ci]), off;
                 if (p == 0 || __builtin_mul_overflow((int64_t)180 * br.a[i], p, &off) ||
                     __builtin_add_overflow(mval, off, &mval))
                     goto done;
             }
-            size_t tl = token_render(out->text + out->len, mval, x[ci], style[ci]);
+            size_t tl = sisri_token_render(out->text + out->len, mval, x[ci], style[ci]);
             if (tl == 0) goto done;
             out->len += tl;
         }
@@ -256,9 +256,9 @@ int block_decode_floats(const clip_desc *clip, const unsigned char *payload, siz
 done:
     free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
     free(idx); free(lvl); free(voff); free(soff); free(fv);
-    block_text_free(&vb);
-    block_text_free(&sb);
-    block_model_free(&model);
+    sisri_block_text_free(&vb);
+    sisri_block_text_free(&sb);
+    sisri_block_model_free(&model);
     if (rc == SISR_OK) *first_frame = first, *n_out = n;
     return rc;
 }

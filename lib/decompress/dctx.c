@@ -29,9 +29,9 @@ sisr_dctx *sisr_dctx_create(void)
     return d;
 }
 
-void dctx_forget_file_dicts(sisr_dctx *d)
+void sisri_dctx_forget_file_dicts(sisr_dctx *d)
 {
-    for (int i = 0; i < d->nfile_dicts; i++) sisr_dict_free(&d->file_dicts[i]);
+    for (int i = 0; i < d->nfile_dicts; i++) sisri_dict_free(&d->file_dicts[i]);
     d->nfile_dicts = 0;
 }
 
@@ -40,18 +40,18 @@ void sisr_dctx_free(sisr_dctx *d)
     if (!d) return;
     free(d->info_name);
     free(d->info_ftt);
-    sisr_dict_free(&d->user_dict);
-    dctx_forget_file_dicts(d);
+    sisri_dict_free(&d->user_dict);
+    sisri_dctx_forget_file_dicts(d);
     free(d);
 }
 
 int sisr_dctx_load_dictionary(sisr_dctx *d, const void *data, size_t len)
 {
-    sisr_dict_free(&d->user_dict);
-    int rc = sisr_dict_parse(data, len, &d->user_dict);
+    sisri_dict_free(&d->user_dict);
+    int rc = sisri_dict_parse(data, len, &d->user_dict);
     if (rc) {
-        sisr_dict_free(&d->user_dict);
-        snprintf(d->message, sizeof d->message, "%s", sisr_dict_error(rc));
+        sisri_dict_free(&d->user_dict);
+        snprintf(d->message, sizeof d->message, "%s", sisri_dict_error(rc));
     }
     return rc;
 }
@@ -72,10 +72,10 @@ int sisr_dctx_set_max_output(sisr_dctx *d, uint64_t bytes)
     return SISR_OK;
 }
 
-int dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least)
+int sisri_dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least)
 {
     if (!d->max_output || bytes <= d->max_output) return SISR_OK;
-    return dctx_fail(d, SISR_E_LIMIT, "the decoded output would be %s%llu bytes, more than the "
+    return sisri_dctx_fail(d, SISR_E_LIMIT, "the decoded output would be %s%llu bytes, more than the "
                      "output limit (%llu bytes)", at_least ? "at least " : "",
                      (unsigned long long)bytes, (unsigned long long)d->max_output);
 }
@@ -100,7 +100,7 @@ void sisr_dctx_set_callbacks(sisr_dctx *d, sisr_message_fn msg, sisr_progress_fn
 
 const char *sisr_dctx_message(const sisr_dctx *d) { return d ? d->message : ""; }
 
-int dctx_fail(sisr_dctx *d, int code, const char *fmt, ...)
+int sisri_dctx_fail(sisr_dctx *d, int code, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -109,18 +109,18 @@ int dctx_fail(sisr_dctx *d, int code, const char *fmt, ...)
     return code;
 }
 
-int dctx_fail_code(sisr_dctx *d, int code, const char *where)
+int sisri_dctx_fail_code(sisr_dctx *d, int code, const char *where)
 {
     const char *in = where ? " in " : "", *w = where ? where : "";
     switch (code) {
-    case SISR_E_FORMAT: return dctx_fail(d, code, "not in .sisr format");
-    case SISR_E_TRUNCATED: return dctx_fail(d, code, "truncated file: unexpected end of input%s%s", in, w);
-    case SISR_E_CORRUPT: return dctx_fail(d, code, "corrupt data%s%s (checksum or field mismatch)", in, w);
-    case SISR_E_UNSUPPORTED: return dctx_fail(d, code, "unsupported version or feature%s%s: a newer sisr may read it", in, w);
-    case SISR_E_MEMLIMIT: return dctx_fail(d, code, "decoding needs more memory than the limit (%llu MiB); raise it with --memlimit", (unsigned long long)(d->memlimit >> 20));
-    case SISR_E_NOMEM: return dctx_fail(d, code, "out of memory");
-    case SISR_E_IO: return dctx_fail(d, code, "read or write error");
-    default: return dctx_fail(d, code, "%s", sisr_error_name(code));
+    case SISR_E_FORMAT: return sisri_dctx_fail(d, code, "not in .sisr format");
+    case SISR_E_TRUNCATED: return sisri_dctx_fail(d, code, "truncated file: unexpected end of input%s%s", in, w);
+    case SISR_E_CORRUPT: return sisri_dctx_fail(d, code, "corrupt data%s%s (checksum or field mismatch)", in, w);
+    case SISR_E_UNSUPPORTED: return sisri_dctx_fail(d, code, "unsupported version or feature%s%s: a newer sisr may read it", in, w);
+    case SISR_E_MEMLIMIT: return sisri_dctx_fail(d, code, "decoding needs more memory than the limit (%llu MiB); raise it with --memlimit", (unsigned long long)(d->memlimit >> 20));
+    case SISR_E_NOMEM: return sisri_dctx_fail(d, code, "out of memory");
+    case SISR_E_IO: return sisri_dctx_fail(d, code, "read or write error");
+    default: return sisri_dctx_fail(d, code, "%s", sisr_error_name(code));
     }
 }
 
@@ -130,7 +130,7 @@ static int write_out(FILE *out, const void *p, size_t n)
     return fwrite(p, 1, n, out) == n ? SISR_OK : SISR_E_IO;
 }
 
-int dctx_seekable(FILE *in)
+int sisri_dctx_seekable(FILE *in)
 {
     off_t p = ftello(in);
     return p >= 0 && fseeko(in, p, SEEK_SET) == 0;
@@ -140,7 +140,7 @@ int dctx_seekable(FILE *in)
 static int is_end_header(const unsigned char *h)
 {
     return h[0] == SISR_SEC_END && h[1] == 0 && h[2] == 0 && h[3] == 0 &&
-           sisr_le32(h + 4) == SISR_END_PAYLOAD_LEN && sisr_le32(h + 8) == sisr_crc32(0, h, 8);
+           sisr_le32(h + 4) == SISR_END_PAYLOAD_LEN && sisr_le32(h + 8) == sisri_crc32(0, h, 8);
 }
 
 /* Whether an END section header stands in the last 4 KiB before the final 32 bytes. */
@@ -162,7 +162,7 @@ static int end_header_before(sisr_dctx *d, FILE *in, off_t size)
     return 0;
 }
 
-int dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, uint64_t *size_out)
+int sisri_dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, uint64_t *size_out)
 {
     if (fseeko(in, 0, SEEK_END) != 0) return SISR_E_IO;
     off_t size = ftello(in);
@@ -178,7 +178,7 @@ int dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, 
     if (fseeko(in, size - SISR_END_SECTION_LEN, SEEK_SET) != 0) return SISR_E_IO;
     sisr_section s;
     sisr_buf buf = {0};
-    int rc = sisr_read_section(in, &s, &buf, SISR_END_PAYLOAD_LEN, NULL);
+    int rc = sisri_read_section(in, &s, &buf, SISR_END_PAYLOAD_LEN, NULL);
     if (rc) {
         sisr_buf_free(&buf);
         return rc == SISR_E_TRUNCATED ? SISR_E_IO : rc; /* the header was intact: damage */
@@ -193,19 +193,19 @@ int dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, 
     return SISR_OK;
 }
 
-int dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf)
+int sisri_dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf)
 {
     if (fseeko(in, (off_t)off, SEEK_SET) != 0) return SISR_E_IO;
-    int rc = sisr_read_section(in, s, buf, d->memlimit, NULL);
+    int rc = sisri_read_section(in, s, buf, d->memlimit, NULL);
     return rc == SISR_E_TRUNCATED ? SISR_E_CORRUPT : rc;
 }
 
-int dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos)
+int sisri_dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos)
 {
     for (;;) {
-        int rc = sisr_read_section(in, s, buf, d->memlimit, pos);
+        int rc = sisri_read_section(in, s, buf, d->memlimit, pos);
         if (rc) return rc;
-        if (sisr_section_known(s->type)) return SISR_OK;
+        if (sisri_section_known(s->type)) return SISR_OK;
         if (!(s->flags & SISR_SECTION_F_OPTIONAL)) return SISR_E_UNSUPPORTED;
     }
 }
@@ -215,9 +215,9 @@ static int add_file_dict(sisr_dctx *d, const sisr_buf *buf)
 {
     if (d->nfile_dicts >= DCTX_MAX_FILE_DICTS) return SISR_E_UNSUPPORTED;
     sisr_dict *fd = &d->file_dicts[d->nfile_dicts];
-    int rc = sisr_dict_parse(buf->data, buf->len, fd);
+    int rc = sisri_dict_parse(buf->data, buf->len, fd);
     if (rc) {
-        sisr_dict_free(fd);
+        sisri_dict_free(fd);
         /* inside a CRC-checked section, a bad image is damage (a newer one: unsupported) */
         return rc == SISR_E_UNSUPPORTED || rc == SISR_E_NOMEM ? rc : SISR_E_CORRUPT;
     }
@@ -225,13 +225,13 @@ static int add_file_dict(sisr_dctx *d, const sisr_buf *buf)
     return SISR_OK;
 }
 
-int dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf)
+int sisri_dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf)
 {
-    dctx_forget_file_dicts(d);
+    sisri_dctx_forget_file_dicts(d);
     for (;;) {
         uint64_t at = *pos;
         sisr_section s;
-        int rc = dctx_next_section(d, in, &s, buf, pos);
+        int rc = sisri_dctx_next_section(d, in, &s, buf, pos);
         if (rc) return rc;
         if (s.type == SISR_SEC_CLIP) {
             *pos = at;
@@ -281,16 +281,16 @@ static int resolve_dict(sisr_dctx *d, const clip_info *ci, const sparse_dict **o
         *out = &d->user_dict.d;
         return SISR_OK;
     }
-    const sisr_dict *b = sisr_dict_builtin();
+    const sisr_dict *b = sisri_dict_builtin();
     if (b && b->id == ci->dict_id) {
         *out = &b->d;
         return SISR_OK;
     }
     if (d->user_dict.id)
-        return dctx_fail(d, SISR_E_DICTIONARY,
+        return sisri_dctx_fail(d, SISR_E_DICTIONARY,
                          "dictionary mismatch: the file needs dictionary %08x, -D gives %08x",
                          (unsigned)ci->dict_id, (unsigned)d->user_dict.id);
-    return dctx_fail(d, SISR_E_DICTIONARY,
+    return sisri_dctx_fail(d, SISR_E_DICTIONARY,
                      "dictionary mismatch: the file needs dictionary %08x, which is not the built-in "
                      "one (%08x); give it with -D FILE.sisd", (unsigned)ci->dict_id,
                      b ? (unsigned)b->id : 0u);
@@ -309,28 +309,28 @@ static int read_with_ref(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, u
     clip_info rci;
     memset(&rci, 0, sizeof rci);
     sisr_section s;
-    int rc = dctx_section_at(d, in, ref, &s, &rb);
+    int rc = sisri_dctx_section_at(d, in, ref, &s, &rb);
     if (rc == SISR_OK && s.type != SISR_SEC_CLIP) rc = SISR_E_CORRUPT;
-    if (rc == SISR_OK) rc = clip_info_read(&rci, rb.data, rb.len, d->memlimit);
+    if (rc == SISR_OK) rc = sisri_clip_info_read(&rci, rb.data, rb.len, d->memlimit);
     if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT; /* a reference never names another */
     if (rc == SISR_OK) {
-        clip_info_free(ci);
-        rc = clip_info_read_ref(ci, buf->data, buf->len, d->memlimit, rci.prefix, rci.prefix_len);
+        sisri_clip_info_free(ci);
+        rc = sisri_clip_info_read_ref(ci, buf->data, buf->len, d->memlimit, rci.prefix, rci.prefix_len);
         if (rc == SISR_E_DICTIONARY) rc = SISR_E_CORRUPT;
     }
-    clip_info_free(&rci);
+    sisri_clip_info_free(&rci);
     sisr_buf_free(&rb);
     if (fseeko(in, here, SEEK_SET) != 0 && rc == SISR_OK) rc = SISR_E_IO;
     return rc;
 }
 
-int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
+int sisri_dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
                    block_model_opt *mo, int need_dict)
 {
     sisr_section s;
     int rc;
     for (;;) {
-        rc = dctx_next_section(d, in, &s, buf, pos);
+        rc = sisri_dctx_next_section(d, in, &s, buf, pos);
         if (rc) return rc;
         if (s.type != SISR_SEC_DICTIONARY) break;
         /* a pipe meets the file's dictionaries here, before its first (only) CLIP */
@@ -338,7 +338,7 @@ int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_
         if (rc) return rc;
     }
     if (s.type != SISR_SEC_CLIP) return SISR_E_CORRUPT;
-    rc = clip_info_read(ci, buf->data, buf->len, d->memlimit);
+    rc = sisri_clip_info_read(ci, buf->data, buf->len, d->memlimit);
     if (rc == SISR_E_DICTIONARY && ci->prefix_ref)
         rc = read_with_ref(d, in, ci, buf, *pos - SISR_SECTION_OVERHEAD - buf->len);
     if (rc) return rc;
@@ -348,7 +348,7 @@ int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_
     return need_dict ? resolve_dict(d, ci, &mo->dict) : SISR_OK;
 }
 
-int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out)
+int sisri_dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out)
 {
     *out = NULL;
     if (s->type == SISR_SEC_BLOCK) return SISR_OK;
@@ -357,7 +357,7 @@ int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block
     return SISR_OK;
 }
 
-/* One block section of a batch (dctx_decode_group): decoded at once with the others. */
+/* One block section of a batch (sisri_dctx_decode_group): decoded at once with the others. */
 typedef struct {
     sisr_buf payload;
     uint64_t offset;   /* of the block's section in the file */
@@ -379,11 +379,11 @@ static void decode_block_job(void *arg, int j)
     dec_batch *b = arg;
     dec_job *jb = &b->jobs[j];
     jb->text.len = 0;
-    jb->rc = block_decode(&b->ci->desc, jb->payload.data, jb->payload.len, b->ci->block_frames,
+    jb->rc = sisri_block_decode(&b->ci->desc, jb->payload.data, jb->payload.len, b->ci->block_frames,
                           jb->bo, &jb->first, &jb->n, &jb->text);
 }
 
-int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
+int sisri_dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
                       clip_info *ci, clip_end *ce, uint64_t *ce_pos, const char **where)
 {
     sisr_buf buf = {0};
@@ -392,7 +392,7 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     uint64_t *offsets = NULL; /* of the blocks met, for the CLIP_END read after them (pipes) */
     *where = "clip header";
     block_model_opt mo;
-    int rc = dctx_read_clip(d, in, ci, &buf, pos, &mo, 1);
+    int rc = sisri_dctx_read_clip(d, in, ci, &buf, pos, &mo, 1);
     if (rc) goto done;
 
     /* The header text needs the frame count (lossy): from the index, from an exact CLIP
@@ -400,12 +400,12 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     FILE *mout = out;
     uint32_t header_crc = 0;
     if (ci->desc.lossless) {
-        header_crc = sisr_crc32(0, ci->prefix, ci->prefix_len);
+        header_crc = sisri_crc32(0, ci->prefix, ci->prefix_len);
         rc = write_out(out, ci->prefix, ci->prefix_len);
     } else if (idx || (ci->flags & SISR_CLIP_F_FRAMES_EXACT)) {
-        rc = clip_lossy_header(ci, idx ? idx->frames : ci->frames, &text);
+        rc = sisri_clip_lossy_header(ci, idx ? idx->frames : ci->frames, &text);
         if (rc == SISR_OK) {
-            header_crc = sisr_crc32(0, text.text, text.len);
+            header_crc = sisri_crc32(0, text.text, text.len);
             rc = write_out(out, text.text, text.len);
         }
     } else if (out) {
@@ -415,7 +415,7 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
     }
     if (rc) goto done;
     /* a decompression bomb is refused before any block when the index says what it makes */
-    if (idx && (rc = dctx_check_output(d, idx->output_size, 0))) goto done;
+    if (idx && (rc = sisri_dctx_check_output(d, idx->output_size, 0))) goto done;
     uint64_t frames = 0, out_size = 0;
     uint32_t motion_crc = 0;
     size_t nblock = 0, offcap = 0;
@@ -432,25 +432,25 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
         sisr_section s;
         while (nb < nt) {
             *where = "block";
-            rc = dctx_next_section(d, in, &s, &bt.jobs[nb].payload, pos);
+            rc = sisri_dctx_next_section(d, in, &s, &bt.jobs[nb].payload, pos);
             if (rc) goto done_batch;
             if (s.type != SISR_SEC_BLOCK && s.type != SISR_SEC_MODEL_BLOCK) {
                 at_end = 1;
                 break;
             }
-            rc = dctx_block_opt(&s, &mo, &bt.jobs[nb].bo);
+            rc = sisri_dctx_block_opt(&s, &mo, &bt.jobs[nb].bo);
             if (rc == SISR_OK) rc = block_fits_memory(d, ci, &bt.jobs[nb].payload);
             if (rc) goto done_batch;
             bt.jobs[nb].offset = *pos - SISR_SECTION_OVERHEAD - bt.jobs[nb].payload.len;
             nb++;
         }
-        jobs_run(nb, decode_block_job, &bt);
+        sisri_jobs_run(nb, decode_block_job, &bt);
         for (int j = 0; j < nb; j++) {
             dec_job *jb = &bt.jobs[j];
             rc = jb->rc;
             if (rc) goto done_batch;
             if (jb->first != frames) { rc = SISR_E_CORRUPT; goto done_batch; }
-            uint32_t tcrc = sisr_crc32(0, jb->text.text, jb->text.len);
+            uint32_t tcrc = sisri_crc32(0, jb->text.text, jb->text.len);
             /* the index must be right for a random-access reader too: where each block is,
              * not only what it holds */
             if (idx && (nblock >= idx->nblocks || idx->blocks[nblock].text_crc != tcrc ||
@@ -466,16 +466,16 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
                 offcap = nc;
             }
             offsets[nblock] = jb->offset;
-            motion_crc = sisr_crc32_combine(motion_crc, tcrc, jb->text.len); /* one pass over the text */
+            motion_crc = sisri_crc32_combine(motion_crc, tcrc, jb->text.len); /* one pass over the text */
             out_size += jb->text.len;
-            if ((rc = dctx_check_output(d, out_size, 1))) goto done_batch; /* from a pipe */
+            if ((rc = sisri_dctx_check_output(d, out_size, 1))) goto done_batch; /* from a pipe */
             rc = write_out(mout, jb->text.text, jb->text.len);
             if (rc) goto done_batch;
             frames += jb->n;
             nblock++;
         }
         if (nb && d->progress && d->progress(d->opaque, *pos, 0)) {
-            rc = dctx_fail(d, SISR_E_INTERRUPTED, "interrupted");
+            rc = sisri_dctx_fail(d, SISR_E_INTERRUPTED, "interrupted");
             goto done_batch;
         }
         if (at_end) {
@@ -483,13 +483,13 @@ int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx
             if (s.type != SISR_SEC_CLIP_END) { rc = SISR_E_CORRUPT; goto done_batch; }
             *where = "index";
             *ce_pos = *pos - SISR_SECTION_OVERHEAD - bt.jobs[nb].payload.len;
-            rc = clip_end_read(ce, bt.jobs[nb].payload.data, bt.jobs[nb].payload.len, d->memlimit);
+            rc = sisri_clip_end_read(ce, bt.jobs[nb].payload.data, bt.jobs[nb].payload.len, d->memlimit);
         }
     }
 done_batch:
     for (int j = 0; j < nt; j++) {
         sisr_buf_free(&bt.jobs[j].payload);
-        block_text_free(&bt.jobs[j].text);
+        sisri_block_text_free(&bt.jobs[j].text);
     }
     free(bt.jobs);
     if (rc) goto done;
@@ -499,17 +499,17 @@ done_batch:
     for (size_t b = 0; b < nblock; b++)
         if (ce->blocks[b].offset != offsets[b]) { rc = SISR_E_CORRUPT; goto done; }
     if ((ci->flags & SISR_CLIP_F_FRAMES_EXACT) && ci->frames != frames) { rc = SISR_E_CORRUPT; goto done; }
-    if (idx && !clip_end_same(idx, ce)) { rc = SISR_E_CORRUPT; goto done; }
+    if (idx && !sisri_clip_end_same(idx, ce)) { rc = SISR_E_CORRUPT; goto done; }
     if (ci->desc.lossless) {
-        motion_crc = sisr_crc32(motion_crc, ce->tail, ce->tail_len);
+        motion_crc = sisri_crc32(motion_crc, ce->tail, ce->tail_len);
         out_size += ce->tail_len + ci->prefix_len;
         rc = write_out(mout, ce->tail, ce->tail_len);
         if (rc) goto done;
     } else if (spool || !out || !(idx || (ci->flags & SISR_CLIP_F_FRAMES_EXACT))) {
         text.len = 0;
-        rc = clip_lossy_header(ci, frames, &text);
+        rc = sisri_clip_lossy_header(ci, frames, &text);
         if (rc) goto done;
-        header_crc = sisr_crc32(0, text.text, text.len);
+        header_crc = sisri_crc32(0, text.text, text.len);
         rc = write_out(out, text.text, text.len);
         if (rc) goto done;
         if (spool) {
@@ -538,11 +538,11 @@ done:
     free(offsets);
     if (spool) fclose(spool);
     sisr_buf_free(&buf);
-    block_text_free(&text);
+    sisri_block_text_free(&text);
     return rc;
 }
 
-int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
+int sisri_dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
                       uint64_t count)
 {
     const char *eol = bvh_eol_text(ci->desc.eol);
@@ -579,10 +579,10 @@ static void warn(sisr_dctx *d, const char *fmt, ...)
 static int emit_text(void *opaque, const clip_info *ci, const block_text *t, uint64_t skip,
                      uint64_t take)
 {
-    return dctx_write_frames((FILE *)opaque, ci, t, skip, take);
+    return sisri_dctx_write_frames((FILE *)opaque, ci, t, skip, take);
 }
 
-int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+int sisri_dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                     const clip_end *idx, uint64_t first, uint64_t count, FILE *out,
                     uint64_t *bytes_read, const char **where)
 {
@@ -595,8 +595,8 @@ int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_mod
         if (count) snprintf(asked, sizeof asked, "%llu..%llu", (unsigned long long)first,
                             (unsigned long long)(last - 1));
         else snprintf(asked, sizeof asked, "%llu to the end", (unsigned long long)first);
-        if (frames == 0) return dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has no frames", asked);
-        return dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has %llu frame%s (0..%llu)", asked,
+        if (frames == 0) return sisri_dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has no frames", asked);
+        return sisri_dctx_fail(d, SISR_E_PARAM, "frames %s: the clip has %llu frame%s (0..%llu)", asked,
                          (unsigned long long)frames, frames == 1 ? "" : "s",
                          (unsigned long long)(frames - 1));
     }
@@ -608,23 +608,23 @@ int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_mod
     if (last > frames) last = frames;
     count = last - first;
     block_text text = {0};
-    int rc = clip_lossy_header(ci, count, &text);
+    int rc = sisri_clip_lossy_header(ci, count, &text);
     if (rc == SISR_OK && d->max_output) {
         /* the clip's average line length, from its index: the exact size is known only after
          * decoding, so the running count below is the hard stop */
         uint64_t full_header = text.len, motion = idx->output_size > full_header ? idx->output_size - full_header : 0;
         double est = (double)text.len + (double)motion * ((double)count / (double)frames);
-        if (est > (double)d->max_output) rc = dctx_check_output(d, (uint64_t)est, 0);
+        if (est > (double)d->max_output) rc = sisri_dctx_check_output(d, (uint64_t)est, 0);
     }
     if (rc == SISR_OK && fwrite(text.text, 1, text.len, out) != text.len) rc = SISR_E_IO;
     uint64_t start = (uint64_t)(ftello(out) >= 0 ? ftello(out) : 0);
     if (rc == SISR_OK)
-        rc = dctx_decode_frames(d, in, ci, mo, idx, first, count, emit_text, out, NULL, bytes_read, where);
+        rc = sisri_dctx_decode_frames(d, in, ci, mo, idx, first, count, emit_text, out, NULL, bytes_read, where);
     if (rc == SISR_OK && d->max_output && ftello(out) >= 0 &&
         (uint64_t)ftello(out) - start + text.len > d->max_output)
-        rc = dctx_check_output(d, (uint64_t)ftello(out) - start + text.len, 1);
+        rc = sisri_dctx_check_output(d, (uint64_t)ftello(out) - start + text.len, 1);
     if (rc == SISR_OK && fflush(out) != 0) rc = SISR_E_IO;
-    block_text_free(&text);
+    sisri_block_text_free(&text);
     return rc;
 }
 
@@ -683,7 +683,7 @@ static int text_floats(const clip_info *ci, const block_text *t, uint64_t skip, 
     return SISR_OK;
 }
 
-int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+int sisri_dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                        const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
                        void *opaque, float *vals, uint64_t *bytes_read, const char **where)
 {
@@ -703,11 +703,11 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
         if (e->first_frame >= end) break;
         *where = "block";
         sisr_section s;
-        rc = dctx_section_at(d, in, e->offset, &s, &buf);
+        rc = sisri_dctx_section_at(d, in, e->offset, &s, &buf);
         if (rc) break;
         if (bytes_read) *bytes_read += SISR_SECTION_OVERHEAD + (uint64_t)buf.len;
         const block_model_opt *bo;
-        rc = dctx_block_opt(&s, mo, &bo);
+        rc = sisri_dctx_block_opt(&s, mo, &bo);
         if (rc) break;
         uint64_t bf;
         size_t n;
@@ -716,7 +716,7 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
                         (e->first_frame + skip);
         if (vals && !ci->desc.lossless) {
             /* playback: the numbers without the text (the section CRC covers the bytes) */
-            rc = block_decode_floats(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n,
+            rc = sisri_block_decode_floats(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n,
                                      NULL, vals, (size_t)skip, (size_t)take);
             if (rc == SISR_OK && (bf != e->first_frame || n != e->nframes)) rc = SISR_E_CORRUPT;
             if (rc == SISR_OK) {
@@ -726,9 +726,9 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
             if (rc != SISR_E_LIMIT) break;
         }
         text.len = 0;
-        rc = block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n, &text);
+        rc = sisri_block_decode(&ci->desc, buf.data, buf.len, ci->block_frames, bo, &bf, &n, &text);
         if (rc) break;
-        if (bf != e->first_frame || n != e->nframes || sisr_crc32(0, text.text, text.len) != e->text_crc) {
+        if (bf != e->first_frame || n != e->nframes || sisri_crc32(0, text.text, text.len) != e->text_crc) {
             rc = SISR_E_CORRUPT;
             break;
         }
@@ -740,11 +740,11 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
         }
     }
     sisr_buf_free(&buf);
-    block_text_free(&text);
+    sisri_block_text_free(&text);
     return rc;
 }
 
-int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
+int sisri_dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
                    uint64_t compressed_size, sisr_info *info)
 {
     int rc;
@@ -752,13 +752,13 @@ int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned mod
     uint64_t header_len = ci->prefix_len;
     if (!ci->desc.lossless) {
         block_text ht = {0};
-        rc = clip_lossy_header(ci, ce->frames, &ht);
+        rc = sisri_clip_lossy_header(ci, ce->frames, &ht);
         header_len = ht.len;
-        block_text_free(&ht);
+        sisri_block_text_free(&ht);
         if (rc) return rc;
     }
     if (ce->output_size < header_len) return SISR_E_CORRUPT;
-    info->checksum = sisr_crc32_combine(ce->header_crc, ce->motion_crc, ce->output_size - header_len);
+    info->checksum = sisri_crc32_combine(ce->header_crc, ce->motion_crc, ce->output_size - header_len);
     info->output_size = ce->output_size;
     free(d->info_name);
     free(d->info_ftt);

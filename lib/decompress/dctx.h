@@ -39,44 +39,44 @@ static inline uint64_t dctx_block_memory(uint64_t n, int C)
 }
 /* SISR_E_LIMIT (message set) when `bytes` of output exceed the context's output limit;
  * at_least: the count so far of a decode that is not finished. */
-int dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least);
+int sisri_dctx_check_output(sisr_dctx *d, uint64_t bytes, int at_least);
 
 #if defined(__GNUC__) || defined(__clang__)
 #define DCTX_PRINTF __attribute__((format(printf, 3, 4)))
 #else
 #define DCTX_PRINTF
 #endif
-int dctx_fail(sisr_dctx *d, int code, const char *fmt, ...) DCTX_PRINTF;
+int sisri_dctx_fail(sisr_dctx *d, int code, const char *fmt, ...) DCTX_PRINTF;
 /* The standard wording of each error for a .sisr input ("corrupt data in block ..."). */
-int dctx_fail_code(sisr_dctx *d, int code, const char *where);
-void dctx_forget_file_dicts(sisr_dctx *d);
+int sisri_dctx_fail_code(sisr_dctx *d, int code, const char *where);
+void sisri_dctx_forget_file_dicts(sisr_dctx *d);
 
-int dctx_seekable(FILE *in);
+int sisri_dctx_seekable(FILE *in);
 /* Reads the END section of a seekable file: the offset it names, the clip count, the file
  * size.  TRUNCATED when the file does not end with END, CORRUPT when bytes follow one. */
-int dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, uint64_t *size);
+int sisri_dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nclips, uint64_t *size);
 /* Reads the next section (advancing *pos), skipping unknown optional ones. */
-int dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos);
+int sisri_dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos);
 /* Reads the section at offset off (CORRUPT if it cannot be read: an index pointed there). */
-int dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf);
+int sisri_dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf);
 /* Reads the DICTIONARY sections from the current position (just after the file header) up
  * to the first CLIP, and leaves the stream at that CLIP (seekable input). *pos: its offset. */
-int dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf);
+int sisri_dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf);
 
 /* Decodes the group whose CLIP section starts at the current position *pos: writes the BVH
  * text to out (NULL: verify only), checks every CRC, and the blocks against idx (the group's
  * CLIP_END read through an index; NULL for a pipe).  On success *ce is the CLIP_END read,
  * *ce_pos its offset, *pos the offset after it, and ci the clip (caller frees both).  *where
  * names the part that failed. */
-int dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
+int sisri_dctx_decode_group(sisr_dctx *d, FILE *in, uint64_t *pos, const clip_end *idx, FILE *out,
                       clip_info *ci, clip_end *ce, uint64_t *ce_pos, const char **where);
 
 /* Reads the CLIP at the current position (after any DICTIONARY sections when allowed) and
  * resolves its dictionary when need_dict. */
-int dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
+int sisri_dctx_read_clip(sisr_dctx *d, FILE *in, clip_info *ci, sisr_buf *buf, uint64_t *pos,
                    block_model_opt *mo, int need_dict);
 /* Block section s of clip ci: its model options (NULL for a BLOCK) or CORRUPT. */
-int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out);
+int sisri_dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block_model_opt **out);
 
 /* Frames [first, first + count) of a clip through its index (seekable input): each block
  * needed is read, decoded and checked against its index CRC; emit receives the decoded text
@@ -86,7 +86,7 @@ int dctx_block_opt(const sisr_section *s, const block_model_opt *mo, const block
  * blocks are parsed from their checked text; emit is then unused. */
 typedef int (*dctx_emit_fn)(void *opaque, const clip_info *ci, const block_text *t,
                             uint64_t skip, uint64_t take);
-int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+int sisri_dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                        const clip_end *idx, uint64_t first, uint64_t count, dctx_emit_fn emit,
                        void *opaque, float *vals, uint64_t *bytes_read, const char **where);
 
@@ -94,18 +94,18 @@ int dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const block_
  * what --frames writes, for a plain file and an archive's clip alike.  An empty range (first
  * at or past the end) is SISR_E_PARAM; a range running past the end is cut there, with a
  * warning through the message callback; the output limit is checked before any output.
- * *bytes_read as in dctx_decode_frames (may be NULL). */
-int dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
+ * *bytes_read as in sisri_dctx_decode_frames (may be NULL). */
+int sisri_dctx_range_text(sisr_dctx *d, FILE *in, const clip_info *ci, const block_model_opt *mo,
                     const clip_end *idx, uint64_t first, uint64_t count, FILE *out,
                     uint64_t *bytes_read, const char **where);
 
 /* Canonical frame lines (tokens separated by single spaces) of frames skip..skip+take of a
  * decoded block: the text --frames writes. */
-int dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
+int sisri_dctx_write_frames(FILE *out, const clip_info *ci, const block_text *t, uint64_t skip,
                       uint64_t take);
 
 /* sisr_info of a clip from its CLIP (whose strings move to the context) and CLIP_END. */
-int dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
+int sisri_dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsigned model_blocks,
                    uint64_t compressed_size, sisr_info *info);
 
 #endif

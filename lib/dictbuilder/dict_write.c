@@ -1,4 +1,4 @@
-/* dict_write.c - sisr_dict_serialise (dict_write.h): the .sisd image of SPEC.md 13. */
+/* dict_write.c - sisri_dict_serialise (dict_write.h): the .sisd image of SPEC.md 13. */
 #include "dict_write.h"
 
 #include <stdlib.h>
@@ -6,14 +6,14 @@
 
 #include "sisr.h"
 
-int sisr_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out, uint32_t *id_out)
+int sisri_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out, uint32_t *id_out)
 {
     if (d->n < 1 || d->n > SISD_MAX_BASES || d->len < 2 || d->len > SISD_MAX_LEN) return SISR_E_PARAM;
     size_t nv = (size_t)d->n * (size_t)d->len;
     float *f = malloc(nv * sizeof *f);
     if (!f) return SISR_E_NOMEM;
     for (size_t i = 0; i < nv; i++) f[i] = (float)d->b[i];
-    uint32_t id = sisr_dict_content_id(d->n, d->len, f);
+    uint32_t id = sisri_dict_content_id(d->n, d->len, f);
     size_t start = out->len;
     sisr_buf_put(out, SISD_MAGIC, SISD_MAGIC_LEN);
     sisr_buf_u8(out, SISD_VERSION);
@@ -31,7 +31,7 @@ int sisr_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out, 
     const char *a = about ? about : "";
     sisr_buf_bytes(out, a, strlen(a));
     if (out->oom) return SISR_E_NOMEM;
-    sisr_buf_le32(out, sisr_crc32(0, out->data + start, out->len - start));
+    sisr_buf_le32(out, sisri_crc32(0, out->data + start, out->len - start));
     if (out->oom) return SISR_E_NOMEM;
     if (id_out) *id_out = id;
     return SISR_OK;

@@ -10,7 +10,7 @@
 
 /* Serialises bases (rounded to binary32) and the about text; returns SISR_OK or
  * SISR_E_NOMEM / SISR_E_PARAM.  The ID is computed from the rounded values. */
-int sisr_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out,
+int sisri_dict_serialise(const sparse_dict *d, const char *about, sisr_buf *out,
                         uint32_t *id_out);
 
 #endif

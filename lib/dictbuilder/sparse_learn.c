@@ -27,7 +27,7 @@
 
 #include "sisr.h"
 
-void sparse_learn_defaults(sparse_learn_params *p)
+void sisri_sparse_learn_defaults(sparse_learn_params *p)
 {
     memset(p, 0, sizeof *p);
     p->n_basis = 15;
@@ -69,8 +69,8 @@ typedef struct {
 
 static void dft_free(dft *f)
 {
-    fft_destroy(f->fwd);
-    fft_destroy(f->bwd);
+    sisri_fft_destroy(f->fwd);
+    sisri_fft_destroy(f->bwd);
     fftw_free(f->rin);
     fftw_free(f->rout);
     fftw_free(f->cin);
@@ -94,8 +94,8 @@ static int dft_init(dft *f, int L, int pad)
         dft_free(f);
         return SISR_E_NOMEM;
     }
-    f->fwd = fft_plan_r2c(f->P, f->rin, f->cout);
-    f->bwd = fft_plan_c2r(f->P, f->cin, f->rout);
+    f->fwd = sisri_fft_plan_r2c(f->P, f->rin, f->cout);
+    f->bwd = sisri_fft_plan_c2r(f->P, f->cin, f->rout);
     if (!f->fwd || !f->bwd) {
         dft_free(f);
         return SISR_E_NOMEM;
@@ -193,7 +193,7 @@ static int signal_entries(const sparse_atom *atoms, size_t na, int nbasis, int l
     size_t k = 0;
     for (size_t a = 0; a < na; a++) {
         for (int q = 0; q < atoms[a].nb && q < SPARSE_MAX_K; q++) {
-            if (atoms[a].basis[q] >= nbasis) continue; /* as sparse_reconstruct */
+            if (atoms[a].basis[q] >= nbasis) continue; /* as sisri_sparse_reconstruct */
             long t = atoms[a].t;
             if (t + len <= 0 || t >= (long)n) continue;
             (*buf)[k].t = t;
@@ -207,7 +207,7 @@ static int signal_entries(const sparse_atom *atoms, size_t na, int nbasis, int l
     return SISR_OK;
 }
 
-int sparse_gram(int n, int len, const sparse_group *g, size_t ng,
+int sisri_sparse_gram(int n, int len, const sparse_group *g, size_t ng,
                 const sparse_atom *const *atoms, const size_t *natoms, double *G)
 {
     int rc = check_inputs(n, len, g, ng, atoms, natoms);
@@ -247,7 +247,7 @@ out:
     return rc;
 }
 
-int sparse_atb(int n, int len, const sparse_group *g, size_t ng,
+int sisri_sparse_atb(int n, int len, const sparse_group *g, size_t ng,
                const sparse_atom *const *atoms, const size_t *natoms, double *c)
 {
     int rc = check_inputs(n, len, g, ng, atoms, natoms);
@@ -300,7 +300,7 @@ static void fidelity_terms(const sparse_dict *d, const sparse_group *g, size_t n
     for (size_t k = 0; k < ng; k++) {
         for (size_t m = 0; m < g[k].m; m++, j++) {
             const double *s = g[k].s + m * g[k].n;
-            sparse_reconstruct(d, atoms[j], natoms[j], buf, g[k].n);
+            sisri_sparse_reconstruct(d, atoms[j], natoms[j], buf, g[k].n);
             for (size_t t = 0; t < g[k].n; t++) {
                 double r = s[t] - buf[t];
                 f += r * r;
@@ -324,7 +324,7 @@ static double dict_spectrum_l1(dft *f, const double *b, int n, fftw_complex *z)
     return s;
 }
 
-int sparse_objective(const sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_objective(const sparse_dict *d, const sparse_group *g, size_t ng,
                      const sparse_atom *const *atoms, const size_t *natoms, double mu1,
                      double mu2, int pad, sparse_objective_terms *out)
 {
@@ -424,8 +424,8 @@ static int bregman_init(bregman *w, const sparse_dict *dict, const sparse_group 
         bregman_free(w);
         return SISR_E_NOMEM;
     }
-    rc = sparse_gram(w->N, w->L, g, ng, atoms, natoms, w->G);
-    if (!rc) rc = sparse_atb(w->N, w->L, g, ng, atoms, natoms, w->c);
+    rc = sisri_sparse_gram(w->N, w->L, g, ng, atoms, natoms, w->G);
+    if (!rc) rc = sisri_sparse_atb(w->N, w->L, g, ng, atoms, natoms, w->c);
     if (rc) {
         bregman_free(w);
         return rc;
@@ -442,7 +442,7 @@ static int bregman_init(bregman *w, const sparse_dict *dict, const sparse_group 
      * (A^T A + lambda/2 I) u = A^T s + lambda/2 F^H (d - p). */
     double half = 0.5 * p->lambda;
     for (size_t i = 0; i < w->nl; i++) w->G[i * w->nl + i] += half;
-    if (chol_factor(w->G, w->nl) != 0) {
+    if (sisri_chol_factor(w->G, w->nl) != 0) {
         bregman_free(w);
         return SISR_E_GENERIC; /* cannot happen for lambda > 0 unless the data has NaNs */
     }
@@ -487,7 +487,7 @@ static int bregman_step(bregman *w, const sparse_learn_params *p)
     memcpy(w->uprev, w->u, w->nl * sizeof *w->u);
     memcpy(w->u, w->rhs, w->nl * sizeof *w->u);
     /* cannot fail: the factor exists and the sizes are consistent */
-    chol_solve(w->G, w->nl, w->u);
+    sisri_chol_solve(w->G, w->nl, w->u);
     double du = 0.0, un = 0.0, gap = 0.0, zn = 0.0;
     for (size_t i = 0; i < w->nl; i++) {
         double e = w->u[i] - w->uprev[i];
@@ -518,7 +518,7 @@ static int bregman_step(bregman *w, const sparse_learn_params *p)
     return du <= tol2 * un && gap <= tol2 * zn;
 }
 
-int sparse_basis_update(sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_basis_update(sparse_dict *d, const sparse_group *g, size_t ng,
                         const sparse_atom *const *atoms, const size_t *natoms,
                         const sparse_learn_params *p, double *trace, int *iters_done)
 {
@@ -546,7 +546,7 @@ int sparse_basis_update(sparse_dict *d, const sparse_group *g, size_t ng,
     return SISR_OK;
 }
 
-int sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_t ng,
                               const sparse_atom *const *atoms, const size_t *natoms,
                               const sparse_learn_params *p, int iters, double *rhs, double *u)
 {
@@ -563,7 +563,7 @@ int sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_
 
 /* ------------------------------------------------------------------ normalisation */
 
-void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+void sisri_sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
                       size_t nsig)
 {
     for (int i = 0; i < d->n; i++) {
@@ -586,7 +586,7 @@ void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *n
 }
 
 /* The Eq. 4-optimal amplitude of every basis (sparse_learn.h). */
-int sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+int sisri_sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
                    size_t nsig, double mu1, double mu2, int pad)
 {
     if (!d || !d->b || d->n <= 0 || d->len <= 0 || (nsig && (!atoms || !natoms)) ||
@@ -712,7 +712,7 @@ static void solve_share(void *arg, int t)
     }
 }
 
-int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
+int sisri_sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out)
 {
@@ -745,7 +745,7 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
     uint64_t st = p->seed ? p->seed : 0x9E3779B97F4A7C15u; /* xorshift needs a nonzero state */
     for (size_t i = 0; i < nl; i++)
         d.b[i] = (double)(xorshift64s(&st) >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-    sparse_normalise(&d, atoms, natoms, nsig);
+    sisri_sparse_normalise(&d, atoms, natoms, nsig);
 
     /* the solver charges mu1 per unit of weight, as Eq. 4 does */
     sparse_omp_params op = {.K = p->K, .max_atoms = p->max_atoms, .target_rms = p->target_rms,
@@ -764,12 +764,12 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
         int nt = p->threads < 1 ? 1 : p->threads > SOLVE_MAX_THREADS ? SOLVE_MAX_THREADS : p->threads;
         solve_all sa = {.solve = solve, .d = &d, .g = g, .ng = ng, .op = &op, .cand = cand,
                         .ncand = ncand, .nt = nt};
-        jobs_run(nt, solve_share, &sa);
+        sisri_jobs_run(nt, solve_share, &sa);
         for (int t = 0; t < nt; t++)
             if (sa.rc[t] && !rc) rc = sa.rc[t];
         if (rc) goto out;
         size_t off = 0;
-        rc = sparse_objective(&d, g, ng, ccand, ncand, p->mu1, p->mu2, p->pad, &r.proposed);
+        rc = sisri_sparse_objective(&d, g, ng, ccand, ncand, p->mu1, p->mu2, p->pad, &r.proposed);
         if (rc) goto out;
         off = 0;
         for (size_t k = 0; k < ng; off += g[k].m, k++) {
@@ -792,14 +792,14 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                 }
             r.groups_kept += (size_t)keep_prev;
         }
-        rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
+        rc = sisri_sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
                               &r.after_activations);
         if (rc) goto out;
         /* 2. basis update, kept only if it does not raise Eq. 4 */
         memcpy(bsave, d.b, nl * sizeof *bsave);
-        rc = sparse_basis_update(&d, g, ng, catoms, natoms, p, NULL, &r.bregman_iters);
+        rc = sisri_sparse_basis_update(&d, g, ng, catoms, natoms, p, NULL, &r.bregman_iters);
         if (rc) goto out;
-        rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad, &r.after_basis);
+        rc = sisri_sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad, &r.after_basis);
         if (rc) goto out;
         if (r.after_basis.total > r.after_activations.total) {
             memcpy(d.b, bsave, nl * sizeof *bsave);
@@ -807,15 +807,15 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
             r.basis_rejected = 1;
         }
         /* 3. amplitude normalisation that minimises Eq. 4 over the bases' scales */
-        rc = sparse_balance(&d, atoms, natoms, nsig, p->mu1, p->mu2, p->pad);
+        rc = sisri_sparse_balance(&d, atoms, natoms, nsig, p->mu1, p->mu2, p->pad);
         if (rc) goto out;
-        rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
+        rc = sisri_sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
                               &r.after_normalise);
         if (rc) goto out;
         if (it == p->iterations - 1) {
             /* the returned scale convention: unit norm, after the descent */
-            sparse_normalise(&d, atoms, natoms, nsig);
-            rc = sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
+            sisri_sparse_normalise(&d, atoms, natoms, nsig);
+            rc = sisri_sparse_objective(&d, g, ng, catoms, natoms, p->mu1, p->mu2, p->pad,
                                   &r.final_unit);
             if (rc) goto out;
             r.last = 1;
@@ -825,7 +825,7 @@ int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
             goto out;
         }
     }
-    if (p->iterations == 0) sparse_normalise(&d, atoms, natoms, nsig); /* already unit norm */
+    if (p->iterations == 0) sisri_sparse_normalise(&d, atoms, natoms, nsig); /* already unit norm */
 
     *dict_out = d;
     d.b = NULL;

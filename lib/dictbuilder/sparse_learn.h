@@ -24,7 +24,7 @@
  * Signals are given as groups (the channels of one joint in one clip): m signals of n
  * samples, row-major.  Signal j of the whole set is numbered over the groups in order, and
  * atoms[j], natoms[j] are its activations (sparse.h; the time t may be negative, samples of
- * a basis outside [0, n) are dropped, as in sparse_reconstruct).
+ * a basis outside [0, n) are dropped, as in sisri_sparse_reconstruct).
  */
 #ifndef SISR_SPARSE_LEARN_H
 #define SISR_SPARSE_LEARN_H
@@ -50,7 +50,7 @@ typedef struct {
     int pad;            /* P, DFT length of the regulariser; 0 = next power of two >= len */
     int bregman_iters;  /* maximum Split Bregman iterations per basis update */
     double bregman_tol; /* stop when |u_k - u_k-1| <= tol |u_k| and |F u_k - d_k| <= tol |F u_k| */
-    int iterations;     /* alternations of sparse_learn (paper: 10 to 15) */
+    int iterations;     /* alternations of sisri_sparse_learn (paper: 10 to 15) */
     uint64_t seed;      /* random initialisation of the dictionary */
     size_t max_atoms;   /* activation solver: budget per group (0 = no limit) */
     double target_rms;  /* activation solver: stop at this RMS residual */
@@ -61,7 +61,7 @@ typedef struct {
 /* The paper's values (N 15, K 4, L 100, mu1 = mu2 = 0.5, lambda 1000, 12 alternations) and
  * this implementation's choices for the rest (P = 0, 100 Bregman iterations, tol 1e-7; no
  * activation budget or target: the data's scale decides those). */
-void sparse_learn_defaults(sparse_learn_params *p);
+void sisri_sparse_learn_defaults(sparse_learn_params *p);
 
 /* The terms of Eq. 4 (total = fidelity + mu1 * l1_a + mu2 * l1_fb). */
 typedef struct {
@@ -73,18 +73,18 @@ typedef struct {
 
 /* Eq. 4 for dictionary d and activations atoms (natoms[j] of signal j); pad as in the params
  * (0 = next power of two >= d->len).  Returns SISR_OK, SISR_E_PARAM or SISR_E_NOMEM. */
-int sparse_objective(const sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_objective(const sparse_dict *d, const sparse_group *g, size_t ng,
                      const sparse_atom *const *atoms, const size_t *natoms, double mu1,
                      double mu2, int pad, sparse_objective_terms *out);
 
 /* A^T A, where A maps the n * len basis coefficients (index i * len + tau) to the
  * concatenated signals given the activations: built from pairs of activation entries closer
  * than len in time, without forming A.  G is (n * len)^2, full symmetric, overwritten. */
-int sparse_gram(int n, int len, const sparse_group *g, size_t ng,
+int sisri_sparse_gram(int n, int len, const sparse_group *g, size_t ng,
                 const sparse_atom *const *atoms, const size_t *natoms, double *G);
 
 /* A^T s (n * len values, overwritten). */
-int sparse_atb(int n, int len, const sparse_group *g, size_t ng,
+int sisri_sparse_atb(int n, int len, const sparse_group *g, size_t ng,
                const sparse_atom *const *atoms, const size_t *natoms, double *c);
 
 /* Basis update (Eq. 10, solved by Split Bregman, Eq. 12 to 14) for fixed activations, from
@@ -100,28 +100,28 @@ int sparse_atb(int n, int len, const sparse_group *g, size_t ng,
  *                            shrinks, the phase stays
  *   p += F u - d
  *
- * The result is the last u (not normalised: see sparse_normalise).  A basis that no
+ * The result is the last u (not normalised: see sisri_sparse_normalise).  A basis that no
  * activation uses is left as it was (Eq. 10 does not see it but through mu2, which would only
  * shrink it to zero and leave it unusable).  trace (may be NULL) receives
  * |s - A u_k|^2 + mu2 |F u_k|_1 for k = 0 (the input) .. iterations done, at most
  * bregman_iters + 1 values; *iters_done (may be NULL) the number of iterations.
  * Returns SISR_OK, SISR_E_PARAM, SISR_E_NOMEM or SISR_E_GENERIC (factorisation failed). */
-int sparse_basis_update(sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_basis_update(sparse_dict *d, const sparse_group *g, size_t ng,
                         const sparse_atom *const *atoms, const size_t *natoms,
                         const sparse_learn_params *p, double *trace, int *iters_done);
 
 /* Diagnostics of the u-step (for tests): runs the first `iters` Bregman iterations like
- * sparse_basis_update and returns, for the last of them, the right-hand side it solved for
+ * sisri_sparse_basis_update and returns, for the last of them, the right-hand side it solved for
  * (rhs, n * len) and the solution u (n * len).  d is not modified. */
-int sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_t ng,
+int sisri_sparse_basis_update_ustep(const sparse_dict *d, const sparse_group *g, size_t ng,
                               const sparse_atom *const *atoms, const size_t *natoms,
                               const sparse_learn_params *p, int iters, double *rhs, double *u);
 
 /* Every basis to unit L2 norm, the weights of its activations multiplied by its old norm:
  * the reconstruction is unchanged (up to rounding).  A zero basis becomes the constant
  * 1/sqrt(len) and its weights 0 (it contributed nothing and still does not).  nsig signals.
- * This is the dictionary's scale convention at the end of sparse_learn (the codec's). */
-void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+ * This is the dictionary's scale convention at the end of sisri_sparse_learn (the codec's). */
+void sisri_sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
                       size_t nsig);
 
 /* The amplitude normalisation of the alternation, which never increases Eq. 4 (up to
@@ -137,20 +137,20 @@ void sparse_normalise(sparse_dict *d, sparse_atom *const *atoms, const size_t *n
  *     it to 0 or infinity) unit L2 norm if that does not increase the two terms, else the
  *     basis is left as it is;
  *   - a zero basis stays zero and its weights become 0 (which only lowers mu1 |a|_1); it
- *     is no longer used by OMP (the final sparse_normalise makes it the constant).
- * The bases are then NOT unit norm.  nsig signals (all of the groups, as in sparse_learn);
+ *     is no longer used by OMP (the final sisri_sparse_normalise makes it the constant).
+ * The bases are then NOT unit norm.  nsig signals (all of the groups, as in sisri_sparse_learn);
  * pad as in the params.  Returns SISR_OK, SISR_E_PARAM or SISR_E_NOMEM. */
-int sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
+int sisri_sparse_balance(sparse_dict *d, sparse_atom *const *atoms, const size_t *natoms,
                    size_t nsig, double mu1, double mu2, int pad);
 
-/* The activation solver of the alternation, with the signature of sparse_omp_batch (pass
- * sparse_omp_batch, or use sparse_learn_omp below). */
+/* The activation solver of the alternation, with the signature of sisri_sparse_omp_batch (pass
+ * sisri_sparse_omp_batch, or use sparse_learn_omp below). */
 typedef int (*sparse_activation_fn)(const sparse_dict *d, const double *S, size_t m, size_t n,
                                     const sparse_omp_params *p, sparse_atom **atoms,
                                     size_t *natoms, double *residual);
 
 /* Per alternation: Eq. 4 after the activations, after the basis update, after the
- * normalisation (non-increasing: see sparse_learn; the report lets a caller check). */
+ * normalisation (non-increasing: see sisri_sparse_learn; the report lets a caller check). */
 typedef struct {
     int iter; /* 0-based */
     sparse_objective_terms after_activations, after_basis, after_normalise;
@@ -160,25 +160,25 @@ typedef struct {
     sparse_objective_terms proposed;
     size_t groups_kept;  /* groups whose previous activations were kept (better Eq. 4) */
     int basis_rejected;  /* 1: the basis update raised Eq. 4 and was undone */
-    /* in the last alternation's report only (last = 1): Eq. 4 of what sparse_learn returns,
+    /* in the last alternation's report only (last = 1): Eq. 4 of what sisri_sparse_learn returns,
      * after the final unit-norm normalisation (outside the monotonicity claim) */
     int last;
     sparse_objective_terms final_unit;
 } sparse_learn_report;
 
-/* Return nonzero to stop (sparse_learn then returns SISR_E_INTERRUPTED). */
+/* Return nonzero to stop (sisri_sparse_learn then returns SISR_E_INTERRUPTED). */
 typedef int (*sparse_learn_report_fn)(void *ctx, const sparse_learn_report *r);
 
 /* Dictionary learning: random initialisation (xorshift64* from p->seed, unit-norm bases),
  * then p->iterations alternations of
  *   1. activations: `solve` proposes new activations for every group (with mu1 = p->mu1 in
- *      its params, so that sparse_omp_batch charges for the weights); each group then keeps
+ *      its params, so that sisri_sparse_omp_batch charges for the weights); each group then keeps
  *      the better, by Eq. 4 under the current bases, of the proposal and its previous
  *      activations (the groups' terms of Eq. 4 are separate, so the choice is per group).
  *      The first alternation has no previous activations and takes the proposal;
- *   2. basis update (sparse_basis_update); undone if it raised Eq. 4 (a truncated Split
+ *   2. basis update (sisri_sparse_basis_update); undone if it raised Eq. 4 (a truncated Split
  *      Bregman run is not guaranteed to descend, though in the tests it always does);
- *   3. amplitude normalisation by sparse_balance;
+ *   3. amplitude normalisation by sisri_sparse_balance;
  * the objective reported after each through `report` (may be NULL).
  *
  * Monotonicity: every stage is a descent step of Eq. 4 by construction (the activation
@@ -189,9 +189,9 @@ typedef int (*sparse_learn_report_fn)(void *ctx, const sparse_learn_report *r);
  * rescale keeps the reconstruction only to rounding, ~1e-16 relative).  The greedy solver
  * need not minimise its subproblem for this: it only has to propose.
  *
- * Scale: during learning the bases have the scales chosen by sparse_balance (not unit
+ * Scale: during learning the bases have the scales chosen by sisri_sparse_balance (not unit
  * norm).  After the last alternation, outside the monotonicity claim, the dictionary is
- * normalised to unit L2 norm per basis (sparse_normalise, weights rescaled: the
+ * normalised to unit L2 norm per basis (sisri_sparse_normalise, weights rescaled: the
  * reconstruction is unchanged, mu1 |a|_1 + mu2 |F b|_1 is not); that is the convention
  * of the returned dictionary, and its Eq. 4 is in the last report's final_unit.
  *
@@ -200,18 +200,18 @@ typedef int (*sparse_learn_report_fn)(void *ctx, const sparse_learn_report *r);
  * consistent with the final (unit-norm) dictionary; each atoms_out[j] malloc'ed.
  * Deterministic for given inputs and solver.  Set max_atoms, target_rms or mu1 > 0: with
  * none, OMP fits every signal down to nothing. */
-int sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
+int sisri_sparse_learn(const sparse_group *g, size_t ng, const sparse_learn_params *p,
                  sparse_activation_fn solve, sparse_learn_report_fn report, void *ctx,
                  sparse_dict *dict_out, sparse_atom **atoms_out, size_t *natoms_out);
 
 /* The paper's alternation: activations by coherent batch OMP (lib/compress/sparse_omp.c).  Inline so
- * that including this header does not pull sparse_omp_batch into a program not calling it. */
+ * that including this header does not pull sisri_sparse_omp_batch into a program not calling it. */
 static inline int sparse_learn_omp(const sparse_group *g, size_t ng,
                                    const sparse_learn_params *p, sparse_learn_report_fn report,
                                    void *ctx, sparse_dict *dict_out, sparse_atom **atoms_out,
                                    size_t *natoms_out)
 {
-    return sparse_learn(g, ng, p, sparse_omp_batch, report, ctx, dict_out, atoms_out,
+    return sisri_sparse_learn(g, ng, p, sisri_sparse_omp_batch, report, ctx, dict_out, atoms_out,
                         natoms_out);
 }
 

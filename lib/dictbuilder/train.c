@@ -4,12 +4,12 @@
  *
  * Every clip is read whole, its rotation channels unwrapped (360-degree jumps removed, as the
  * encoder's branch tracking does), speed-normalised exactly as the encoder does it for a
- * block (segment.h for the action instances, model_line for the normalised time line), and
+ * block (segment.h for the action instances, sisri_model_line for the normalised time line), and
  * each joint with rotation channels becomes one signal group (its channels share activation
  * times, sparse_learn.h).  Joints that hardly move (RMS below 0.5 degrees on the line) are
  * left out: they would only teach the dictionary noise.  With max_samples, a clip longer than
  * that on the normalised line contributes its central max_samples samples, which keeps the
- * training time bounded on long clips and archives.  Then sparse_learn alternates coherent
+ * training time bounded on long clips and archives.  Then sisri_sparse_learn alternates coherent
  * batch OMP and the Split Bregman basis update with the paper's mu1, mu2, lambda.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -85,13 +85,13 @@ static int clip_groups(const char *path, const sisr_train_params *tp, groups *G,
     double *v = NULL;
     size_t n = 0;
     int rc = read_clip(path, &h, &v, &n, err, errlen);
-    if (rc) { bvh_header_free(&h); return rc; }
+    if (rc) { sisri_bvh_header_free(&h); return rc; }
     size_t C = (size_t)h.nchannels;
     model_params mp;
-    model_params_default(&mp);
+    sisri_model_params_default(&mp);
     mp.inst_len = tp->inst_len;
     seg_params sp;
-    seg_params_default(&sp);
+    sisri_seg_params_default(&sp);
     sp.target_len = tp->inst_len;
     seg_result sr;
     memset(&sr, 0, sizeof sr);
@@ -100,12 +100,12 @@ static int clip_groups(const char *path, const sisr_train_params *tp, groups *G,
     memset(&line, 0, sizeof line);
     double *u = malloc((n ? n : 1) * sizeof *u);
     rc = u ? SISR_OK : SISR_E_NOMEM;
-    if (rc == SISR_OK && n >= 16 && seg_analyze_bvh(&h, v, n, &sp, &sr) == SISR_OK) {
+    if (rc == SISR_OK && n >= 16 && sisri_seg_analyze_bvh(&h, v, n, &sp, &sr) == SISR_OK) {
         seg.cuts = sr.cuts;
         seg.ncuts = sr.ncuts;
         seg.avg_len = sr.avg_len;
     }
-    if (rc == SISR_OK && n >= 16) rc = model_line(&mp, &seg, n, 0, &line);
+    if (rc == SISR_OK && n >= 16) rc = sisri_model_line(&mp, &seg, n, 0, &line);
     for (int j = 0; rc == SISR_OK && n >= 16 && j < h.nnodes; j++) {
         const bvh_node *nd = &h.nodes[j];
         int rot[3], nr = 0;
@@ -131,7 +131,7 @@ static int clip_groups(const char *path, const sisr_train_params *tp, groups *G,
                 }
                 u[t] = x;
             }
-            model_line_signal(&line, u, 1, S + (size_t)k * M);
+            sisri_model_line_signal(&line, u, 1, S + (size_t)k * M);
             if (off) memmove(S + (size_t)k * keep, S + (size_t)k * M + off, keep * sizeof *S);
             for (size_t t = 0; t < keep; t++) energy += S[(size_t)k * keep + t] * S[(size_t)k * keep + t];
         }
@@ -141,11 +141,11 @@ static int clip_groups(const char *path, const sisr_train_params *tp, groups *G,
         *samples += keep * (size_t)nr;
     }
     if (rc == SISR_E_NOMEM) snprintf(err, errlen, "out of memory");
-    block_model_free(&line);
-    seg_result_free(&sr);
+    sisri_block_model_free(&line);
+    sisri_seg_result_free(&sr);
     free(u);
     free(v);
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     return rc;
 }
 
@@ -193,7 +193,7 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
     if (rc == SISR_OK) {
         for (size_t g = 0; g < G.ng; g++) budget += G.g[g].n;
         sparse_learn_params lp;
-        sparse_learn_defaults(&lp);
+        sisri_sparse_learn_defaults(&lp);
         lp.n_basis = tp->n_basis;
         lp.len = tp->len;
         lp.K = tp->K;
@@ -201,7 +201,7 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
         lp.seed = tp->seed;
         lp.target_rms = 0.05;
         lp.threads = tp->threads == 0 ? sisr_cores() : tp->threads;
-        /* the activation budget of a group, as the encoder's (model_fit): rho per L samples */
+        /* the activation budget of a group, as the encoder's (sisri_model_fit): rho per L samples */
         lp.max_atoms = (size_t)ceil(tp->rho * (double)(budget / G.ng) / (double)tp->len) + 1;
         if (msg) {
             char line[200];
@@ -215,7 +215,7 @@ int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_tr
     }
     if (rc == SISR_OK) {
         sisr_buf b = {0};
-        rc = sisr_dict_serialise(&d, about, &b, NULL);
+        rc = sisri_dict_serialise(&d, about, &b, NULL);
         if (rc == SISR_OK) {
             *out = b.data;
             *out_len = b.len;

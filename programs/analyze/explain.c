@@ -6,9 +6,9 @@
  * and lib/compress/block_enc.c): blocks of --block-frames frames (default 4096, the codec's), in
  * each block the action segmentation (segment.h), the rotation channels moved onto their
  * continuous branch (branch.h: 360-degree wraps and Euler triple flips undone) and the
- * activations model_fit proposes on the speed-normalised line with the codec's default
+ * activations sisri_model_fit proposes on the speed-normalised line with the codec's default
  * parameters (model_enc.h): the free form, every activation its own bases and weights.  The
- * block encoder may still code a channel in the paper's Eq. 1 form model_fit also proposes,
+ * block encoder may still code a channel in the paper's Eq. 1 form sisri_model_fit also proposes,
  * and --method auto drops the model of the channels where the predictive coder alone is
  * cheaper; that choice (block_enc.c) is not shown.  Written into DIR:
  *
@@ -27,7 +27,7 @@
  *   NAME.svg                the most active joints (largest total weight, at most 6), per
  *                           joint its most active rotation channel over the frames: the
  *                           channel with its block mean removed, the model's reconstruction
- *                           (model_reconstruct, as the decoder forms it) and the segment cuts
+ *                           (sisri_model_reconstruct, as the decoder forms it) and the segment cuts
  *                           as dashed lines (paper, Fig. 5b); each activation is a stem at
  *                           its basis start, as high as the bump it adds: weight times the
  *                           basis's value of largest magnitude (sign kept), in degrees like
@@ -335,7 +335,7 @@ static int add_row(xclip *x, size_t *cap, const xrow *r)
 }
 
 /* The model of every block (sisr_x_block_model_fit: the segments, the continuous branch and
- * model_fit with the codec's defaults); fills everything in x but the plots. */
+ * sisri_model_fit with the codec's defaults); fills everything in x but the plots. */
 static int analyse(const explain_options *opt, const char *name, const sisr_skeleton *h,
                    const double *v, size_t n, xclip *x)
 {

@@ -456,7 +456,7 @@ static void test_experiments(void)
 
 int main(void)
 {
-    const sisr_dict *bd = sisr_dict_builtin();
+    const sisr_dict *bd = sisri_dict_builtin();
     if (!CHECK(bd != NULL, "built-in dictionary")) return check_done();
     test_segments(&bd->d);
     test_speed(&bd->d);

@@ -1,7 +1,7 @@
 /*
  * test_archive.c - archives through the public API (SPEC.md 14, sisr.h "archives"):
  *
- *   names          archive_name_ok: relative '/' paths only (no "..", ".", "//", "\", "/x")
+ *   names          sisri_archive_name_ok: relative '/' paths only (no "..", ".", "//", "\", "/x")
  *   writer         refuses bad names, duplicates, images that are not one clip
  *   round trip     3 clips with small blocks: entries, each clip the bytes of the clip coded
  *                  alone, sisr_get_info / decompress on a one-clip archive
@@ -132,11 +132,11 @@ static void test_names(void)
     static const char *bad[] = {"", "/a.bvh", "../a.bvh", "a/../b", "a/./b", "./a", "a//b", "a/",
                                 "a\\b", "..", ".", "a/\x01"};
     int ok = 1;
-    for (size_t i = 0; i < sizeof good / sizeof *good; i++) ok &= archive_name_ok(good[i], strlen(good[i]));
+    for (size_t i = 0; i < sizeof good / sizeof *good; i++) ok &= sisri_archive_name_ok(good[i], strlen(good[i]));
     CHECK(ok, "names: relative '/' paths are accepted");
     ok = 1;
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++)
-        if (archive_name_ok(bad[i], strlen(bad[i]))) {
+        if (sisri_archive_name_ok(bad[i], strlen(bad[i]))) {
             ok = 0;
             printf("    accepted: '%s'\n", bad[i]);
         }

@@ -5,7 +5,7 @@
  * size (3 frames) so that blocks split; each accepted input must reproduce its bytes exactly as
  * prefix + block texts + tail.  Covers the pitfall matrix of ../shared/BVH.md 1.4, malformed
  * inputs (error code and "name:line:col: ..." message), the number fast path against strtod on
- * random tokens, bvh_format_fixed/bvh_format_frame, and, if SISR_CORPUS_DIR is set, every .bvh
+ * random tokens, sisri_bvh_format_fixed/sisri_bvh_format_frame, and, if SISR_CORPUS_DIR is set, every .bvh
  * under it.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -81,7 +81,7 @@ typedef struct {
 
 static void res_free(result *r)
 {
-    bvh_header_free(&r->h);
+    sisri_bvh_header_free(&r->h);
     free(r->vals);
     memset(r, 0, sizeof *r);
 }
@@ -101,8 +101,8 @@ static void parse_bytes(const char *data, size_t len, size_t block, int with_tex
         exit(2);
     }
     rewind(f);
-    bvh_reader *r = bvh_reader_create(f, "t.bvh");
-    int rc = bvh_read_header(r, &res->h);
+    bvh_reader *r = sisri_bvh_reader_create(f, "t.bvh");
+    int rc = sisri_bvh_read_header(r, &res->h);
     sbuf all = {0};
     res->tokens_ok = 1;
     if (rc < 0) {
@@ -114,7 +114,7 @@ static void parse_bytes(const char *data, size_t len, size_t block, int with_tex
         bvh_block_text t = {0};
         size_t cap = 0;
         long n;
-        while ((n = bvh_read_frames(r, v, block, with_text ? &t : NULL)) > 0) {
+        while ((n = sisri_bvh_read_frames(r, v, block, with_text ? &t : NULL)) > 0) {
             size_t nv = (size_t)n * C;
             if (res->nvals + nv > cap) {
                 cap = (res->nvals + nv) * 2;
@@ -148,21 +148,21 @@ static void parse_bytes(const char *data, size_t len, size_t block, int with_tex
             res->rc = (int)n;
         } else {
             size_t tl;
-            const char *tail = bvh_reader_tail(r, &tl);
+            const char *tail = sisri_bvh_reader_tail(r, &tl);
             res->tail_len = tl;
             if (tail)
                 sb_add(&all, tail, tl);
             /* a second call after the end still says 0 */
-            if (bvh_read_frames(r, v, block, NULL) != 0)
+            if (sisri_bvh_read_frames(r, v, block, NULL) != 0)
                 res->rc = -100;
         }
         free(v);
-        bvh_block_text_free(&t);
+        sisri_bvh_block_text_free(&t);
     }
-    snprintf(res->msg, sizeof res->msg, "%s", bvh_reader_message(r));
+    snprintf(res->msg, sizeof res->msg, "%s", sisri_bvh_reader_message(r));
     res->same = with_text && res->rc == 0 && all.n == len && memcmp(all.p ? all.p : "", data, len) == 0;
     free(all.p);
-    bvh_reader_free(r);
+    sisri_bvh_reader_free(r);
     fclose(f);
 }
 
@@ -718,17 +718,17 @@ static void test_skeletons(void)
         FILE *f = tmpfile();
         fwrite(b.p, 1, b.n, f);
         rewind(f);
-        bvh_reader *rd = bvh_reader_create(f, "t.bvh");
+        bvh_reader *rd = sisri_bvh_reader_create(f, "t.bvh");
         bvh_header h;
         double v[24];
-        long n = bvh_read_header(rd, &h), tot = 0;
-        while (n >= 0 && (n = bvh_read_frames(rd, v, 2, NULL)) > 0)
+        long n = sisri_bvh_read_header(rd, &h), tot = 0;
+        while (n >= 0 && (n = sisri_bvh_read_frames(rd, v, 2, NULL)) > 0)
             tot += n;
         size_t tl;
-        const char *tail = bvh_reader_tail(rd, &tl);
+        const char *tail = sisri_bvh_reader_tail(rd, &tl);
         CHECK(n == 0 && tot == 2 && tail == NULL && tl == (4u << 20) + 1, "long tail without text: NULL, length");
-        bvh_header_free(&h);
-        bvh_reader_free(rd);
+        sisri_bvh_header_free(&h);
+        sisri_bvh_reader_free(rd);
         fclose(f);
     }
     free(ws);
@@ -1238,13 +1238,13 @@ static void test_format(void)
     char buf[64];
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         memset(buf, 'x', sizeof buf);
-        size_t n = bvh_format_fixed(buf, cases[i].m, cases[i].d);
+        size_t n = sisri_bvh_format_fixed(buf, cases[i].m, cases[i].d);
         if (n != strlen(cases[i].s) || memcmp(buf, cases[i].s, n) != 0 || n > (size_t)(22 + cases[i].d)) {
             printf("  format %lld/%d: got '%.*s' want '%s'\n", (long long)cases[i].m, cases[i].d, (int)n, buf, cases[i].s);
             ok = 0;
         }
     }
-    CHECK(ok, "bvh_format_fixed cases (zero without sign, negatives, leading zeros)");
+    CHECK(ok, "sisri_bvh_format_fixed cases (zero without sign, negatives, leading zeros)");
 
     /* random values against a printf reference */
     uint64_t seed = 12345;
@@ -1266,28 +1266,28 @@ static void test_format(void)
                      (unsigned long long)(u % p));
         else
             snprintf(ref, sizeof ref, "%s%llu", m < 0 ? "-" : "", (unsigned long long)u);
-        size_t n = bvh_format_fixed(buf, m, d);
+        size_t n = sisri_bvh_format_fixed(buf, m, d);
         if (n != strlen(ref) || memcmp(buf, ref, n)) {
             printf("  format %lld/%d: got '%.*s' want '%s'\n", (long long)m, d, (int)n, buf, ref);
             ok = 0;
         }
     }
-    CHECK(ok, "bvh_format_fixed == printf reference on 200000 random values");
+    CHECK(ok, "sisri_bvh_format_fixed == printf reference on 200000 random values");
 
     int64_t m[5] = {0, -12340, 5, 999999999999999999LL, -1};
     unsigned char d[5] = {3, 3, 0, 18, 6};
     char line[256];
-    size_t bound = bvh_frame_bound(5);
-    size_t n = bvh_format_frame(line, m, d, 5, 0);
+    size_t bound = sisri_bvh_frame_bound(5);
+    size_t n = sisri_bvh_format_frame(line, m, d, 5, 0);
     CHECK(n == strlen("0.000 -12.340 5 0.999999999999999999 -0.000001\n") &&
               memcmp(line, "0.000 -12.340 5 0.999999999999999999 -0.000001\n", n) == 0 && n <= bound,
-          "bvh_format_frame LF");
-    n = bvh_format_frame(line, m, d, 2, 1);
-    CHECK(n == 15 && memcmp(line, "0.000 -12.340\r\n", 15) == 0, "bvh_format_frame CRLF");
+          "sisri_bvh_format_frame LF");
+    n = sisri_bvh_format_frame(line, m, d, 2, 1);
+    CHECK(n == 15 && memcmp(line, "0.000 -12.340\r\n", 15) == 0, "sisri_bvh_format_frame CRLF");
     int64_t worst[3] = {-999999999999999999LL, -1, -999999999999999999LL};
     unsigned char wd[3] = {0, 18, 18};
-    n = bvh_format_frame(line, worst, wd, 3, 1);
-    CHECK(n <= bvh_frame_bound(3), "bvh_frame_bound holds for the widest values");
+    n = sisri_bvh_format_frame(line, worst, wd, 3, 1);
+    CHECK(n <= sisri_bvh_frame_bound(3), "sisri_bvh_frame_bound holds for the widest values");
 
     /* the formatted text parses back to the same value as printf would give */
     {
@@ -1300,7 +1300,7 @@ static void test_format(void)
             for (int k = 0; k < 3; k++)
                 mm[k] = (int64_t)(rng_next(&seed) % 2000001) - 1000000;
             char fl[128];
-            size_t fn = bvh_format_frame(fl, mm, dd, 3, i % 2);
+            size_t fn = sisri_bvh_format_frame(fl, mm, dd, 3, i % 2);
             sb_add(&b, fl, fn);
             for (int k = 0; k < 3; k++)
                 want[i * 3 + k] = (double)mm[k] / (k == 0 ? 1e2 : k == 1 ? 1e4 : 1e6);

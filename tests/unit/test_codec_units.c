@@ -232,14 +232,14 @@ static void rc_encode_ops(const rc_ops *s, rc_enc *e)
 {
     rc_models m;
     models_init(&m);
-    rc_enc_init(e);
+    sisri_rc_enc_init(e);
     for (size_t i = 0; i < s->n; i++) {
         const rc_op *o = &s->op[i];
-        if (o->kind == OP_BIT) rc_enc_bit(e, &m.p[o->ctx], (unsigned)o->val);
-        else if (o->kind == OP_DIRECT) rc_enc_direct(e, o->val, o->arg);
-        else rc_enc_tree(e, m.tree[o->ctx], o->arg, (unsigned)o->val);
+        if (o->kind == OP_BIT) sisri_rc_enc_bit(e, &m.p[o->ctx], (unsigned)o->val);
+        else if (o->kind == OP_DIRECT) sisri_rc_enc_direct(e, o->val, o->arg);
+        else sisri_rc_enc_tree(e, m.tree[o->ctx], o->arg, (unsigned)o->val);
     }
-    rc_enc_finish(e);
+    sisri_rc_enc_finish(e);
 }
 
 /* Decodes all of s from p[0..n); returns the index of the first mismatch or s->n. */
@@ -361,7 +361,7 @@ static void test_rc(void)
     size_t lens[] = {0, 1, 2, 4, 5, 6, 100, e.len / 3, e.len / 2, consumed > 0 ? consumed - 1 : 0,
                      e.len - 1, e.len};
     rc_truncations("big", &s, &e, consumed, lens, sizeof lens / sizeof lens[0]);
-    rc_enc_free(&e);
+    sisri_rc_enc_free(&e);
 
     /* --- small, every truncation length */
     rc_ops t = {0};
@@ -378,7 +378,7 @@ static void test_rc(void)
     for (size_t k = 0; k <= e.len; k++) all[k] = k;
     rc_truncations("small, every length", &t, &e, consumed, all, e.len + 1);
     free(all);
-    rc_enc_free(&e);
+    sisri_rc_enc_free(&e);
 
     /* --- streams of one kind only */
     for (int kind = 0; kind < 3; kind++) {
@@ -394,7 +394,7 @@ static void test_rc(void)
         mis = rc_decode_ops(&u, e.buf, e.len, &d);
         CHECKF(mis == u.n && !d.over, "rc only %s: 50000 symbols decode exactly",
                kind == 0 ? "rare bits" : kind == 1 ? "direct bits" : "trees");
-        rc_enc_free(&e);
+        sisri_rc_enc_free(&e);
         free(u.op);
     }
 
@@ -403,8 +403,8 @@ static void test_rc(void)
     rc_encode_ops(&z, &e);
     mis = rc_decode_ops(&z, e.buf, e.len, &d);
     CHECKF(e.len >= 1 && e.len <= 5 && !d.over, "rc empty stream: %zu bytes, decodes", e.len);
-    rc_enc_free(&e);
-    rc_enc_free(&e); /* twice: the buffer pointer was cleared */
+    sisri_rc_enc_free(&e);
+    sisri_rc_enc_free(&e); /* twice: the buffer pointer was cleared */
     free(s.op);
     free(t.op);
 }
@@ -435,16 +435,16 @@ static void test_intcode(void)
     }
 
     ic_model m[IC_BUCKETS];
-    ic_model_init(m, IC_BUCKETS);
+    sisri_ic_model_init(m, IC_BUCKETS);
     rc_enc e;
-    rc_enc_init(&e);
+    sisri_rc_enc_init(&e);
     int64_t prev = 0;
     for (size_t i = 0; i < n; i++) {
-        ic_encode(&e, &m[ic_bucket(prev)], v[i]);
+        sisri_ic_encode(&e, &m[ic_bucket(prev)], v[i]);
         prev = v[i];
     }
-    rc_enc_finish(&e);
-    ic_model_init(m, IC_BUCKETS);
+    sisri_rc_enc_finish(&e);
+    sisri_ic_model_init(m, IC_BUCKETS);
     rc_dec d;
     rc_dec_init(&d, e.buf, e.len);
     prev = 0;
@@ -457,7 +457,7 @@ static void test_intcode(void)
     CHECKF(bad == n && !d.over,
            "intcode: %zu integers of every bit length 0..62, both signs, +-2^62, +-INT64_MAX "
            "round-trip (first mismatch %zu: %lld)", n, bad, bad < n ? (long long)v[bad] : 0LL);
-    rc_enc_free(&e);
+    sisri_rc_enc_free(&e);
 
     int okb = ic_bitlen(0) == 0 && ic_bitlen(1) == 1 && ic_bitlen(UINT64_MAX) == 64 &&
               ic_bitlen((uint64_t)1 << 62) == 63;
@@ -470,14 +470,14 @@ static void test_intcode(void)
     int all = 1;
     for (int b = 0; b <= 62 && all; b++) {
         int64_t x = b ? -(int64_t)mask_bits(b) : 0;
-        ic_model_init(m, 1);
-        rc_enc_init(&e);
-        ic_encode(&e, &m[0], x);
-        rc_enc_finish(&e);
-        ic_model_init(m, 1);
+        sisri_ic_model_init(m, 1);
+        sisri_rc_enc_init(&e);
+        sisri_ic_encode(&e, &m[0], x);
+        sisri_rc_enc_finish(&e);
+        sisri_ic_model_init(m, 1);
         rc_dec_init(&d, e.buf, e.len);
         if (ic_decode(&d, &m[0]) != x || d.over) all = 0;
-        rc_enc_free(&e);
+        sisri_rc_enc_free(&e);
     }
     CHECK(all, "intcode: one value per stream, every bit length");
     free(v);
@@ -491,12 +491,12 @@ static int token_roundtrip(const char *s, char *why, size_t whylen)
     int x;
     unsigned st;
     size_t len = strlen(s);
-    if (!token_parse(s, len, &m, &x, &st)) {
+    if (!sisri_token_parse(s, len, &m, &x, &st)) {
         snprintf(why, whylen, "'%s' rejected", s);
         return 0;
     }
     char buf[TOKEN_MAX_LEN + 8];
-    size_t n = token_render(buf, m, x, st);
+    size_t n = sisri_token_render(buf, m, x, st);
     if (n != len || memcmp(buf, s, len) != 0) {
         snprintf(why, whylen, "'%s' renders as '%.*s'", s, (int)n, buf);
         return 0;
@@ -524,15 +524,15 @@ static void test_token(void)
     int64_t m;
     int x;
     unsigned st;
-    CHECK(token_parse("-0.00125238", 11, &m, &x, &st) && m == -125238 && x == -8 && st == 0,
+    CHECK(sisri_token_parse("-0.00125238", 11, &m, &x, &st) && m == -125238 && x == -8 && st == 0,
           "token: -0.00125238 = -125238e-8, plain style");
-    CHECK(token_parse(".0083333", 8, &m, &x, &st) && m == 83333 && x == -7 && st == TOK_NO_LEAD0,
+    CHECK(sisri_token_parse(".0083333", 8, &m, &x, &st) && m == 83333 && x == -7 && st == TOK_NO_LEAD0,
           "token: .0083333 has TOK_NO_LEAD0");
-    CHECK(token_parse("+3.", 3, &m, &x, &st) && m == 3 && x == 0 && st == (TOK_PLUS | TOK_TRAIL_DOT),
+    CHECK(sisri_token_parse("+3.", 3, &m, &x, &st) && m == 3 && x == 0 && st == (TOK_PLUS | TOK_TRAIL_DOT),
           "token: +3. has TOK_PLUS | TOK_TRAIL_DOT");
-    CHECK(token_parse("-0.0", 4, &m, &x, &st) && m == 0 && x == -1 && (st & TOK_NEG_ZERO),
+    CHECK(sisri_token_parse("-0.0", 4, &m, &x, &st) && m == 0 && x == -1 && (st & TOK_NEG_ZERO),
           "token: -0.0 has TOK_NEG_ZERO");
-    CHECK(token_parse("5.1072e-06", 10, &m, &x, &st) && m == 51072 && x == -10 &&
+    CHECK(sisri_token_parse("5.1072e-06", 10, &m, &x, &st) && m == 51072 && x == -10 &&
               (st & TOK_SCI) && ((st & TOK_EXP_DIGITS) >> 5) == 1,
           "token: 5.1072e-06 = 51072e-10, 2 exponent digits");
 
@@ -543,22 +543,22 @@ static void test_token(void)
     char which[64] = "";
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         m = 12345;
-        if (token_parse(bad[i], strlen(bad[i]), &m, &x, &st) != 0 && rej) {
+        if (sisri_token_parse(bad[i], strlen(bad[i]), &m, &x, &st) != 0 && rej) {
             rej = 0;
             snprintf(which, sizeof which, "'%s'", bad[i]);
         }
     }
     CHECKF(rej, "token: %zu malformed or unrepresentable spellings rejected%s%s",
            sizeof bad / sizeof bad[0], rej ? "" : ", not ", which);
-    CHECK(token_parse("1.5e+300", 8, &m, &x, &st) == 0, "token: exponent beyond +-40 rejected");
+    CHECK(sisri_token_parse("1.5e+300", 8, &m, &x, &st) == 0, "token: exponent beyond +-40 rejected");
     char big[TOKEN_MAX_LEN + 2];
     memset(big, '1', sizeof big);
-    CHECK(token_parse(big, sizeof big, &m, &x, &st) == 0, "token: longer than TOKEN_MAX_LEN rejected");
+    CHECK(sisri_token_parse(big, sizeof big, &m, &x, &st) == 0, "token: longer than TOKEN_MAX_LEN rejected");
     char out[TOKEN_MAX_LEN + 8];
-    CHECK(token_render(out, 5, 0, TOKEN_VERBATIM) == 0 && token_render(out, 5, 41, 0) == 0 &&
-              token_render(out, 5, 1, 0) == 0 && token_render(out, 0, -2, TOK_SCI) == 0 &&
-              token_render(out, 5, 0, TOK_NEG_ZERO) == 0,
-          "token_render refuses impossible combinations");
+    CHECK(sisri_token_render(out, 5, 0, TOKEN_VERBATIM) == 0 && sisri_token_render(out, 5, 41, 0) == 0 &&
+              sisri_token_render(out, 5, 1, 0) == 0 && sisri_token_render(out, 0, -2, TOK_SCI) == 0 &&
+              sisri_token_render(out, 5, 0, TOK_NEG_ZERO) == 0,
+          "sisri_token_render refuses impossible combinations");
 
     /* 100000 random printf tokens */
     size_t n = 100000, fails = 0, vfails = 0;
@@ -585,17 +585,17 @@ static void test_token(void)
         }
         /* value: exact division/multiplication by a power of ten is strtod's correctly rounded
          * result while |m| < 2^53 and x >= -22 */
-        token_parse(s, (size_t)len, &m, &x, &st);
+        sisri_token_parse(s, (size_t)len, &m, &x, &st);
         if ((m < 0 ? -m : m) < ((int64_t)1 << 53) && x >= -22 && x <= 22 &&
-            token_value(m, x) != strtod(s, NULL) && !(m == 0 && token_value(m, x) == 0))
+            sisri_token_value(m, x) != strtod(s, NULL) && !(m == 0 && sisri_token_value(m, x) == 0))
             vfails++;
     }
     CHECKF(fails == 0, "token: %zu random %%.*f / %%.*e tokens parse and re-render byte-exactly "
            "(%zu failed%s%s)", n, fails, fails ? ", first: " : "", firstbad);
-    CHECKF(vfails == 0, "token_value equals strtod for |m| < 2^53, |x| <= 22 (%zu differ)", vfails);
-    CHECK(token_pow10i(0) == 1 && token_pow10i(18) == 1000000000000000000LL &&
-              token_pow10i(19) == 0 && token_pow10i(-1) == 0,
-          "token_pow10i range 0..18");
+    CHECKF(vfails == 0, "sisri_token_value equals strtod for |m| < 2^53, |x| <= 22 (%zu differ)", vfails);
+    CHECK(sisri_token_pow10i(0) == 1 && sisri_token_pow10i(18) == 1000000000000000000LL &&
+              sisri_token_pow10i(19) == 0 && sisri_token_pow10i(-1) == 0,
+          "sisri_token_pow10i range 0..18");
 }
 
 /* ------------------------------------------------------------------ predict */
@@ -620,7 +620,7 @@ static void test_predict(void)
     for (int mode = 0; mode < PRED_MODES; mode++)
         for (size_t n = 1; n <= 300; n++) {
             for (size_t i = 0; i < n; i++) idx[i] = UINT32_MAX;
-            pred_order(mode, n, idx, lvl);
+            sisri_pred_order(mode, n, idx, lvl);
             memset(seen, 0, sizeof seen);
             for (size_t i = 0; i < n; i++) v[i] = NAN;
             for (size_t k = 0; k < n; k++) {
@@ -633,7 +633,7 @@ static void test_predict(void)
                 seen[t] = 1;
                 if (lvl[k] >= PRED_CTX_LEVELS) lvl_ok = 0;
                 /* only coded samples may be used: the others are NaN */
-                double p = pred_value(mode, v, n, t, lvl[k]);
+                double p = sisri_pred_value(mode, v, n, t, lvl[k]);
                 if (isnan(p) && causal_ok) {
                     causal_ok = 0;
                     if (perm_ok) snprintf(first, sizeof first, "mode %d n %zu: sample %u uses an uncoded one", mode, n, t);
@@ -641,11 +641,11 @@ static void test_predict(void)
                 v[t] = 3.0 + 2.0 * (double)t;
             }
         }
-    CHECKF(perm_ok, "pred_order visits every index exactly once, every mode, n = 1..300%s%s",
+    CHECKF(perm_ok, "sisri_pred_order visits every index exactly once, every mode, n = 1..300%s%s",
            perm_ok ? "" : ": ", first);
-    CHECKF(causal_ok, "pred_value reads only already coded samples, every mode, n = 1..300%s%s",
+    CHECKF(causal_ok, "sisri_pred_value reads only already coded samples, every mode, n = 1..300%s%s",
            causal_ok ? "" : ": ", first);
-    CHECK(lvl_ok, "pred_order context levels are < PRED_CTX_LEVELS");
+    CHECK(lvl_ok, "sisri_pred_order context levels are < PRED_CTX_LEVELS");
 
     /* exactness: on a line everywhere a linear or better rule applies; on a cubic where the
      * 4-point cubic rule applies */
@@ -660,12 +660,12 @@ static void test_predict(void)
                 line[t] = 3.0 + 2.0 * tt;
                 cub[t] = tt * tt * tt - 2.0 * tt * tt + tt + 5.0;
             }
-            pred_order(mode, n, idx, lvl);
+            sisri_pred_order(mode, n, idx, lvl);
             for (size_t k = 0; k < n; k++) {
                 size_t t = idx[k];
                 int L = lvl[k];
-                double pl = pred_value(mode, line, n, t, L);
-                double pc = pred_value(mode, cub, n, t, L);
+                double pl = sisri_pred_value(mode, line, n, t, L);
+                double pc = sisri_pred_value(mode, cub, n, t, L);
                 int expect_line;
                 if (mode == PRED_CONST) continue; /* not a time predictor */
                 if (L == PRED_LVL_TIME) {
@@ -695,18 +695,18 @@ static void test_predict(void)
                 }
             }
         }
-    CHECKF(line_ok, "pred_value exact on a straight line (ORDER2 from t=2, anchors from 2S, "
+    CHECKF(line_ok, "sisri_pred_value exact on a straight line (ORDER2 from t=2, anchors from 2S, "
            "interpolation where a right or 3h-left neighbour exists)%s%s", line_ok ? "" : ": ", first);
-    CHECKF(cubic_ok && cubic_cases > 0, "pred_value cubic rule exact on a cubic (%zu cases)%s%s",
+    CHECKF(cubic_ok && cubic_cases > 0, "sisri_pred_value cubic rule exact on a cubic (%zu cases)%s%s",
            cubic_cases, cubic_ok ? "" : ": ", first);
     CHECK(prev_ok, "PRED_PREV predicts the previous value");
 
-    CHECK(pred_round(2.5) == 3 && pred_round(-2.5) == -2 && pred_round(2.49) == 2 &&
-              pred_round(-0.51) == -1 && pred_round(0) == 0,
-          "pred_round rounds half up");
-    CHECK(pred_round(1e300) == ((int64_t)1 << 60) && pred_round(-1e300) == -((int64_t)1 << 60) &&
-              pred_round(NAN) == -((int64_t)1 << 60) && pred_round(INFINITY) == ((int64_t)1 << 60),
-          "pred_round clamps to +-2^60 (NaN to -2^60)");
+    CHECK(sisri_pred_round(2.5) == 3 && sisri_pred_round(-2.5) == -2 && sisri_pred_round(2.49) == 2 &&
+              sisri_pred_round(-0.51) == -1 && sisri_pred_round(0) == 0,
+          "sisri_pred_round rounds half up");
+    CHECK(sisri_pred_round(1e300) == ((int64_t)1 << 60) && sisri_pred_round(-1e300) == -((int64_t)1 << 60) &&
+              sisri_pred_round(NAN) == -((int64_t)1 << 60) && sisri_pred_round(INFINITY) == ((int64_t)1 << 60),
+          "sisri_pred_round clamps to +-2^60 (NaN to -2^60)");
 }
 
 /* ------------------------------------------------------------------ bytes */
@@ -761,18 +761,18 @@ static void test_bytes(void)
     CHECK(b.data[0] == 0 && b.data[1] == 2 && b.data[2] == 1, "svarint zigzag: 0 -> 0, 1 -> 2, -1 -> 1");
     sisr_buf_free(&b);
 
-    CHECK(sisr_crc32(0, "123456789", 9) == 0xCBF43926u, "CRC-32 of \"123456789\" is 0xCBF43926");
-    CHECK(sisr_crc32(0, "", 0) == 0, "CRC-32 of nothing is 0");
+    CHECK(sisri_crc32(0, "123456789", 9) == 0xCBF43926u, "CRC-32 of \"123456789\" is 0xCBF43926");
+    CHECK(sisri_crc32(0, "", 0) == 0, "CRC-32 of nothing is 0");
     unsigned char data[1000];
     for (size_t i = 0; i < sizeof data; i++) data[i] = (unsigned char)rnd();
-    uint32_t whole = sisr_crc32(0, data, sizeof data);
+    uint32_t whole = sisri_crc32(0, data, sizeof data);
     int inc = 1;
     for (size_t k = 0; k <= 9; k++) {
-        uint32_t c = sisr_crc32(sisr_crc32(0, data, k * 37 + 1), data + k * 37 + 1, sizeof data - k * 37 - 1);
+        uint32_t c = sisri_crc32(sisri_crc32(0, data, k * 37 + 1), data + k * 37 + 1, sizeof data - k * 37 - 1);
         if (c != whole) inc = 0;
     }
     uint32_t c = 0;
-    for (size_t i = 0; i < sizeof data; i++) c = sisr_crc32(c, data + i, 1);
+    for (size_t i = 0; i < sizeof data; i++) c = sisri_crc32(c, data + i, 1);
     CHECK(inc && c == whole, "CRC-32 chained over any split (unaligned too) equals the whole");
 
     sisr_buf_le32(&b, 0x11223344u);
@@ -828,9 +828,9 @@ static void test_container(void)
     if (!CHECK(f != NULL, "container: tmpfile")) return;
     const char payload[] = "payload bytes \x00\x01\xff of a section";
     uint64_t pos = SISR_FILE_HEADER_LEN;
-    int w1 = sisr_write_file_header(f);
-    int w2 = sisr_write_section(f, SISR_SEC_BLOCK, 0, payload, sizeof payload, &pos);
-    int w3 = sisr_write_section(f, 0x55, SISR_SECTION_F_OPTIONAL, "", 0, &pos);
+    int w1 = sisri_write_file_header(f);
+    int w2 = sisri_write_section(f, SISR_SEC_BLOCK, 0, payload, sizeof payload, &pos);
+    int w3 = sisri_write_section(f, 0x55, SISR_SECTION_F_OPTIONAL, "", 0, &pos);
     CHECK(w1 == SISR_OK && w2 == SISR_OK && w3 == SISR_OK &&
               pos == SISR_FILE_HEADER_LEN + 2 * SISR_SECTION_OVERHEAD + sizeof payload,
           "container: write header and two sections; pos advances by 16 + payload");
@@ -844,13 +844,13 @@ static void test_container(void)
     sisr_buf buf = {0};
     sisr_section s;
     uint64_t rpos = SISR_FILE_HEADER_LEN;
-    int r1 = sisr_read_file_header(g);
-    int r2 = sisr_read_section(g, &s, &buf, 1 << 20, &rpos);
+    int r1 = sisri_read_file_header(g);
+    int r2 = sisri_read_section(g, &s, &buf, 1 << 20, &rpos);
     int ok2 = r2 == SISR_OK && s.type == SISR_SEC_BLOCK && s.flags == 0 && s.len == sizeof payload &&
               buf.len == sizeof payload && !memcmp(buf.data, payload, sizeof payload);
-    int r3 = sisr_read_section(g, &s, &buf, 1 << 20, &rpos);
+    int r3 = sisri_read_section(g, &s, &buf, 1 << 20, &rpos);
     int ok3 = r3 == SISR_OK && s.type == 0x55 && s.flags == SISR_SECTION_F_OPTIONAL && s.len == 0;
-    int r4 = sisr_read_section(g, &s, &buf, 1 << 20, &rpos);
+    int r4 = sisri_read_section(g, &s, &buf, 1 << 20, &rpos);
     CHECK(r1 == SISR_OK && ok2 && ok3 && rpos == n, "container: read back header and sections");
     CHECKF(r4 == SISR_E_TRUNCATED, "container: end of input at a section boundary is TRUNCATED (%d)", r4);
     fclose(g);
@@ -863,7 +863,7 @@ static void test_container(void)
             static const unsigned char X[3] = {0x55, 0x01, 0xFF};
             img[i] ^= X[x];
             g = stream_of(img, SISR_FILE_HEADER_LEN);
-            int rc = sisr_read_file_header(g);
+            int rc = sisri_read_file_header(g);
             int want = i < SISR_MAGIC_LEN ? SISR_E_FORMAT : SISR_E_CORRUPT;
             if (rc != want && hdr_ok) {
                 hdr_ok = 0;
@@ -878,31 +878,31 @@ static void test_container(void)
     unsigned char h2[SISR_FILE_HEADER_LEN];
     memcpy(h2, img, sizeof h2);
     h2[8] = 2;
-    sisr_put_le32(h2 + 12, sisr_crc32(0, h2, 12));
+    sisr_put_le32(h2 + 12, sisri_crc32(0, h2, 12));
     g = stream_of(h2, sizeof h2);
-    int rc = sisr_read_file_header(g);
+    int rc = sisri_read_file_header(g);
     fclose(g);
     CHECKF(rc == SISR_E_UNSUPPORTED, "file header: version 2 with a valid CRC is UNSUPPORTED (%d)", rc);
     for (int i = 9; i < 12; i++) {
         memcpy(h2, img, sizeof h2);
         h2[i] = 1;
-        sisr_put_le32(h2 + 12, sisr_crc32(0, h2, 12));
+        sisr_put_le32(h2 + 12, sisri_crc32(0, h2, 12));
         g = stream_of(h2, sizeof h2);
-        rc = sisr_read_file_header(g);
+        rc = sisri_read_file_header(g);
         fclose(g);
         CHECKF(rc == SISR_E_UNSUPPORTED, "file header: byte %d (flags/reserved) = 1 with a valid CRC is UNSUPPORTED (%d)", i, rc);
     }
     int short_ok = 1;
     for (size_t k = 0; k < SISR_FILE_HEADER_LEN; k++) {
         g = stream_of(img, k);
-        rc = sisr_read_file_header(g);
+        rc = sisri_read_file_header(g);
         fclose(g);
         int want = k == 0 ? SISR_E_FORMAT : SISR_E_TRUNCATED;
         if (rc != want) short_ok = 0;
     }
     CHECK(short_ok, "file header cut short: empty is FORMAT, a magic prefix is TRUNCATED");
     g = stream_of("BVH\nHIERARCHY", 13);
-    rc = sisr_read_file_header(g);
+    rc = sisri_read_file_header(g);
     fclose(g);
     CHECK(rc == SISR_E_FORMAT, "a short non-.sisr file is FORMAT");
 
@@ -913,8 +913,8 @@ static void test_container(void)
     for (size_t i = sec0; i < sec0 + sec_len; i++) {
         img[i] ^= 0x55;
         g = stream_of(img, n);
-        sisr_read_file_header(g);
-        rc = sisr_read_section(g, &s, &buf, 1 << 20, NULL);
+        sisri_read_file_header(g);
+        rc = sisri_read_section(g, &s, &buf, 1 << 20, NULL);
         if (rc != SISR_E_CORRUPT && sec_ok) {
             sec_ok = 0;
             snprintf(first, sizeof first, "byte %zu: %d (%s)", i - sec0, rc, sisr_error_name(rc));
@@ -926,15 +926,15 @@ static void test_container(void)
     int trunc_ok = 1;
     for (size_t k = sec0; k < sec0 + sec_len; k++) {
         g = stream_of(img, k);
-        sisr_read_file_header(g);
-        rc = sisr_read_section(g, &s, &buf, 1 << 20, NULL);
+        sisri_read_file_header(g);
+        rc = sisri_read_section(g, &s, &buf, 1 << 20, NULL);
         if (rc != SISR_E_TRUNCATED) trunc_ok = 0;
         fclose(g);
     }
     CHECK(trunc_ok, "section cut at any length is TRUNCATED");
     g = stream_of(img, n);
-    sisr_read_file_header(g);
-    rc = sisr_read_section(g, &s, &buf, sizeof payload - 1, NULL);
+    sisri_read_file_header(g);
+    rc = sisri_read_section(g, &s, &buf, sizeof payload - 1, NULL);
     fclose(g);
     CHECKF(rc == SISR_E_MEMLIMIT, "section above max_len is MEMLIMIT (%d)", rc);
 
@@ -942,15 +942,15 @@ static void test_container(void)
     int res_ok = 1;
     for (int bit = 1; bit < 8; bit++) {
         f = tmpfile();
-        sisr_write_section(f, SISR_SEC_BLOCK, 1u << bit, "x", 1, NULL);
+        sisri_write_section(f, SISR_SEC_BLOCK, 1u << bit, "x", 1, NULL);
         rewind(f);
-        rc = sisr_read_section(f, &s, &buf, 1 << 20, NULL);
+        rc = sisri_read_section(f, &s, &buf, 1 << 20, NULL);
         if (rc != SISR_E_UNSUPPORTED) res_ok = 0;
         fclose(f);
     }
     unsigned char sh[SISR_SECTION_OVERHEAD + 1];
     f = tmpfile();
-    sisr_write_section(f, SISR_SEC_BLOCK, 0, "x", 1, NULL);
+    sisri_write_section(f, SISR_SEC_BLOCK, 0, "x", 1, NULL);
     unsigned char *si = slurp_stream(f, &n);
     fclose(f);
     memcpy(sh, si, sizeof sh);
@@ -959,9 +959,9 @@ static void test_container(void)
         unsigned char t[sizeof sh];
         memcpy(t, sh, sizeof t);
         t[i] = 1;
-        sisr_put_le32(t + 8, sisr_crc32(0, t, 8));
+        sisr_put_le32(t + 8, sisri_crc32(0, t, 8));
         g = stream_of(t, sizeof t);
-        rc = sisr_read_section(g, &s, &buf, 1 << 20, NULL);
+        rc = sisri_read_section(g, &s, &buf, 1 << 20, NULL);
         fclose(g);
         if (rc != SISR_E_UNSUPPORTED) res_ok = 0;
     }
@@ -970,9 +970,9 @@ static void test_container(void)
         unsigned char t[sizeof sh];
         memcpy(t, sh, sizeof t);
         sisr_put_le32(t + 4, 0x80000001u); /* above SISR_LIMIT_SECTION */
-        sisr_put_le32(t + 8, sisr_crc32(0, t, 8));
+        sisr_put_le32(t + 8, sisri_crc32(0, t, 8));
         g = stream_of(t, sizeof t);
-        rc = sisr_read_section(g, &s, &buf, UINT64_MAX, NULL);
+        rc = sisri_read_section(g, &s, &buf, UINT64_MAX, NULL);
         fclose(g);
         CHECKF(rc == SISR_E_CORRUPT, "section length above 2^31 with a valid header CRC is CORRUPT (%d)", rc);
     }
@@ -1059,7 +1059,7 @@ static void parse_bvh(const unsigned char *p, size_t n, parsed *out)
 
 static void parsed_free(parsed *p)
 {
-    bvh_header_free(&p->h);
+    sisri_bvh_header_free(&p->h);
     free(p->v);
 }
 
@@ -1183,7 +1183,7 @@ static unsigned char *splice_section(const unsigned char *p, size_t n, unsigned 
                                      size_t *out_len)
 {
     FILE *f = tmpfile();
-    sisr_write_section(f, type, flags, "future data", 11, NULL);
+    sisri_write_section(f, type, flags, "future data", 11, NULL);
     size_t sl;
     unsigned char *sec = slurp_stream(f, &sl);
     fclose(f);
@@ -1321,11 +1321,11 @@ static void test_api(void)
                    info.frames == API_FRAMES && info.channels == API_CH,
                "api: info lossless: flag 1, bounds 0, 40 frames, 15 channels (rc %d)", rc);
         if (rc == SISR_OK)
-            CHECKF(info.checksum == sisr_crc32(0, text, len),
+            CHECKF(info.checksum == sisri_crc32(0, text, len),
                    "api: sisr_info.checksum %08x is the CRC-32 of the BVH text the decoder writes "
                    "(sisr.h; that is %08x, the CRC of the text after the header is %08x)",
-                   info.checksum, sisr_crc32(0, text, len),
-                   sisr_crc32(0, text + orig.h.prefix_len, len - orig.h.prefix_len));
+                   info.checksum, sisri_crc32(0, text, len),
+                   sisri_crc32(0, text + orig.h.prefix_len, len - orig.h.prefix_len));
         sisr_dctx_free(d);
         rc = decompress(lz, ln, 1, 2, 3, 0, &part, &pn);
         parsed pr = {0};
@@ -1441,13 +1441,13 @@ static void test_api(void)
           "sisr_error_name of an unknown code is non-empty");
     sisr_cctx_free(NULL);
     sisr_dctx_free(NULL);
-    bvh_reader_free(NULL);
+    sisri_bvh_reader_free(NULL);
     bvh_header zh;
     memset(&zh, 0, sizeof zh);
-    bvh_header_free(&zh);
+    sisri_bvh_header_free(&zh);
     bvh_block_text zt;
     memset(&zt, 0, sizeof zt);
-    bvh_block_text_free(&zt);
+    sisri_bvh_block_text_free(&zt);
     CHECK(sisr_cctx_message(NULL) && sisr_dctx_message(NULL), "NULL-safe frees and messages (no crash)");
 
     /* a non-.sisr stream and an empty one */

@@ -293,7 +293,7 @@ static void test_fk(void)
     CHECK(near(pos[0], 1, 0) && near(pos[1], 2, 0) && near(pos[2], 3, 0) &&
               near(pos[3], -9, 1e-12) && near(pos[4], 2, 1e-12) && near(pos[5], 3, 1e-12),
           "fk: root position channels (1,2,3), child at (-9,2,3)");
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 
     /* a realistic skeleton: bench_fk against 4x4 homogeneous matrices, random frames */
@@ -314,7 +314,7 @@ static void test_fk(void)
     free(p2);
     free(r1);
     free(fr);
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -349,7 +349,7 @@ static void test_fk_error(void)
     CHECKF(near(e.shell_max, 26 * s, 1e-12) && near(e.shell_p99, 26 * s, 1e-12),
            "fk error: shell max = p99 = 2*13*sin(0.5 deg) with 6 points (%.15g %.15g)",
            e.shell_max, e.shell_p99);
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -406,7 +406,7 @@ static void test_geodesic(void)
         bench_metrics(&h, 1, o, d, &e);
         CHECKF(e.geo_max < 1e-12 && e.rot_max < 1e-12, "geodesic: +-360 is 0 (%.3g)", e.geo_max);
     }
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -433,7 +433,7 @@ static void test_wrap(void)
     bench_metrics(&h, 1, b1, b2, &e);
     CHECK(near(e.rot_max, 180, 1e-12) && near(e.rot_mean, 539.0 / 3, 1e-12),
           "wrap: 180 apart is 180, 181 apart is 179");
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -459,7 +459,7 @@ static void test_identical(void)
     CHECK(rc == SISR_OK && e.rot_values == 0 && e.pos_values == 0 && e.joints == 6 &&
               e.fk_max == 0 && e.shell_p99 == 0,
           "identical: 0 frames");
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -488,7 +488,7 @@ static void test_position(void)
     CHECK(near(e.shell_max, 2, 1e-12) && near(e.shell_p99, 2, 1e-12) && e.rot_max == 0 &&
               e.geo_max == 0,
           "position: shell max = p99 = 2, rotations exact");
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -514,7 +514,7 @@ static void test_shell(void)
         bench_metrics(&h, 1, o, d2, &e);
         CHECK(near(e.shell_max, 6 * s, 1e-13), "shell: root X 1 deg, same distance");
     }
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 
     /* the chain over 100 frames, 2 of them with 1 deg on the root's Z: 600 points, sorted
@@ -539,7 +539,7 @@ static void test_shell(void)
         free(o);
         free(d);
     }
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -612,7 +612,7 @@ static void test_percentile(void)
         free(o);
         free(d);
     }
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -652,7 +652,7 @@ static void test_errors(void)
     h.nchannels = 8; /* the child's channels no longer fit */
     CHECK(bench_metrics(&h, 2, o, d, &e) == SISR_E_PARAM, "errors: inconsistent header");
     h.nchannels = 9;
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 
@@ -711,7 +711,7 @@ static void test_reader(void)
     free(p1);
     free(p2);
     free(d);
-    bvh_header_free(&h);
+    sisri_bvh_header_free(&h);
     free(v);
 }
 

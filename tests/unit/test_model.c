@@ -1,7 +1,7 @@
 /*
  * test_model.c - the sparse model in the codec: dictionary images (.sisd), the model syntax
  * of a MODEL_BLOCK (written then read back), the B-spline resampler, the smoother at cuts,
- * the built-in dictionary, and model_fit recovering a block made of dictionary atoms.
+ * the built-in dictionary, and sisri_model_fit recovering a block made of dictionary atoms.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -32,47 +32,47 @@ static void test_dict_image(void)
     for (int i = 0; i < 24; i++) d.b[i] = sin(0.3 * i) + 0.1 * i;
     sisr_buf img = {0};
     uint32_t id = 0;
-    CHECK(sisr_dict_serialise(&d, "test", &img, &id) == SISR_OK && id != 0, "dict: serialise");
+    CHECK(sisri_dict_serialise(&d, "test", &img, &id) == SISR_OK && id != 0, "dict: serialise");
     sisr_dict p;
-    CHECK(sisr_dict_parse(img.data, img.len, &p) == SISR_OK, "dict: parse");
+    CHECK(sisri_dict_parse(img.data, img.len, &p) == SISR_OK, "dict: parse");
     int same = p.d.n == 3 && p.d.len == 8 && p.id == id && strcmp(p.about, "test") == 0;
     for (int i = 0; i < 24 && same; i++) same = p.d.b[i] == (double)(float)d.b[i];
     CHECK(same, "dict: values are the binary32 roundings, ID and text kept");
-    sisr_dict_free(&p);
+    sisri_dict_free(&p);
     /* the ID follows the content */
     float f[24];
     for (int i = 0; i < 24; i++) f[i] = (float)d.b[i];
-    CHECK(sisr_dict_content_id(3, 8, f) == id, "dict: ID = content ID");
+    CHECK(sisri_dict_content_id(3, 8, f) == id, "dict: ID = content ID");
     f[5] = nextafterf(f[5], 10.0f);
-    CHECK(sisr_dict_content_id(3, 8, f) != id, "dict: one ulp changes the ID");
+    CHECK(sisri_dict_content_id(3, 8, f) != id, "dict: one ulp changes the ID");
     /* every single-byte change is rejected */
     int all = 1;
     for (size_t i = 0; i < img.len; i++) {
         unsigned char *c = malloc(img.len);
         memcpy(c, img.data, img.len);
         c[i] ^= 0x41;
-        int rc = sisr_dict_parse(c, img.len, &p);
-        sisr_dict_free(&p);
+        int rc = sisri_dict_parse(c, img.len, &p);
+        sisri_dict_free(&p);
         if (rc == SISR_OK) all = 0;
         free(c);
     }
     CHECK(all, "dict: every byte flip rejected");
     int trunc = 1;
     for (size_t n = 0; n < img.len; n++) {
-        int rc = sisr_dict_parse(img.data, n, &p);
-        sisr_dict_free(&p);
+        int rc = sisri_dict_parse(img.data, n, &p);
+        sisri_dict_free(&p);
         if (rc == SISR_OK) trunc = 0;
     }
     CHECK(trunc, "dict: every truncation rejected");
-    CHECK(sisr_dict_parse((const unsigned char *)"\x89SISR\r\n\x1a........", 20, &p) == SISR_E_FORMAT, "dict: a .sisr file is not a dictionary");
-    sisr_dict_free(&p);
+    CHECK(sisri_dict_parse((const unsigned char *)"\x89SISR\r\n\x1a........", 20, &p) == SISR_E_FORMAT, "dict: a .sisr file is not a dictionary");
+    sisri_dict_free(&p);
     /* version 2 with its CRC fixed: unsupported */
     unsigned char *c = malloc(img.len);
     memcpy(c, img.data, img.len);
     c[8] = 2;
-    sisr_put_le32(c + img.len - 4, sisr_crc32(0, c, img.len - 4));
-    CHECK(sisr_dict_parse(c, img.len, &p) == SISR_E_UNSUPPORTED, "dict: version 2 is unsupported");
-    sisr_dict_free(&p);
+    sisr_put_le32(c + img.len - 4, sisri_crc32(0, c, img.len - 4));
+    CHECK(sisri_dict_parse(c, img.len, &p) == SISR_E_UNSUPPORTED, "dict: version 2 is unsupported");
+    sisri_dict_free(&p);
     free(c);
     sisr_buf_free(&img);
     free(d.b);
@@ -80,7 +80,7 @@ static void test_dict_image(void)
 
 static void test_builtin(void)
 {
-    const sisr_dict *b = sisr_dict_builtin();
+    const sisr_dict *b = sisri_dict_builtin();
     if (!CHECK(b != NULL, "builtin dictionary parses")) return;
     CHECKF(b->d.n == 15 && b->d.len == 32, "builtin: N 15, L 32 (got %d x %d)", b->d.n, b->d.len);
     int unit = 1;
@@ -90,26 +90,26 @@ static void test_builtin(void)
         if (fabs(e - 1) > 1e-5) unit = 0;
     }
     CHECK(unit, "builtin: bases of unit norm");
-    CHECK(sisr_dict_builtin() == b, "builtin: parsed once");
+    CHECK(sisri_dict_builtin() == b, "builtin: parsed once");
 }
 
 static void test_bspline(void)
 {
     double in[10], out[37];
     for (int i = 0; i < 10; i++) in[i] = 3.0 - 0.5 * i;
-    resample_bspline(in, 10, 1, out, 37, 1);
+    sisri_resample_bspline(in, 10, 1, out, 37, 1);
     double err = 0;
     for (int i = 0; i < 37; i++) err = fmax(err, fabs(out[i] - (3.0 - 0.5 * (9.0 * i / 36.0))));
     CHECKF(err < 1e-12, "bspline: reproduces a line (max err %g)", err);
     for (int i = 0; i < 10; i++) in[i] = 7.25;
-    resample_bspline(in, 10, 1, out, 5, 1);
+    sisri_resample_bspline(in, 10, 1, out, 5, 1);
     int cst = 1;
     for (int i = 0; i < 5; i++) cst &= fabs(out[i] - 7.25) < 1e-12;
     CHECK(cst, "bspline: keeps a constant");
     /* C2: the second difference of a fine resampling has no jumps at the knots */
     for (int i = 0; i < 10; i++) in[i] = (i % 3 == 0) ? 1.0 : 0.0;
     double fine[901];
-    resample_bspline(in, 10, 1, fine, 901, 1);
+    sisri_resample_bspline(in, 10, 1, fine, 901, 1);
     double jump = 0;
     for (int i = 2; i < 899; i++) {
         double d2a = fine[i + 1] - 2 * fine[i] + fine[i - 1], d2b = fine[i + 2] - 2 * fine[i + 1] + fine[i];
@@ -133,7 +133,7 @@ static void test_syntax(void)
     for (int i = 0; i < 15 * 32; i++) d.b[i] = urand() - 0.5;
     size_t n = 500;
     block_model m;
-    block_model_alloc(&m, 7, 3);
+    sisri_block_model_alloc(&m, 7, 3);
     m.seg_frames[0] = 100; m.seg_frames[1] = 250; m.seg_frames[2] = 150;
     m.seg_samples[0] = 30; m.seg_samples[1] = 64; m.seg_samples[2] = 41;
     m.M = 135;
@@ -172,16 +172,16 @@ static void test_syntax(void)
         a->w[1] = (sq * 3.0) * 0.25;
     }
     block_models md;
-    block_models_init(&md);
+    sisri_block_models_init(&md);
     rc_enc e;
-    rc_enc_init(&e);
-    model_encode(&e, &md, &clip, &d, &m);
-    rc_enc_finish(&e);
-    block_models_init(&md);
+    sisri_rc_enc_init(&e);
+    sisri_model_encode(&e, &md, &clip, &d, &m);
+    sisri_rc_enc_finish(&e);
+    sisri_block_models_init(&md);
     rc_dec dd;
     rc_dec_init(&dd, e.buf, e.len);
     block_model r;
-    int rc = model_decode(&dd, &md, &clip, &d, n, &r);
+    int rc = sisri_model_decode(&dd, &md, &clip, &d, n, &r);
     int same = rc == SISR_OK && r.nseg == 3 && r.M == 135 && r.smooth == 3 && r.wexp == 2;
     for (int k = 0; same && k < 3; k++) same = r.seg_frames[k] == m.seg_frames[k] && r.seg_samples[k] == m.seg_samples[k];
     for (int c = 0; same && c < 7; c++) {
@@ -197,11 +197,11 @@ static void test_syntax(void)
           "syntax: the Eq. 1 template comes back");
     /* reconstruction: encoder side = decoder side, bit for bit */
     double *y1 = malloc(n * sizeof *y1), *y2 = malloc(n * sizeof *y2);
-    double *w = malloc(model_work_size(&m, n) * sizeof *w);
+    double *w = malloc(sisri_model_work_size(&m, n) * sizeof *w);
     int eq = 1;
     for (int c = 0; c < 7; c++) {
-        model_reconstruct(&m, &d, c, n, y1, w);
-        model_reconstruct(&r, &d, c, n, y2, w);
+        sisri_model_reconstruct(&m, &d, c, n, y1, w);
+        sisri_model_reconstruct(&r, &d, c, n, y2, w);
         eq &= memcmp(y1, y2, n * sizeof *y1) == 0;
     }
     CHECK(eq, "syntax: same reconstruction from the decoded model");
@@ -211,22 +211,22 @@ static void test_syntax(void)
         unsigned char *c = malloc(e.len);
         memcpy(c, e.buf, e.len);
         c[i] ^= 0x5A;
-        block_models_init(&md);
+        sisri_block_models_init(&md);
         rc_dec_init(&dd, c, e.len);
         block_model x;
-        if (model_decode(&dd, &md, &clip, &d, n, &x) == SISR_OK) {
+        if (sisri_model_decode(&dd, &md, &clip, &d, n, &x) == SISR_OK) {
             for (int cc = 0; cc < 7; cc++)
                 for (size_t k = 0; k < x.natoms[cc]; k++)
                     if (x.atoms[cc][k].t < -31 || x.atoms[cc][k].t >= (int32_t)x.M) bad = 1;
         }
-        block_model_free(&x);
+        sisri_block_model_free(&x);
         free(c);
     }
     CHECK(!bad, "syntax: damaged streams stay within the stated ranges");
     free(y1); free(y2); free(w);
-    block_model_free(&m);
-    block_model_free(&r);
-    rc_enc_free(&e);
+    sisri_block_model_free(&m);
+    sisri_block_model_free(&r);
+    sisri_rc_enc_free(&e);
     free(d.b);
 }
 
@@ -235,7 +235,7 @@ static void test_smoother(void)
 {
     sparse_dict d = {1, 2, (double[]){1.0, 1.0}};
     block_model m;
-    block_model_alloc(&m, 1, 2);
+    sisri_block_model_alloc(&m, 1, 2);
     m.seg_frames[0] = 10; m.seg_frames[1] = 10;
     m.seg_samples[0] = 10; m.seg_samples[1] = 10;
     m.M = 20;
@@ -245,7 +245,7 @@ static void test_smoother(void)
     for (int k = 0; k < 5; k++) { m.atoms[0][k].t = 2 * k; m.atoms[0][k].nb = 1; m.atoms[0][k].w[0] = 1; }
     m.natoms[0] = 5;
     double y[20], w[64];
-    model_reconstruct(&m, &d, 0, 20, y, w);
+    sisri_model_reconstruct(&m, &d, 0, 20, y, w);
     /* unsmoothed: 1 for t < 10 (B-spline of a constant is constant except at the segment's
      * end where the extrapolation is linear: still 1), 0 after */
     double want[20];
@@ -260,13 +260,13 @@ static void test_smoother(void)
     double err = 0;
     for (int t = 0; t < 20; t++) err = fmax(err, fabs(y[t] - sm[t]));
     CHECKF(err < 1e-12, "smoother: moving average of 5 frames around the cut (err %g)", err);
-    block_model_free(&m);
+    sisri_block_model_free(&m);
 }
 
-/* A block made of known atoms of the built-in dictionary: model_fit explains most of it. */
+/* A block made of known atoms of the built-in dictionary: sisri_model_fit explains most of it. */
 static void test_fit(void)
 {
-    const sisr_dict *b = sisr_dict_builtin();
+    const sisr_dict *b = sisri_dict_builtin();
     if (!b) return;
     size_t n = 600;
     clip_channel ch[3];
@@ -274,27 +274,27 @@ static void test_fit(void)
     for (int c = 0; c < 3; c++) { ch[c].kind = (unsigned char)(3 + c); ch[c].role = (unsigned char)(2 + c); ch[c].triple = 0; }
     clip_desc clip = {0, 0, 3, ch};
     model_params p;
-    model_params_default(&p);
+    sisri_model_params_default(&p);
     p.rho = 4;
     p.inst_len = 32;
     model_segments seg = {NULL, 0, 150}; /* 600 frames -> 128 samples */
     block_model line;
-    model_line(&p, &seg, n, 3, &line);
+    sisri_model_line(&p, &seg, n, 3, &line);
     /* the true model: a few atoms per channel on the line */
     sparse_atom at[4];
     memset(at, 0, sizeof at);
     for (int k = 0; k < 4; k++) { at[k].t = 5 + 30 * k; at[k].nb = 1; at[k].basis[0] = (uint8_t)(k * 4 % 15); at[k].w[0] = 20 + 5 * k; }
     double *ln = malloc(line.M * sizeof *ln), *x = malloc(n * 3 * sizeof *x), *col = malloc(n * sizeof *col);
-    sparse_reconstruct(&b->d, at, 4, ln, line.M);
-    resample_bspline(ln, line.M, 1, col, n, 1);
+    sisri_sparse_reconstruct(&b->d, at, 4, ln, line.M);
+    sisri_resample_bspline(ln, line.M, 1, col, n, 1);
     for (size_t t = 0; t < n; t++)
         for (int c = 0; c < 3; c++) x[t * 3 + (size_t)c] = (c + 1) * col[t] + 10 * c;
     block_model m;
-    int rc = model_fit(&p, &b->d, &clip, x, n, &seg, &m);
-    double *y = malloc(n * sizeof *y), *w = malloc(model_work_size(&m, n) * sizeof *w);
+    int rc = sisri_model_fit(&p, &b->d, &clip, x, n, &seg, &m);
+    double *y = malloc(n * sizeof *y), *w = malloc(sisri_model_work_size(&m, n) * sizeof *w);
     double e0 = 0, e1 = 0;
     for (int c = 0; c < 3 && rc == SISR_OK; c++) {
-        model_reconstruct(&m, &b->d, c, n, y, w);
+        sisri_model_reconstruct(&m, &b->d, c, n, y, w);
         double mean = 0;
         for (size_t t = 0; t < n; t++) mean += x[t * 3 + (size_t)c];
         mean /= (double)n;
@@ -305,8 +305,8 @@ static void test_fit(void)
         }
     }
     CHECKF(rc == SISR_OK && e1 < 0.05 * e0, "fit: atoms of the dictionary explained (residual energy %.3g%%)", 100 * e1 / (e0 > 0 ? e0 : 1));
-    block_model_free(&m);
-    block_model_free(&line);
+    sisri_block_model_free(&m);
+    sisri_block_model_free(&line);
     free(ln); free(x); free(col); free(y); free(w);
 }
 

@@ -80,7 +80,7 @@ static void test_quaternions(void)
             for (int i = 0; i < 3; i++) deg[i] = 720.0 * rnd(&s) - 360.0;
             for (int nrot = 1; nrot <= 3; nrot++) {
                 double q[4], mq[3][3], m[3][3], e[3][3];
-                seg_quat_from_euler(orders[o], deg, nrot, q);
+                sisri_seg_quat_from_euler(orders[o], deg, nrot, q);
                 mat_axis(orders[o][0], deg[0], m);
                 for (int i = 1; i < nrot; i++) {
                     mat_axis(orders[o][i], deg[i], e);
@@ -101,7 +101,7 @@ static void test_quaternions(void)
     /* one known value: 90 degrees about Z is (cos 45, 0, 0, sin 45) */
     int z = 2;
     double ninety = 90.0, q[4];
-    seg_quat_from_euler(&z, &ninety, 1, q);
+    sisri_seg_quat_from_euler(&z, &ninety, 1, q);
     CHECK(fabs(q[0] - sqrt(0.5)) < 1e-15 && fabs(q[3] - sqrt(0.5)) < 1e-15 && q[1] == 0.0 &&
               q[2] == 0.0,
           "quaternion of Zrotation 90 = (0.7071, 0, 0, 0.7071)");
@@ -214,7 +214,7 @@ static void test_segmentation(void)
     make_skeleton(&k);
     k.h.frame_time = 1.0 / 60.0;
     seg_params p;
-    seg_params_default(&p);
+    sisri_seg_params_default(&p);
     p.target_len = 32.0;
 
     /* sign continuity through the 360-degree wrap of joint 2 */
@@ -225,7 +225,7 @@ static void test_segmentation(void)
         free(v);
         return;
     }
-    int nrot = seg_joint_quats(&k.h, v, 240, 2, q);
+    int nrot = sisri_seg_joint_quats(&k.h, v, 240, 2, q);
     double mindot = 1.0;
     for (int t = 1; t < 240; t++) {
         double d = 0.0;
@@ -239,8 +239,8 @@ static void test_segmentation(void)
 
     /* 6 instances of 40 frames: cuts at 40, 80, 120, 160, 200 */
     seg_result r;
-    int rc = seg_analyze_bvh(&k.h, v, 240, &p, &r);
-    if (CHECK(rc == SISR_OK, "seg_analyze_bvh on 6 x 40 frames")) {
+    int rc = sisri_seg_analyze_bvh(&k.h, v, 240, &p, &r);
+    if (CHECK(rc == SISR_OK, "sisri_seg_analyze_bvh on 6 x 40 frames")) {
         int found = 0;
         for (int b = 40; b < 240; b += 40) found += near_any(r.cuts, r.ncuts, b, 3);
         int extra = 0;
@@ -269,24 +269,24 @@ static void test_segmentation(void)
 
         /* determinism: the same input gives bit-identical results */
         seg_result r2;
-        rc = seg_analyze_bvh(&k.h, v, 240, &p, &r2);
+        rc = sisri_seg_analyze_bvh(&k.h, v, 240, &p, &r2);
         CHECK(rc == SISR_OK && r2.ncuts == r.ncuts &&
                   memcmp(r2.cuts, r.cuts, (size_t)r.ncuts * sizeof *r.cuts) == 0 &&
                   memcmp(&r2.avg_len, &r.avg_len, sizeof r.avg_len) == 0 &&
                   r2.nclusters == r.nclusters &&
                   memcmp(r2.clusters, r.clusters, (size_t)r.nclusters * sizeof *r.clusters) == 0,
               "segmentation is deterministic");
-        seg_result_free(&r2);
+        sisri_seg_result_free(&r2);
     }
     double avg40 = r.avg_len;
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     free(v);
 
     /* the same action at two thirds of the speed: 6 instances of 60 frames */
     v = make_clip(&k, 6, 60, 7, 0);
     if (!CHECK(v != NULL, "stretched clip allocated")) return;
-    rc = seg_analyze_bvh(&k.h, v, 360, &p, &r);
-    if (CHECK(rc == SISR_OK, "seg_analyze_bvh on 6 x 60 frames")) {
+    rc = sisri_seg_analyze_bvh(&k.h, v, 360, &p, &r);
+    if (CHECK(rc == SISR_OK, "sisri_seg_analyze_bvh on 6 x 60 frames")) {
         int found = 0;
         for (int b = 60; b < 360; b += 60) found += near_any(r.cuts, r.ncuts, b, 3);
         CHECKF(found == 5 && r.ncuts == 5, "6 x 60 frames: the 5 boundaries within +-3 frames "
@@ -295,22 +295,22 @@ static void test_segmentation(void)
                "time-stretched copy: average length %.2f = %.3f x the original's", r.avg_len,
                r.avg_len / avg40);
     }
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     free(v);
 
     /* single-joint events between the boundaries are not aligned: no cuts there; and with
      * a tiny epsilon nothing aligns at all */
     v = make_clip(&k, 6, 40, 7, 1);
-    if (v && seg_analyze_bvh(&k.h, v, 240, &p, &r) == SISR_OK) {
+    if (v && sisri_seg_analyze_bvh(&k.h, v, 240, &p, &r) == SISR_OK) {
         int found = 0;
         for (int b = 40; b < 240; b += 40) found += near_any(r.cuts, r.ncuts, b, 3);
         CHECKF(found == 5 && r.ncuts == 5 && r.nextrema > 7 * 5,
                "with single-joint events: only the 5 boundaries are cuts (%d cuts, %d found, "
                "%d extrema)", r.ncuts, found, r.nextrema);
-        seg_result_free(&r);
+        sisri_seg_result_free(&r);
         seg_params tiny = p;
         tiny.epsilon = 0.005;
-        if (seg_analyze_bvh(&k.h, v, 240, &tiny, &r) == SISR_OK)
+        if (sisri_seg_analyze_bvh(&k.h, v, 240, &tiny, &r) == SISR_OK)
             CHECKF(r.ncuts == 0, "epsilon = 5 ms: the extrema do not align, no cuts (%d)",
                    r.ncuts);
         else
@@ -318,13 +318,13 @@ static void test_segmentation(void)
     } else {
         CHECK(0, "clip with single-joint events: analysed");
     }
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     free(v);
 
     /* the same instances at 30 fps (instances of 1.33 s): parameters are in seconds */
     k.h.frame_time = 1.0 / 30.0;
     v = make_clip(&k, 6, 40, 99, 0);
-    if (v && seg_analyze_bvh(&k.h, v, 240, &p, &r) == SISR_OK) {
+    if (v && sisri_seg_analyze_bvh(&k.h, v, 240, &p, &r) == SISR_OK) {
         int found = 0;
         for (int b = 40; b < 240; b += 40) found += near_any(r.cuts, r.ncuts, b, 3);
         CHECKF(found == 5 && r.ncuts == 5 && fabs(r.avg_len - 40.0) <= 2.0,
@@ -333,7 +333,7 @@ static void test_segmentation(void)
     } else {
         CHECK(0, "6 x 40 frames at 30 fps: analysed");
     }
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     free(v);
 }
 
@@ -341,33 +341,33 @@ static void test_segment_edges(void)
 {
     seg_result r;
     seg_params p;
-    seg_params_default(&p);
+    sisri_seg_params_default(&p);
     double x[4 * 6] = {0};
     for (int i = 0; i < 6; i++) x[4 * i] = 1.0;
-    CHECK(seg_analyze_series(x, 1, 4, 0, 0.01, &p, &r) == SISR_OK && r.nsegs == 0 &&
+    CHECK(sisri_seg_analyze_series(x, 1, 4, 0, 0.01, &p, &r) == SISR_OK && r.nsegs == 0 &&
               r.factor == 1.0,
           "0 frames: no segments, factor 1");
-    seg_result_free(&r);
-    CHECK(seg_analyze_series(x, 1, 4, 6, 0.01, NULL, &r) == SISR_OK && r.nsegs == 1 &&
+    sisri_seg_result_free(&r);
+    CHECK(sisri_seg_analyze_series(x, 1, 4, 6, 0.01, NULL, &r) == SISR_OK && r.nsegs == 1 &&
               r.ncuts == 0 && r.avg_len == 6.0 && fabs(r.factor - 100.0 / 6.0) < 1e-12,
           "a 6-frame clip is one segment, default L = 100");
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     p.env_order = 3;
-    CHECK(seg_analyze_series(x, 1, 4, 6, 0.01, &p, &r) == SISR_E_PARAM,
+    CHECK(sisri_seg_analyze_series(x, 1, 4, 6, 0.01, &p, &r) == SISR_E_PARAM,
           "an envelope filter order of 3 is refused");
-    seg_result_free(&r);
-    seg_params_default(&p);
-    CHECK(seg_analyze_series(x, 1, 4, 6, 0.0, &p, &r) == SISR_E_PARAM,
+    sisri_seg_result_free(&r);
+    sisri_seg_params_default(&p);
+    CHECK(sisri_seg_analyze_series(x, 1, 4, 6, 0.0, &p, &r) == SISR_E_PARAM,
           "a frame time of 0 is refused");
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     /* a motionless clip: no active joints, no cuts */
     double *still = calloc(500 * 4, sizeof *still);
     if (still) {
         for (int t = 0; t < 500; t++) still[4 * t] = 1.0;
-        CHECK(seg_analyze_series(still, 1, 4, 500, 0.01, &p, &r) == SISR_OK && r.ncuts == 0 &&
+        CHECK(sisri_seg_analyze_series(still, 1, 4, 500, 0.01, &p, &r) == SISR_OK && r.ncuts == 0 &&
                   r.avg_len == 500.0,
               "a motionless clip is one segment");
-        seg_result_free(&r);
+        sisri_seg_result_free(&r);
         free(still);
     }
 }
@@ -382,12 +382,12 @@ static double sine_gain(const seg_butter *f, double freq, int zero_phase)
     if (!x) return -1.0;
     for (size_t t = 0; t < n; t++) x[t] = sin(2.0 * M_PI * freq * (double)t);
     if (zero_phase) {
-        if (seg_butter_filtfilt(f, x, n) != SISR_OK) {
+        if (sisri_seg_butter_filtfilt(f, x, n) != SISR_OK) {
             free(x);
             return -1.0;
         }
     } else {
-        seg_butter_filter(f, x, n);
+        sisri_seg_butter_filter(f, x, n);
     }
     double peak = 0.0;
     for (size_t t = 1500; t < 2500; t++)
@@ -400,7 +400,7 @@ static void test_butterworth(void)
 {
     for (int order = 2; order <= 4; order += 2) {
         seg_butter f;
-        int rc = seg_butter_design(&f, order, 5.0, 100.0);
+        int rc = sisri_seg_butter_design(&f, order, 5.0, 100.0);
         if (!CHECKF(rc == SISR_OK, "Butterworth order %d designed", order)) continue;
         double g1 = sine_gain(&f, 0.05, 0), g2 = sine_gain(&f, 0.05, 1);
         CHECKF(fabs(20.0 * log10(g1) + 3.0103) < 0.05,
@@ -413,18 +413,18 @@ static void test_butterworth(void)
                "order %d: passband (f/5: %.4f) and stopband (4 f: %.5f)", order, gp, gs);
         double dc[300];
         for (int t = 0; t < 300; t++) dc[t] = 3.7;
-        seg_butter_filter(&f, dc, 300);
+        sisri_seg_butter_filter(&f, dc, 300);
         double e1 = 0.0;
         for (int t = 0; t < 300; t++) e1 = fmax(e1, fabs(dc[t] - 3.7));
-        seg_butter_filtfilt(&f, dc, 300);
+        sisri_seg_butter_filtfilt(&f, dc, 300);
         double e2 = 0.0;
         for (int t = 0; t < 300; t++) e2 = fmax(e2, fabs(dc[t] - 3.7));
         CHECKF(e1 < 1e-12 && e2 < 1e-12, "order %d: DC passes unchanged (%.2g, %.2g)", order,
                e1, e2);
     }
     seg_butter f;
-    CHECK(seg_butter_design(&f, 4, 60.0, 100.0) == SISR_E_PARAM &&
-              seg_butter_design(&f, 1, 5.0, 100.0) == SISR_E_PARAM,
+    CHECK(sisri_seg_butter_design(&f, 4, 60.0, 100.0) == SISR_E_PARAM &&
+              sisri_seg_butter_design(&f, 1, 5.0, 100.0) == SISR_E_PARAM,
           "Butterworth: a cut-off above Nyquist or an odd order is refused");
 }
 
@@ -441,7 +441,7 @@ static void test_hilbert(void)
         double a = 1.0 + 0.5 * cos(2.0 * M_PI * (double)t / 400.0);
         x[t] = a * cos(2.0 * M_PI * (double)t / 12.0 + 0.3);
     }
-    int rc = seg_hilbert_envelope(x, n, env);
+    int rc = sisri_seg_hilbert_envelope(x, n, env);
     double worst = 0.0;
     for (size_t t = 150; t < n - 150; t++) {
         double a = 1.0 + 0.5 * cos(2.0 * M_PI * (double)t / 400.0);
@@ -450,7 +450,7 @@ static void test_hilbert(void)
     CHECKF(rc == SISR_OK && worst < 0.02,
            "Hilbert envelope of a(t) cos(w t) recovers a(t) in the middle (max err %.4f)", worst);
     /* in place gives the same */
-    rc = seg_hilbert_envelope(x, n, x);
+    rc = sisri_seg_hilbert_envelope(x, n, x);
     CHECK(rc == SISR_OK && memcmp(x, env, n * sizeof *x) == 0, "Hilbert envelope in place");
     free(x);
     free(env);
@@ -471,8 +471,8 @@ static void test_resample(void)
 
     for (int pass = 0; pass < 2; pass++) {
         size_t m = pass == 0 ? 100 : 500;
-        resample_cubic(in, N, 1, mid, m, 1);
-        resample_cubic(mid, m, 1, back, N, 1);
+        sisri_resample_cubic(in, N, 1, mid, m, 1);
+        sisri_resample_cubic(mid, m, 1, back, N, 1);
         double worst = 0.0;
         for (int t = 0; t < N; t++) worst = fmax(worst, fabs(back[t] - in[t]));
         CHECKF(worst < (pass == 0 ? 0.05 : 0.005),
@@ -489,13 +489,13 @@ static void test_resample(void)
     }
 
     /* identity size copies exactly; ends are kept exactly; lines are exact */
-    resample_cubic(in, N, 1, back, N, 1);
+    sisri_resample_cubic(in, N, 1, back, N, 1);
     CHECK(memcmp(back, in, sizeof in) == 0, "resample n -> n is an exact copy");
-    resample_cubic(in, N, 1, mid, 37, 1);
+    sisri_resample_cubic(in, N, 1, mid, 37, 1);
     CHECK(mid[0] == in[0] && mid[36] == in[N - 1], "resample keeps both end samples exactly");
     double line[50], lout[173];
     for (int t = 0; t < 50; t++) line[t] = 2.5 * t - 7.0;
-    resample_cubic(line, 50, 1, lout, 173, 1);
+    sisri_resample_cubic(line, 50, 1, lout, 173, 1);
     double wl = 0.0;
     for (int i = 0; i < 173; i++) wl = fmax(wl, fabs(lout[i] - (2.5 * (i * 49.0 / 172.0) - 7.0)));
     CHECKF(wl < 1e-12, "resample reproduces a straight line, ends included (err %.2g)", wl);
@@ -508,8 +508,8 @@ static void test_resample(void)
         fm[3 * t + 2] = -2.0;
     }
     for (int i = 0; i < 3 * 64; i++) fout[i] = 9.0;
-    resample_cubic(fm + 1, N, 3, fout + 2, 64, 3);
-    resample_cubic(in, N, 1, mid, 64, 1);
+    sisri_resample_cubic(fm + 1, N, 3, fout + 2, 64, 3);
+    sisri_resample_cubic(in, N, 1, mid, 64, 1);
     int same = 1;
     for (int i = 0; i < 64; i++) {
         if (memcmp(&fout[3 * i + 2], &mid[i], sizeof(double)) != 0) same = 0;
@@ -518,23 +518,23 @@ static void test_resample(void)
     CHECK(same, "resample with strides reads and writes only its channel");
 
     /* determinism: twice the same bits */
-    resample_cubic(in, N, 1, mid, 77, 1);
-    resample_cubic(mid, 77, 1, back, N, 1);
-    resample_cubic(in, N, 1, mid, 77, 1);
-    resample_cubic(mid, 77, 1, back2, N, 1);
+    sisri_resample_cubic(in, N, 1, mid, 77, 1);
+    sisri_resample_cubic(mid, 77, 1, back, N, 1);
+    sisri_resample_cubic(in, N, 1, mid, 77, 1);
+    sisri_resample_cubic(mid, 77, 1, back2, N, 1);
     CHECK(memcmp(back, back2, sizeof back) == 0, "resample is deterministic");
 
     /* degenerate sizes and lengths */
     double one = 4.25, o3[3];
-    CHECK(resample_cubic(&one, 1, 1, o3, 3, 1) == 0 && o3[0] == 4.25 && o3[2] == 4.25,
+    CHECK(sisri_resample_cubic(&one, 1, 1, o3, 3, 1) == 0 && o3[0] == 4.25 && o3[2] == 4.25,
           "resample of one sample is constant");
-    CHECK(resample_cubic(in, N, 1, o3, 1, 1) == 0 && o3[0] == in[0] &&
-              resample_cubic(in, 0, 1, o3, 1, 1) == -1,
+    CHECK(sisri_resample_cubic(in, N, 1, o3, 1, 1) == 0 && o3[0] == in[0] &&
+              sisri_resample_cubic(in, 0, 1, o3, 1, 1) == -1,
           "resample to one sample / from none");
-    CHECK(resample_len(240, 32.0 / 40.0) == 192 && resample_len(240, 0.001) == 2 &&
-              resample_len(0, 2.0) == 0 && resample_len(1, 0.1) == 1 &&
-              resample_len(100, NAN) == 100 && resample_len(7, 0.5) == 4,
-          "resample_len rounds n * factor half up, at least 2");
+    CHECK(sisri_resample_len(240, 32.0 / 40.0) == 192 && sisri_resample_len(240, 0.001) == 2 &&
+              sisri_resample_len(0, 2.0) == 0 && sisri_resample_len(1, 0.1) == 1 &&
+              sisri_resample_len(100, NAN) == 100 && sisri_resample_len(7, 0.5) == 4,
+          "sisri_resample_len rounds n * factor half up, at least 2");
 }
 
 /* ------------------------------------------------------------------ a real clip */
@@ -558,12 +558,12 @@ static void test_corpus(void)
     long n = m.frames > 400 ? 400 : (long)m.frames;
     seg_result r;
     memset(&r, 0, sizeof r);
-    int rc = n > 0 ? seg_analyze_bvh(&h, v, (size_t)n, NULL, &r) : SISR_E_GENERIC;
+    int rc = n > 0 ? sisri_seg_analyze_bvh(&h, v, (size_t)n, NULL, &r) : SISR_E_GENERIC;
     /* a walking step of subject 02 is ~0.55 s = 66 frames at 120 fps */
     CHECKF(rc == SISR_OK && n == 344 && r.ncuts >= 3 && r.avg_len > 50 && r.avg_len < 85,
            "cmu_daz/02_01 (walk, %ld frames): %d cuts, average length %.1f frames (a step)", n,
            r.ncuts, r.avg_len);
-    seg_result_free(&r);
+    sisri_seg_result_free(&r);
     sisr_motion_free(&m);
 }
 

@@ -14,7 +14,7 @@
  *   monotone    fidelity + mu2 |F b|_1 along the Bregman iterations does not increase
  *               (beyond 1e-9 relative), and Eq. 4 after the update <= before           (c)
  *   normalise   unit norms, reconstruction unchanged to 1e-9, zero bases handled       (d)
- *   determinism two runs of the basis update and of sparse_learn are bit-identical     (e)
+ *   determinism two runs of the basis update and of sisri_sparse_learn are bit-identical     (e)
  *   objective   Eq. 4 equals a direct sum (explicit A, naive DFT) for P = 2^k > L, P = L,
  *               odd P and the paper's P = signal length
  *   optimal     the basis update reaches the minimum of |s - Ab|^2 + mu2 |F b|_1 found by
@@ -24,7 +24,7 @@
  *               dictionary, determinism
  *   balance     the Eq. 4-optimal amplitude normalisation: reconstruction kept, Eq. 4 not
  *               raised, every scale a minimum, mu1 = 0 and zero bases
- *   omp         (g) 12 alternations with sparse_omp_batch (mu1 passed) on 6 signals x 600
+ *   omp         (g) 12 alternations with sisri_sparse_omp_batch (mu1 passed) on 6 signals x 600
  *               samples from a random dictionary (N 6, L 24, K 2, noise), with a tight
  *               activation budget and with none: Eq. 4 is non-increasing over every stage
  *               (relative slack 1e-12), the objective per iteration is printed from the
@@ -161,7 +161,7 @@ static void make_problem_shared(problem *pb, const sparse_dict *truth, size_t ng
                 pb->natoms[sj] = na;
             }
             double *x = pb->s[k] + j * n;
-            sparse_reconstruct(truth, pb->atoms[sj], pb->natoms[sj], x, n);
+            sisri_sparse_reconstruct(truth, pb->atoms[sj], pb->natoms[sj], x, n);
             for (size_t t = 0; t < n; t++) x[t] += noise * (2.0 * rnd_unit(s) - 1.0);
         }
     }
@@ -201,7 +201,7 @@ static void perturbed_dict(sparse_dict *dst, const sparse_dict *src, double amp,
 }
 
 /* The explicit A (rows: the concatenated signals; columns i * len + tau), the model of
- * sparse_reconstruct written out independently: entry (row of sample t of signal j,
+ * sisri_sparse_reconstruct written out independently: entry (row of sample t of signal j,
  * column of basis i at lag tau) gets every weight of basis i at an activation at t - tau. */
 static double *explicit_A(const problem *pb, int nbasis, int len, size_t *rows_out)
 {
@@ -330,7 +330,7 @@ static void test_objective(void)
     int pads[] = {0, 12, 15, 90}, Ps[] = {16, 12, 15, 90};
     for (int q = 0; q < 4; q++) {
         sparse_objective_terms o;
-        int rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.7, 1.3, pads[q], &o);
+        int rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.7, 1.3, pads[q], &o);
         double want = naive_J(&pb, A, rows, d.b, N, L, Ps[q], 1.3) + 0.7 * l1a;
         CHECKF(rc == SISR_OK && fabs(o.total - want) < 1e-11 * want &&
                    fabs(o.l1_a - l1a) < 1e-12 * l1a &&
@@ -339,7 +339,7 @@ static void test_objective(void)
                o.total, want);
     }
     sparse_objective_terms o;
-    CHECK(sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.5, 0.5, 11, &o) ==
+    CHECK(sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.5, 0.5, 11, &o) ==
               SISR_E_PARAM,
           "objective: a padding shorter than the basis is rejected");
     free(A);
@@ -429,7 +429,7 @@ static void test_optimal(void)
     }
     double Jf = naive_J(&pb, A, rows, x, N, L, L, mu2);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.mu2 = mu2;
@@ -441,7 +441,7 @@ static void test_optimal(void)
         p.lambda = lambdas[q];
         copy_dict(&d, &truth);
         int its = 0;
-        int rc = sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its);
+        int rc = sisri_sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its);
         double Jb = naive_J(&pb, A, rows, d.b, N, L, L, mu2);
         double e = max_abs_diff(d.b, x, nl) / max_abs(x, nl);
         CHECKF(rc == SISR_OK && fabs(Jb - Jf) <= 1e-8 * Jf && e < 1e-4,
@@ -478,7 +478,7 @@ static int keep_report(void *ctx, const sparse_learn_report *r)
 /* Relative rise of Eq. 4 from `from` to `to` (> 0: it went up). */
 static double rise(double from, double to) { return (to - from) / from; }
 
-/* The alternation with sparse_omp_batch (passing mu1) is a descent method of Eq. 4 by
+/* The alternation with sisri_sparse_omp_batch (passing mu1) is a descent method of Eq. 4 by
  * construction (sparse_learn.h): every stage of every alternation is checked, with a
  * relative slack of 1e-12 for rounding, and the objective of each printed from the report
  * callback.  Returns the final Eq. 4 after the last balanced normalisation (0 on failure). */
@@ -491,7 +491,7 @@ static double check_alternation(const problem *pb, const sparse_learn_params *p,
     int rc = sparse_learn_omp(pb->g, pb->ng, p, keep_report, &k, d, got, ngot);
     double el = now() - t0;
     if (!CHECKF(rc == SISR_OK && k.n == p->iterations,
-                "omp (%s): %d alternations with sparse_omp_batch (rc %d, %.3f s)", what,
+                "omp (%s): %d alternations with sisri_sparse_omp_batch (rc %d, %.3f s)", what,
                 p->iterations, rc, el))
         return 0.0;
     double worst = -1.0, worst_stage[3] = {-1.0, -1.0, -1.0}, fidchg = 0.0;
@@ -556,7 +556,7 @@ static void test_omp_alternation(void)
      * uniform noise of amplitude 0.05; about 21 activations per signal */
     make_problem_shared(&pb, &truth, 2, 3, 600, 2, 30, 2.0, 8.0, 0.05, 1, &s);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.K = 2;
@@ -577,7 +577,7 @@ static void test_omp_alternation(void)
     if (last > 0.0) {
         /* the returned (unit-norm) dictionary fits the training signals */
         sparse_objective_terms o;
-        int rc = sparse_objective(&d, pb.g, pb.ng, (const sparse_atom *const *)got, ngot, p.mu1,
+        int rc = sisri_sparse_objective(&d, pb.g, pb.ng, (const sparse_atom *const *)got, ngot, p.mu1,
                                   p.mu2, p.pad, &o);
         double sig = 0.0, unorm = 0.0;
         size_t cnt = 0, na = 0;
@@ -601,7 +601,7 @@ static void test_omp_alternation(void)
     free_problem(&pb);
 }
 
-/* sparse_balance: reconstruction kept, Eq. 4 not raised, each basis at the minimising scale
+/* sisri_sparse_balance: reconstruction kept, Eq. 4 not raised, each basis at the minimising scale
  * (a small change of any one scale does not lower Eq. 4), the degenerate cases. */
 static void test_balance(void)
 {
@@ -619,13 +619,13 @@ static void test_balance(void)
     double *before = xmalloc(pb.nsig * n * sizeof *before);
     double *after = xmalloc(pb.nsig * n * sizeof *after);
     for (size_t j = 0; j < pb.nsig; j++)
-        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], before + j * n, n);
+        sisri_sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], before + j * n, n);
     sparse_objective_terms o0, o1, o2;
-    int rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o0);
-    if (!rc) rc = sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, mu1, mu2, 0);
-    if (!rc) rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o1);
+    int rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o0);
+    if (!rc) rc = sisri_sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, mu1, mu2, 0);
+    if (!rc) rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o1);
     for (size_t j = 0; j < pb.nsig; j++)
-        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], after + j * n, n);
+        sisri_sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], after + j * n, n);
     double e = max_abs_diff(before, after, pb.nsig * n) / max_abs(before, pb.nsig * n);
     CHECKF(rc == SISR_OK && e < 1e-12, "balance: reconstruction unchanged (rel %.2e)", e);
     CHECKF(o1.total <= o0.total && fabs(mu1 * o1.l1_a - mu2 * o1.l1_fb) < 1e-12 * o1.total,
@@ -642,7 +642,7 @@ static void test_balance(void)
                 for (size_t a = 0; a < pb.natoms[j]; a++)
                     for (int q = 0; q < pb.atoms[j][a].nb; q++)
                         if (pb.atoms[j][a].basis[q] == i) pb.atoms[j][a].w[q] /= f;
-            rc = sparse_objective(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o2);
+            rc = sisri_sparse_objective(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, mu1, mu2, 0, &o2);
             minimal &= rc == SISR_OK && o2.total >= o1.total * (1 - 1e-12);
             for (size_t j = 0; j < pb.nsig; j++)
                 for (size_t a = 0; a < pb.natoms[j]; a++)
@@ -656,9 +656,9 @@ static void test_balance(void)
     for (int t = 0; t < L; t++) d.b[2 * L + t] = 0.0;
     for (int t = 0; t < L; t++) d.b[4 * L + t] *= 50.0; /* norm > 1 */
     double n0 = norm2(d.b + 0 * L, (size_t)L), n4;
-    rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o0);
-    if (!rc) rc = sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, 0.0, mu2, 0);
-    if (!rc) rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o1);
+    rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o0);
+    if (!rc) rc = sisri_sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, 0.0, mu2, 0);
+    if (!rc) rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, 0.0, mu2, 0, &o1);
     n4 = norm2(d.b + 4 * L, (size_t)L);
     int zero_ok = norm2(d.b + 2 * L, (size_t)L) == 0.0, wz = 1;
     for (size_t j = 0; j < pb.nsig; j++)
@@ -669,7 +669,7 @@ static void test_balance(void)
                (n0 >= 1.0 || fabs(norm2(d.b, (size_t)L) - n0) < 1e-15 * n0) && zero_ok && wz,
            "balance: mu1 = 0: norms > 1 become 1, smaller ones stay (%.3g), a zero basis stays "
            "zero with weights 0, Eq. 4 %.6g -> %.6g", n0, o0.total, o1.total);
-    CHECK(sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, -1.0, mu2, 0) == SISR_E_PARAM,
+    CHECK(sisri_sparse_balance(&d, pb.atoms, pb.natoms, pb.nsig, -1.0, mu2, 0) == SISR_E_PARAM,
           "balance: negative mu1 rejected");
     free(before);
     free(after);
@@ -690,7 +690,7 @@ static void test_gram(void)
     make_problem(&pb, &truth, 2, 2, 40, 4, 6, 0.5, 2.0, 0.1, &s);
     pb.g[1].n = 25; /* the second group: 2 signals of 25 samples (a prefix of the buffer) */
     /* hand-made awkward atoms in signal 0: overhang at both ends, basis 1 twice in one atom,
-     * an out-of-range basis (ignored, as by sparse_reconstruct), unsorted times */
+     * an out-of-range basis (ignored, as by sisri_sparse_reconstruct), unsorted times */
     sparse_atom *a0 = realloc(pb.atoms[0], (pb.natoms[0] + 3) * sizeof *a0);
     if (!a0) exit(2);
     pb.atoms[0] = a0;
@@ -711,27 +711,27 @@ static void test_gram(void)
     double *AtA = xmalloc(nl * nl * sizeof *AtA), *Ats = xmalloc(nl * sizeof *Ats);
     double *G = xmalloc(nl * nl * sizeof *G), *c = xmalloc(nl * sizeof *c);
     explicit_normal(&pb, A, rows, nl, AtA, Ats);
-    int rc = sparse_gram(3, 8, pb.g, pb.ng, CATOMS(&pb), pb.natoms, G);
-    CHECK(rc == SISR_OK, "gram: sparse_gram returns SISR_OK");
+    int rc = sisri_sparse_gram(3, 8, pb.g, pb.ng, CATOMS(&pb), pb.natoms, G);
+    CHECK(rc == SISR_OK, "gram: sisri_sparse_gram returns SISR_OK");
     double e = max_abs_diff(G, AtA, nl * nl) / max_abs(AtA, nl * nl);
     CHECKF(e < 1e-13, "gram: A^T A from the activations equals the explicit A^T A (rel %.2e)", e);
-    rc = sparse_atb(3, 8, pb.g, pb.ng, CATOMS(&pb), pb.natoms, c);
+    rc = sisri_sparse_atb(3, 8, pb.g, pb.ng, CATOMS(&pb), pb.natoms, c);
     e = max_abs_diff(c, Ats, nl) / max_abs(Ats, nl);
     CHECKF(rc == SISR_OK && e < 1e-13, "gram: A^T s equals the explicit A^T s (rel %.2e)", e);
-    /* A u equals sparse_reconstruct with u as the dictionary: the explicit A is the model */
+    /* A u equals sisri_sparse_reconstruct with u as the dictionary: the explicit A is the model */
     {
         double *r = xmalloc(40 * sizeof *r), worst = 0.0;
         size_t row0 = 0, j = 0;
         for (size_t k = 0; k < pb.ng; k++)
             for (size_t m = 0; m < pb.g[k].m; m++, j++, row0 += pb.g[k].n) {
-                sparse_reconstruct(&truth, pb.atoms[j], pb.natoms[j], r, pb.g[k].n);
+                sisri_sparse_reconstruct(&truth, pb.atoms[j], pb.natoms[j], r, pb.g[k].n);
                 for (size_t t = 0; t < pb.g[k].n; t++) {
                     double au = 0.0;
                     for (size_t i = 0; i < nl; i++) au += A[(row0 + t) * nl + i] * truth.b[i];
                     if (fabs(au - r[t]) > worst) worst = fabs(au - r[t]);
                 }
             }
-        CHECKF(worst < 1e-12, "gram: the explicit A reproduces sparse_reconstruct (%.2e)", worst);
+        CHECKF(worst < 1e-12, "gram: the explicit A reproduces sisri_sparse_reconstruct (%.2e)", worst);
         free(r);
     }
     free(A);
@@ -759,7 +759,7 @@ static void test_ustep(void)
     double *M = xmalloc(nl * nl * sizeof *M), *Ats = xmalloc(nl * sizeof *Ats);
     explicit_normal(&pb, A, rows, nl, M, Ats);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.mu2 = 2.0; /* large enough for the shrinkage to zero some bins: d != F u */
@@ -768,7 +768,7 @@ static void test_ustep(void)
     double *res = xmalloc(nl * sizeof *res), *want = xmalloc(nl * sizeof *want);
     int iters[] = {1, 2, 7, 30};
     for (size_t q = 0; q < sizeof iters / sizeof iters[0]; q++) {
-        int rc = sparse_basis_update_ustep(&start, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p,
+        int rc = sisri_sparse_basis_update_ustep(&start, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p,
                                            iters[q], rhs, u);
         if (!CHECKF(rc == SISR_OK, "ustep: iteration %d runs", iters[q])) continue;
         for (size_t a = 0; a < nl; a++) {
@@ -810,28 +810,28 @@ static void test_recover(void)
     make_problem(&pb, &truth, 2, 3, 600, 4, 30, 2.0, 10.0, 0.0, &s);
     perturbed_dict(&d, &truth, 0.3, &s);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.mu2 = 1e-9;
     p.bregman_iters = 200;
     p.bregman_tol = 1e-12;
     int its = 0;
-    int rc = sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its);
+    int rc = sisri_sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its);
     CHECK(rc == SISR_OK, "recover: basis update returns SISR_OK");
     /* the weights are the true ones, so the scale is fixed too: compare directly */
     double e = max_abs_diff(d.b, truth.b, (size_t)N * L);
     CHECKF(e < 1e-6, "recover: noise-free, mu2 = 1e-9: dictionary recovered (max err %.2e, "
            "%d iterations)", e, its);
     /* and after normalisation still the truth (unit norm already) */
-    sparse_normalise(&d, pb.atoms, pb.natoms, pb.nsig);
+    sisri_sparse_normalise(&d, pb.atoms, pb.natoms, pb.nsig);
     e = max_abs_diff(d.b, truth.b, (size_t)N * L);
     CHECKF(e < 1e-6, "recover: normalised dictionary equals the truth (max err %.2e)", e);
     /* the test can fail: with mu2 large the shrinkage must bias the result away */
     sparse_dict d2;
     perturbed_dict(&d2, &truth, 0.3, &s);
     p.mu2 = 200.0;
-    rc = sparse_basis_update(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, NULL);
+    rc = sisri_sparse_basis_update(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, NULL);
     e = max_abs_diff(d2.b, truth.b, (size_t)N * L);
     CHECKF(rc == SISR_OK && e > 1e-3, "recover: with mu2 = 200 the result is biased (%.2e)", e);
     free(d2.b);
@@ -851,7 +851,7 @@ static void test_monotone(void)
     problem pb;
     make_problem(&pb, &truth, 2, 3, 800, 4, 40, 2.0, 10.0, 0.5, &s);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     double mu2s[] = {0.5, 20.0};
@@ -859,13 +859,13 @@ static void test_monotone(void)
         p.mu2 = mu2s[q];
         perturbed_dict(&d, &truth, 0.3, &s);
         sparse_objective_terms before, after;
-        int rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, p.mu1, p.mu2, p.pad,
+        int rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, p.mu1, p.mu2, p.pad,
                                   &before);
         double *trace = xmalloc((size_t)(p.bregman_iters + 1) * sizeof *trace);
         int its = 0;
-        if (!rc) rc = sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, trace,
+        if (!rc) rc = sisri_sparse_basis_update(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, trace,
                                           &its);
-        if (!rc) rc = sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, p.mu1, p.mu2,
+        if (!rc) rc = sisri_sparse_objective(&d, pb.g, pb.ng, CATOMS(&pb), pb.natoms, p.mu1, p.mu2,
                                        p.pad, &after);
         if (!CHECKF(rc == SISR_OK, "monotone: mu2 %g runs", p.mu2)) {
             free(trace);
@@ -888,7 +888,7 @@ static void test_monotone(void)
         /* the trace's start and end are Eq. 4 without the constant mu1 |a|_1 */
         double e0 = fabs(trace[0] + p.mu1 * before.l1_a - before.total) / before.total;
         double e1 = fabs(trace[its] + p.mu1 * after.l1_a - after.total) / after.total;
-        CHECKF(e0 < 1e-12 && e1 < 1e-12, "monotone: mu2 %g: trace agrees with sparse_objective",
+        CHECKF(e0 < 1e-12 && e1 < 1e-12, "monotone: mu2 %g: trace agrees with sisri_sparse_objective",
                p.mu2);
         CHECKF(after.total <= before.total,
                "monotone: mu2 %g: Eq. 4 before %.6g >= after the basis update %.6g "
@@ -920,10 +920,10 @@ static void test_normalise(void)
     double *before = xmalloc(pb.nsig * n * sizeof *before);
     double *after = xmalloc(pb.nsig * n * sizeof *after);
     for (size_t j = 0; j < pb.nsig; j++)
-        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], before + j * n, n);
-    sparse_normalise(&d, pb.atoms, pb.natoms, pb.nsig);
+        sisri_sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], before + j * n, n);
+    sisri_sparse_normalise(&d, pb.atoms, pb.natoms, pb.nsig);
     for (size_t j = 0; j < pb.nsig; j++)
-        sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], after + j * n, n);
+        sisri_sparse_reconstruct(&d, pb.atoms[j], pb.natoms[j], after + j * n, n);
     double e = max_abs_diff(before, after, pb.nsig * n) / max_abs(before, pb.nsig * n);
     CHECKF(e < 1e-9, "normalise: reconstruction unchanged (rel %.2e)", e);
     double worst = 0.0;
@@ -1030,7 +1030,7 @@ static void test_learn(void)
     problem pb;
     make_problem(&pb, &truth, 2, 2, 300, 1, 30, 2.0, 8.0, 0.05, &s);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     p.n_basis = N;
     p.len = L;
     p.K = 1;
@@ -1040,7 +1040,7 @@ static void test_learn(void)
     sparse_atom *a1[4], *a2[4];
     size_t n1[4], n2[4];
     report_log lg = {0, 0, 0.0, 0.0, 0.0};
-    int rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &lg, &d1, a1, n1);
+    int rc = sisri_sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &lg, &d1, a1, n1);
     CHECKF(rc == SISR_OK && lg.calls == p.iterations && d1.n == N && d1.len == L,
            "learn: %d alternations reported (rc %d)", lg.calls, rc);
     if (rc) return;
@@ -1049,18 +1049,18 @@ static void test_learn(void)
     /* the returned activations belong to the returned dictionary (after the final unit-norm
      * normalisation, whose Eq. 4 the last report carries in final_unit) */
     sparse_objective_terms o;
-    rc = sparse_objective(&d1, pb.g, pb.ng, (const sparse_atom *const *)a1, n1, p.mu1, p.mu2,
+    rc = sisri_sparse_objective(&d1, pb.g, pb.ng, (const sparse_atom *const *)a1, n1, p.mu1, p.mu2,
                           p.pad, &o);
     CHECKF(rc == SISR_OK && fabs(o.total - lg.final) <= 1e-12 * lg.final,
            "learn: returned dictionary and activations give the last reported objective");
     double unorm = 0.0;
     for (int i = 0; i < N; i++) unorm = fmax(unorm, fabs(norm2(d1.b + i * L, (size_t)L) - 1.0));
     CHECKF(unorm < 1e-12, "learn: the returned dictionary has unit-norm bases (%.2e)", unorm);
-    rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, NULL, NULL, &d2, a2, n2);
+    rc = sisri_sparse_learn(pb.g, pb.ng, &p, toy_solver, NULL, NULL, &d2, a2, n2);
     int same = rc == SISR_OK && !memcmp(d1.b, d2.b, (size_t)N * L * sizeof *d1.b);
     for (size_t j = 0; j < pb.nsig && same; j++)
         same = n1[j] == n2[j] && !memcmp(a1[j], a2[j], n1[j] * sizeof *a1[j]);
-    CHECK(same, "determinism: two runs of sparse_learn are bit-identical");
+    CHECK(same, "determinism: two runs of sisri_sparse_learn are bit-identical");
     for (size_t j = 0; j < pb.nsig; j++) {
         free(a1[j]);
         if (rc == SISR_OK) free(a2[j]);
@@ -1068,7 +1068,7 @@ static void test_learn(void)
     free(d1.b);
     if (rc == SISR_OK) free(d2.b);
     report_log stop = {0, 2, 0.0, 0.0, 0.0};
-    rc = sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &stop, &d2, NULL, NULL);
+    rc = sisri_sparse_learn(pb.g, pb.ng, &p, toy_solver, log_report, &stop, &d2, NULL, NULL);
     CHECK(rc == SISR_E_INTERRUPTED && stop.calls == 2 && d2.b == NULL,
           "learn: a nonzero report stops with SISR_E_INTERRUPTED");
     free(truth.b);
@@ -1088,12 +1088,12 @@ static void test_determinism_and_timing(void)
     perturbed_dict(&d1, &truth, 0.05, &s);
     copy_dict(&d2, &d1);
     sparse_learn_params p;
-    sparse_learn_defaults(&p);
+    sisri_sparse_learn_defaults(&p);
     int its1 = 0, its2 = 0;
     double t0 = now();
-    int rc1 = sparse_basis_update(&d1, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its1);
+    int rc1 = sisri_sparse_basis_update(&d1, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its1);
     double t1 = now();
-    int rc2 = sparse_basis_update(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its2);
+    int rc2 = sisri_sparse_basis_update(&d2, pb.g, pb.ng, CATOMS(&pb), pb.natoms, &p, NULL, &its2);
     CHECK(rc1 == SISR_OK && rc2 == SISR_OK && its1 == its2 &&
               !memcmp(d1.b, d2.b, (size_t)N * L * sizeof *d1.b),
           "determinism: two runs of the basis update are bit-identical");

@@ -1,11 +1,11 @@
 /*
  * test_sparse_omp.c - coherent non-negative batch OMP (lib/compress/sparse_omp.h).
  *
- *   exact recovery    signals built by sparse_reconstruct from well-separated non-negative
+ *   exact recovery    signals built by sisri_sparse_reconstruct from well-separated non-negative
  *                     activations of a random normalised dictionary come back with the same
  *                     times and bases and a residual RMS < 1e-6
  *   weights           never negative (nor zero: dropped bases are removed), indices in range
- *   residual          equals S - sparse_reconstruct(atoms)
+ *   residual          equals S - sisri_sparse_reconstruct(atoms)
  *   monotone          residual energy does not grow as max_atoms goes 1, 2, 4, ...
  *   batch             the m signals share their activation times (and the budget)
  *   K                 at most K bases per activation, and K is actually used
@@ -88,7 +88,7 @@ static size_t make_sparse(const sparse_dict *d, size_t m, size_t n, long t0, int
         }
         na++;
     }
-    for (size_t j = 0; j < m; j++) sparse_reconstruct(d, truth[j], na, S + j * n, n);
+    for (size_t j = 0; j < m; j++) sisri_sparse_reconstruct(d, truth[j], na, S + j * n, n);
     return na;
 }
 
@@ -166,7 +166,7 @@ static void test_exact(void)
         size_t ng[MAXM];
         size_t na = make_sparse(&d, m, n, 7, 8, 30, 3, &s, truth, S);
         sparse_omp_params p = {4, 0, 1e-9, 0};
-        int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+        int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
         ok_all &= rc == SISR_OK;
         double rms = rc == SISR_OK ? sqrt(energy(R, m * n) / (double)(m * n)) : 1;
         if (rms > worst) worst = rms;
@@ -191,7 +191,7 @@ static void test_exact(void)
         free(R);
         free(d.b);
     }
-    CHECK(ok_all, "exact: sparse_omp_batch returns SISR_OK");
+    CHECK(ok_all, "exact: sisri_sparse_omp_batch returns SISR_OK");
     CHECKF(worst < 1e-6, "exact: residual RMS %.3g < 1e-6", worst);
     CHECK(times_all, "exact: same activation times");
     CHECK(bases_all, "exact: same bases at every time");
@@ -209,11 +209,11 @@ static void test_overhang(void)
                             {.t = 80, .nb = 2, .basis = {1, 5}, .w = {0.9, 1.1}},
                             {.t = 190, .nb = 1, .basis = {6}, .w = {1.2}}};
     double S[200], R[200];
-    sparse_reconstruct(&d, truth, 3, S, n);
+    sisri_sparse_reconstruct(&d, truth, 3, S, n);
     sparse_atom *got[1];
     size_t ng[1];
     sparse_omp_params p = {4, 0, 1e-9, 0};
-    int rc = sparse_omp_batch(&d, S, 1, n, &p, got, ng, R);
+    int rc = sisri_sparse_omp_batch(&d, S, 1, n, &p, got, ng, R);
     int same = rc == SISR_OK && ng[0] == 3;
     for (size_t k = 0; same && k < 3; k++) {
         same &= got[0][k].t == truth[k].t && got[0][k].nb == truth[k].nb;
@@ -240,7 +240,7 @@ static void test_properties(void)
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
         sparse_omp_params p = {K, 60, 0, 0};
-        int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+        int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
         if (rc != SISR_OK) {
             ok = 0;
             continue;
@@ -265,7 +265,7 @@ static void test_properties(void)
                 while (u < nt && tim[u] != a->t) u++;
                 if (u == nt) tim[nt++] = a->t;
             }
-            sparse_reconstruct(&d, got[j], ng[j], rec, n);
+            sisri_sparse_reconstruct(&d, got[j], ng[j], rec, n);
             for (size_t u = 0; u < n; u++) {
                 double e = fabs(R[j * n + u] - (S[j * n + u] - rec[u]));
                 if (e > rdiff) rdiff = e;
@@ -278,11 +278,11 @@ static void test_properties(void)
         free_atoms(got, m);
     }
     resid = rdiff <= 1e-9;
-    CHECK(ok, "dense: sparse_omp_batch returns SISR_OK for K = 1..4");
+    CHECK(ok, "dense: sisri_sparse_omp_batch returns SISR_OK for K = 1..4");
     CHECK(wpos, "dense: every weight is positive (never negative)");
     CHECK(idx, "dense: times and basis indices in range, no basis twice in an activation");
     CHECK(sorted, "dense: atoms sorted by time");
-    CHECKF(resid, "dense: residual equals S - sparse_reconstruct(atoms) (max diff %.2g)", rdiff);
+    CHECKF(resid, "dense: residual equals S - sisri_sparse_reconstruct(atoms) (max diff %.2g)", rdiff);
     CHECK(kok, "dense: at most K bases per activation (K = 1..4)");
     CHECK(kused, "dense: some activation uses all K bases (K = 1..4)");
     CHECK(shared, "batch: the group's distinct times stay within the budget of 60");
@@ -305,7 +305,7 @@ static void test_monotone(void)
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
         sparse_omp_params p = {4, a, 0, 0};
-        if (sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
+        if (sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
             ok = 0;
             break;
         }
@@ -342,12 +342,12 @@ static void test_batch(void)
         at[1].nb = 1;
         at[1].basis[0] = 7;
         at[1].w[0] = 3.0;
-        sparse_reconstruct(&d, at, 2, S + j * n, n);
+        sisri_sparse_reconstruct(&d, at, 2, S + j * n, n);
     }
     sparse_atom *got[MAXM];
     size_t ng[MAXM];
     sparse_omp_params p = {4, 1, 0, 0};
-    int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, NULL);
+    int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, NULL);
     int one = rc == SISR_OK;
     for (size_t j = 0; one && j < m; j++) one &= ng[j] == 1 && got[j][0].t == 157;
     CHECK(one, "batch: with a budget of 1 every signal gets the common time 157");
@@ -367,8 +367,8 @@ static void test_determinism(void)
     sparse_atom *g1[MAXM], *g2[MAXM];
     size_t n1[MAXM], n2[MAXM];
     sparse_omp_params p = {4, 80, 0, 0};
-    int rc1 = sparse_omp_batch(&d, S, m, n, &p, g1, n1, R1);
-    int rc2 = sparse_omp_batch(&d, S, m, n, &p, g2, n2, R2);
+    int rc1 = sisri_sparse_omp_batch(&d, S, m, n, &p, g1, n1, R1);
+    int rc2 = sisri_sparse_omp_batch(&d, S, m, n, &p, g2, n2, R2);
     int same = rc1 == SISR_OK && rc2 == SISR_OK && memcmp(n1, n2, sizeof(size_t) * m) == 0 &&
                memcmp(R1, R2, sizeof(double) * m * n) == 0;
     for (size_t j = 0; same && j < m; j++) same &= memcmp(g1[j], g2[j], n1[j] * sizeof **g1) == 0;
@@ -426,7 +426,7 @@ static void test_brute_force(void)
             if (score[sh] > smax) smax = score[sh];
 
         sparse_omp_params p = {3, k + 1, 0, 0};
-        if (sparse_omp_batch(&d, S, m, n, &p, cur, ncur, R) != SISR_OK) {
+        if (sisri_sparse_omp_batch(&d, S, m, n, &p, cur, ncur, R) != SISR_OK) {
             ok = 0;
             break;
         }
@@ -503,10 +503,10 @@ static void test_short(void)
     sparse_atom *got[2];
     size_t ng[2];
     sparse_omp_params p = {2, 3, 0, 0};
-    int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+    int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
     int ok = rc == SISR_OK && ng[0] + ng[1] > 0 && energy(R, 20) < energy(S, 20);
     for (size_t j = 0; ok && j < m; j++) {
-        sparse_reconstruct(&d, got[j], ng[j], rec, n);
+        sisri_sparse_reconstruct(&d, got[j], ng[j], rec, n);
         for (size_t u = 0; u < n; u++) ok &= fabs(R[j * n + u] - (S[j * n + u] - rec[u])) <= 1e-12;
         for (size_t k = 0; k < ng[j]; k++) ok &= got[j][k].t > -32 && got[j][k].t < 10 && got[j][k].w[0] > 0;
     }
@@ -523,19 +523,19 @@ static void test_params(void)
     sparse_atom *got[1];
     size_t ng[1];
     sparse_omp_params p = {0, 0, 0, 0};
-    CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K = 0 rejected");
+    CHECK(sisri_sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K = 0 rejected");
     p.K = SPARSE_MAX_K + 1;
-    CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K > SPARSE_MAX_K rejected");
+    CHECK(sisri_sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: K > SPARSE_MAX_K rejected");
     p.K = 2;
     p.target_rms = NAN;
-    CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: NaN target rejected");
+    CHECK(sisri_sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: NaN target rejected");
     p.target_rms = 0;
-    CHECK(sparse_omp_batch(NULL, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: NULL dictionary rejected");
+    CHECK(sisri_sparse_omp_batch(NULL, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: NULL dictionary rejected");
     S[3] = INFINITY;
-    CHECK(sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: non-finite signal rejected");
+    CHECK(sisri_sparse_omp_batch(&d, S, 1, 50, &p, got, ng, NULL) == SISR_E_PARAM, "params: non-finite signal rejected");
     S[3] = 0;
     double Z[50] = {0};
-    int rc = sparse_omp_batch(&d, Z, 1, 50, &p, got, ng, NULL);
+    int rc = sisri_sparse_omp_batch(&d, Z, 1, 50, &p, got, ng, NULL);
     CHECK(rc == SISR_OK && ng[0] == 0, "params: a zero signal gives no atoms");
     if (rc == SISR_OK) free(got[0]);
     free(d.b);
@@ -572,7 +572,7 @@ static void test_l1(void)
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
         sparse_omp_params p = {.K = 3, .max_atoms = k, .mu1 = mu1};
-        if (sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
+        if (sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R) != SISR_OK) {
             ok = 0;
             break;
         }
@@ -606,17 +606,17 @@ static void test_l1(void)
         sparse_atom *got[MAXM];
         size_t ng[MAXM];
         sparse_omp_params p = {.K = 2, .mu1 = 1e9};
-        int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+        int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
         CHECK(rc == SISR_OK && ng[0] == 0 && ng[1] == 0 && energy(R, m * n) == E0,
               "L1: mu1 = 1e9 gives no atoms");
         if (rc == SISR_OK) free_atoms(got, m);
         sparse_atom *g2[1];
         size_t n2[1];
         p.mu1 = -1;
-        CHECK(sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
+        CHECK(sisri_sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
               "L1: negative mu1 rejected");
         p.mu1 = INFINITY;
-        CHECK(sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
+        CHECK(sisri_sparse_omp_batch(&d, S, 1, n, &p, g2, n2, NULL) == SISR_E_PARAM,
               "L1: infinite mu1 rejected");
     }
     free(S);
@@ -647,9 +647,9 @@ static void test_l1(void)
     sparse_omp_params p0 = {.K = 1, .target_rms = 1e-3 * sqrt(Es / (double)n)};
     sparse_omp_params p1 = p0;
     p1.mu1 = 0.5;
-    int rc0 = sparse_omp_batch(&h, S, 1, n, &p0, g0, n0, R);
+    int rc0 = sisri_sparse_omp_batch(&h, S, 1, n, &p0, g0, n0, R);
     double l1a, w0, J0 = rc0 == SISR_OK ? l1_objective(g0, n0, 1, R, n, 0.5, &l1a, &w0) : 0;
-    int rc1 = sparse_omp_batch(&h, S, 1, n, &p1, g1, n1, R);
+    int rc1 = sisri_sparse_omp_batch(&h, S, 1, n, &p1, g1, n1, R);
     double l1b, w1, J1 = rc1 == SISR_OK ? l1_objective(g1, n1, 1, R, n, 0.5, &l1b, &w1) : 0;
     printf("    L1: smooth case, signal RMS %.3g: mu1 = 0: %zu atoms, |a|_1 %.4g, max weight %.3g,"
            " J(0.5) %.6g; mu1 = 0.5: %zu atoms, |a|_1 %.4g, max weight %.3g, J(0.5) %.6g\n",
@@ -695,7 +695,7 @@ static int bench(void)
             double best = 1e30;
             for (int rep = 0; rep < 3; rep++) {
                 double t0 = now();
-                int rc = sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
+                int rc = sisri_sparse_omp_batch(&d, S, m, n, &p, got, ng, R);
                 double el = now() - t0;
                 if (rc != SISR_OK) {
                     printf("bench: error %d\n", rc);
