@@ -10,18 +10,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     FILE *f = fuzz_open(data, size);
     if (!f) return 0;
-    bvh_reader *r = bvh_reader_create(f, "fuzz");
+    bvh_reader *r = sisri_bvh_reader_create(f, "fuzz");
     bvh_header h = {0};
-    if (r && bvh_read_header(r, &h) == 0 && h.nchannels > 0 && h.nchannels <= 4096) {
+    if (r && sisri_bvh_read_header(r, &h) == 0 && h.nchannels > 0 && h.nchannels <= 4096) {
         double *v = malloc(sizeof(double) * 64 * (size_t)h.nchannels);
         bvh_block_text t = {0};
         for (int i = 0; v && i < 1000; i++)
-            if (bvh_read_frames(r, v, 64, &t) <= 0) break;
-        bvh_block_text_free(&t);
+            if (sisri_bvh_read_frames(r, v, 64, &t) <= 0) break;
+        sisri_bvh_block_text_free(&t);
         free(v);
     }
-    bvh_header_free(&h);
-    if (r) bvh_reader_free(r);
+    sisri_bvh_header_free(&h);
+    if (r) sisri_bvh_reader_free(r);
     fclose(f);
     return 0;
 }

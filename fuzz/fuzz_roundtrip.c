@@ -18,11 +18,11 @@ static double *values_of(const uint8_t *p, size_t n, size_t *frames, int *channe
 {
     FILE *f = fuzz_open(p, n);
     if (!f) return NULL;
-    bvh_reader *r = bvh_reader_create(f, "fuzz");
+    bvh_reader *r = sisri_bvh_reader_create(f, "fuzz");
     bvh_header h = {0};
     double *v = NULL;
     size_t k = 0, cap = 0;
-    int ok = r && bvh_read_header(r, &h) == 0 && h.nchannels > 0 && h.nchannels <= 1024;
+    int ok = r && sisri_bvh_read_header(r, &h) == 0 && h.nchannels > 0 && h.nchannels <= 1024;
     for (int j = 0; ok && rot && j < h.nnodes; j++)
         for (int q = 0; q < h.nodes[j].nch; q++)
             rot[h.nodes[j].first_channel + q] = BVH_IS_ROT(h.nodes[j].ch[q]);
@@ -34,15 +34,15 @@ static double *values_of(const uint8_t *p, size_t n, size_t *frames, int *channe
             if (!nv) { ok = 0; break; }
             v = nv;
         }
-        long got = bvh_read_frames(r, v + k * (size_t)h.nchannels, 64, NULL);
+        long got = sisri_bvh_read_frames(r, v + k * (size_t)h.nchannels, 64, NULL);
         if (got < 0) ok = 0;
         if (got <= 0) break;
         k += (size_t)got;
     }
     *frames = k;
     *channels = h.nchannels;
-    bvh_header_free(&h);
-    if (r) bvh_reader_free(r);
+    sisri_bvh_header_free(&h);
+    if (r) sisri_bvh_reader_free(r);
     fclose(f);
     if (!ok) { free(v); return NULL; }
     return v;
