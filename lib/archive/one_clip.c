@@ -43,7 +43,7 @@ static int open_single(sisr_dctx *d, FILE *in, sisr_archive **a)
     int rc = sisr_archive_open(d, in, a);
     if (rc) return rc;
     if (sisr_archive_clips(*a) != 1) {
-        rc = sisri_dctx_fail(d, SISR_E_PARAM, "an archive of %zu clips: name one with --clip, or extract "
+        rc = sisri_dctx_fail(d, SISR_E_PARAM, "an archive of %zu clips: choose one (sisr_archive_open), or extract "
                        "them all", sisr_archive_clips(*a));
         sisr_archive_close(*a);
         *a = NULL;

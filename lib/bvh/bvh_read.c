@@ -1147,7 +1147,7 @@ long sisri_bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh
             return fail_at(r, SISR_E_LIMIT, r->line, cur_col(r),
                            "%s is too large for lossy coding with this channel's bound of %g: "
                            "the values must stay below %g (a binary64 number holds about 15 "
-                           "digits); use a coarser bound or --lossless",
+                           "digits); use a coarser bound or lossless coding",
                            ex, r->bound[k % C], r->max_abs[k % C]);
         }
         values[k] = v;

@@ -1,116 +1,32 @@
-/* block_enc.c - encoder of one block (see block.h for the pipeline). */
-#include "block.h"
-#include "token_enc.h"
-#include "rc_enc.h"
-#include "intcode_enc.h"
-#include "branch_enc.h"
+/*
+ * block_enc.c - coding one block: the encoder's pipeline (block.h).
+ *
+ *   1. branch tracking       every rotation value on its continuous branch (branch_enc.c)
+ *   2. segmentation          the block's action segments (segment.c, by the caller:
+ *                            lib/compress/compress.c passes them in mo->seg)
+ *   3. model fit             activations of the sparse model, kept where they pay
+ *                            (model_enc.c, model_prune.c; MODEL_BLOCKs only)
+ *   4. quantise              values to integers under the bound, predictor chosen (quantise.c)
+ *   5. entropy code          branch state, model, channels and whitespace through one
+ *                            adaptive range coder (this file, SPEC.md 6)
+ *
+ * sisri_block_encode below is that list; the rest of this file is step 5.
+ */
 #include "block_enc.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "branch.h"
+#include "branch_enc.h"
 #include "container.h"
+#include "intcode_enc.h"
 #include "model_enc.h"
+#include "model_prune.h"
+#include "quantise.h"
+#include "rc_enc.h"
 #include "sisr.h"
-
-/* Per-channel scratch, reused across the channels of a block. */
-typedef struct {
-    int64_t *m;     /* grid integers */
-    double *v;      /* their values */
-    int *x;         /* lossless: decimal exponents */
-    unsigned *style;
-    uint32_t *idx;
-    uint8_t *lvl;
-} scratch;
-
-static void scratch_free(scratch *s)
-{
-    free(s->m); free(s->v); free(s->x); free(s->style); free(s->idx); free(s->lvl);
-}
-
-static int scratch_alloc(scratch *s, size_t n)
-{
-    size_t k = n ? n : 1;
-    s->m = malloc(k * sizeof *s->m);
-    s->v = malloc(k * sizeof *s->v);
-    s->x = malloc(k * sizeof *s->x);
-    s->style = malloc(k * sizeof *s->style);
-    s->idx = malloc(k * sizeof *s->idx);
-    s->lvl = malloc(k);
-    return (s->m && s->v && s->x && s->style && s->idx && s->lvl) ? 0 : -1;
-}
-
-/* Estimated coded size of a channel: the empirical entropy of the residual tokens (zero,
- * or sign and bit length) per context level, plus the raw mantissa bits.  This tracks what
- * the adaptive coder will spend far better than a fixed bits-per-magnitude rule, so the
- * predictor choice follows the real cost. */
-typedef struct {
-    uint32_t cnt[PRED_CTX_LEVELS][128];
-    uint64_t raw;
-} cost_acc;
-
-static void cost_add(cost_acc *a, int lvl, int64_t r)
-{
-    if (r == 0) {
-        a->cnt[lvl][0]++;
-        return;
-    }
-    uint64_t mag = r < 0 ? (uint64_t)0 - (uint64_t)r : (uint64_t)r;
-    int nb = ic_bitlen(mag);
-    a->cnt[lvl][2 * nb - 1 + (r < 0)]++;
-    a->raw += (uint64_t)(nb - 1);
-}
-
-static uint64_t cost_bits(const cost_acc *a)
-{
-    double bits = (double)a->raw;
-    for (int l = 0; l < PRED_CTX_LEVELS; l++) {
-        uint64_t n = 0;
-        for (int k = 0; k < 128; k++) n += a->cnt[l][k];
-        for (int k = 0; k < 128; k++)
-            if (a->cnt[l][k]) bits += a->cnt[l][k] * log2((double)n / a->cnt[l][k]);
-    }
-    return (uint64_t)bits;
-}
-
-/* Grid integer of the prediction p for sample t. */
-static int64_t predicted(const scratch *s, int lossless, double step, double p, size_t t)
-{
-    return sisri_pred_round(lossless ? sisri_token_scale(p, s->x[t]) : p / step);
-}
-
-/* Estimated bits of a channel under `mode` (samples with skip[t] set are not coded). */
-static uint64_t mode_cost(scratch *s, int mode, size_t n, int lossless, double step,
-                          const unsigned *style)
-{
-    sisri_pred_order(mode, n, s->idx, s->lvl);
-    cost_acc acc;
-    memset(&acc, 0, sizeof acc);
-    for (size_t k = 0; k < n; k++) {
-        size_t t = s->idx[k];
-        if (style && style[t] == TOKEN_VERBATIM) continue;
-        double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
-        cost_add(&acc, s->lvl[k], s->m[t] - predicted(s, lossless, step, p, t));
-    }
-    return cost_bits(&acc);
-}
-
-static int choose_mode(scratch *s, size_t n, int lossless, double step, const unsigned *style)
-{
-    int best = PRED_ORDER2;
-    uint64_t best_bits = UINT64_MAX;
-    for (int mode = PRED_ORDER2; mode < PRED_MODES; mode++) {
-        if (!pred_mode_fits(mode, n)) break;
-        uint64_t b = mode_cost(s, mode, n, lossless, step, style);
-        if (b < best_bits) {
-            best_bits = b;
-            best = mode;
-        }
-    }
-    return best;
-}
+#include "token.h"
 
 static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_t n,
                         int lossless, double step, int cls, const unsigned *style)
@@ -125,324 +41,42 @@ static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_
             if (style[t] & TOK_SCI) c = CLS_SCI;
         }
         double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
-        int64_t r = s->m[t] - predicted(s, lossless, step, p, t);
+        int64_t r = s->m[t] - sisri_predicted(s, lossless, step, p, t);
         sisri_ic_encode2(e, &md->res_zero[c][s->lvl[k]][bucket], &md->res[c][s->lvl[k]], r);
         bucket = ic_bucket(r);
     }
 }
 
-/* SZ-style error-bounded quantisation along the coding order of `mode`: each residual is
- * round((x - p) / step) against the prediction p from already decoded values, so every
- * decoded value p + r * step lies within step / 2 of x.  Fills v (decoded) and r; returns the
- * estimated bits. */
-static uint64_t lossy_run(scratch *s, int mode, const double *x, size_t n, double step,
-                          int64_t *r)
+/* Step 5 for one quantised lossy channel: its mode, then the constant or the residuals in
+ * coding order, each with the context of the previous residual's magnitude. */
+static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *ch, int mode,
+                               int64_t konst, const int64_t *r, const uint8_t *lvl, size_t n)
 {
-    sisri_pred_order(mode, n, s->idx, s->lvl);
-    cost_acc acc;
-    memset(&acc, 0, sizeof acc);
-    for (size_t k = 0; k < n; k++) {
-        size_t t = s->idx[k];
-        double p = sisri_pred_value(mode, s->v, n, t, s->lvl[k]);
-        int64_t q = sisri_pred_round((x[t] - p) / step);
-        s->v[t] = p + (double)q * step;
-        r[k] = q;
-        cost_add(&acc, s->lvl[k], q);
-    }
-    return cost_bits(&acc);
-}
-
-/* Whether x stays within half a step (CONST mode); its range in *lo, *hi. */
-static int fits_const(const clip_channel *ch, const double *x, size_t n, double *lo, double *hi)
-{
-    *lo = INFINITY;
-    *hi = -INFINITY;
-    for (size_t t = 0; t < n; t++) {
-        if (x[t] < *lo) *lo = x[t];
-        if (x[t] > *hi) *hi = x[t];
-    }
-    return *hi - *lo <= 0.5 * ch->step;
-}
-
-/* The predictor of fewest estimated bits for x, and those bits. */
-static int best_mode(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r,
-                     uint64_t *bits)
-{
-    uint64_t best = UINT64_MAX;
-    int mode = PRED_ORDER2;
-    for (int m = PRED_ORDER2; m < PRED_MODES; m++) {
-        if (!pred_mode_fits(m, n)) break;
-        uint64_t b = lossy_run(s, m, x, n, ch->step, r);
-        if (b < best) { best = b; mode = m; }
-    }
-    *bits = best;
-    return mode;
-}
-
-/* Codes one lossy channel x (continuous values): CONST when it fits in half a step, else the
- * predictor of fewest estimated bits.  Leaves the decoded values in s->v. */
-static void code_lossy_channel(rc_enc *e, block_models *md, const clip_channel *ch,
-                               const double *x, size_t n, scratch *s, int64_t *r)
-{
-    double lo, hi;
-    if (fits_const(ch, x, n, &lo, &hi)) {
-        /* constant within the bound: one value on a grid of step / 2 */
-        int64_t k = (int64_t)llround((lo + hi) / ch->step);
-        sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)PRED_CONST);
-        sisri_ic_encode(e, &md->konst, k);
-        for (size_t t = 0; t < n; t++) s->v[t] = (double)k * (0.5 * ch->step);
+    sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
+    if (mode == PRED_CONST) {
+        sisri_ic_encode(e, &md->konst, konst);
         return;
     }
-    uint64_t bits;
-    int mode = best_mode(ch, x, n, s, r, &bits);
-    lossy_run(s, mode, x, n, ch->step, r);
-    sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
     int bucket = 0, cls = kind_class(ch);
     for (size_t k = 0; k < n; k++) {
-        sisri_ic_encode2(e, &md->res_zero[cls][s->lvl[k]][bucket], &md->res[cls][s->lvl[k]], r[k]);
+        sisri_ic_encode2(e, &md->res_zero[cls][lvl[k]][bucket], &md->res[cls][lvl[k]], r[k]);
         bucket = ic_bucket(r[k]);
     }
 }
 
-/* The estimated bits code_lossy_channel would spend on x (its choice, without coding). */
-static double lossy_channel_bits(const clip_channel *ch, const double *x, size_t n, scratch *s,
-                                 int64_t *r)
-{
-    double lo, hi;
-    uint64_t bits;
-    if (fits_const(ch, x, n, &lo, &hi)) return 12;
-    best_mode(ch, x, n, s, r, &bits);
-    return (double)bits + 4;
-}
-
-/* Bits of x under one predictor (CONST when it fits), for the rate-based atom selection. */
-static double mode_bits(const clip_channel *ch, int mode, const double *x, size_t n, scratch *s,
-                        int64_t *r)
-{
-    double lo, hi;
-    if (fits_const(ch, x, n, &lo, &hi)) return 12;
-    return (double)lossy_run(s, mode, x, n, ch->step, r) + 4;
-}
-
-/* Choosing atoms by rate: an activation of channel c stays only if the residual bits it saves
- * exceed its own (backward elimination, weakest first, with the predictor of the full model
- * held fixed).  x: the channel, y and d: scratch. */
-static int rate_select(const clip_channel *ch, const double *x, size_t n, scratch *s, int64_t *r,
-                       block_model *m, const sparse_dict *dict, int c, double *y, double *d,
-                       double *work)
-{
-    size_t na = m->natoms[c];
-    sparse_atom *all = m->atoms[c], *trial = malloc((na ? na : 1) * sizeof *trial);
-    size_t *order = malloc((na ? na : 1) * sizeof *order);
-    unsigned char *alive = malloc(na ? na : 1);
-    if (!trial || !order || !alive) { free(trial); free(order); free(alive); return SISR_E_NOMEM; }
-    for (size_t k = 0; k < na; k++) { order[k] = k; alive[k] = 1; }
-    /* weakest first (total weight; insertion sort: na is small) */
-    for (size_t i = 1; i < na; i++)
-        for (size_t j = i; j > 0; j--) {
-            double wa = 0, wb = 0;
-            for (int q = 0; q < all[order[j]].nb; q++) wa += all[order[j]].w[q];
-            for (int q = 0; q < all[order[j - 1]].nb; q++) wb += all[order[j - 1]].w[q];
-            if (wa >= wb) break;
-            size_t t = order[j]; order[j] = order[j - 1]; order[j - 1] = t;
-        }
-    sisri_model_reconstruct(m, dict, c, n, y, work);
-    for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
-    uint64_t full_bits;
-    int mode = best_mode(ch, d, n, s, r, &full_bits);
-    double base = mode_bits(ch, mode, d, n, s, r) + sisri_model_channel_bits(m, c, dict);
-    for (size_t i = 0; i < na; i++) {
-        alive[order[i]] = 0;
-        size_t k = 0;
-        for (size_t j = 0; j < na; j++)
-            if (alive[j]) trial[k++] = all[j];
-        m->atoms[c] = trial;
-        m->natoms[c] = k;
-        sisri_model_reconstruct(m, dict, c, n, y, work);
-        for (size_t t = 0; t < n; t++) d[t] = x[t] - y[t];
-        double cost = mode_bits(ch, mode, d, n, s, r) + (k ? sisri_model_channel_bits(m, c, dict) : 0);
-        if (cost < base) base = cost;
-        else alive[order[i]] = 1;
-    }
-    size_t k = 0;
-    for (size_t j = 0; j < na; j++)
-        if (alive[j]) all[k++] = all[j];
-    m->atoms[c] = all;
-    m->natoms[c] = k;
-    free(trial);
-    free(order);
-    free(alive);
-    return SISR_OK;
-}
-
-/* Exchanges channel c's free-form activations with its Eq. 1 alternative. */
-static void swap_forms(block_model *m, int c)
-{
-    sparse_atom *a = m->atoms[c];
-    size_t na = m->natoms[c];
-    m->atoms[c] = m->alt_atoms[c];
-    m->natoms[c] = m->alt_natoms[c];
-    m->alt_atoms[c] = a;
-    m->alt_natoms[c] = na;
-    m->form[c] ^= 1;
-}
-
-/* The model's values y (channel-major C x n) of the channels that keep it.  Unless `force`,
- * a channel keeps its activations only if model + residual is estimated cheaper than the
- * residual alone, and a unit keeps its times only if its channels' savings pay for them. */
-static int prune_model(const clip_desc *clip, const double *cont, size_t n, scratch *s,
-                       block_model *m, const sparse_dict *dict, const model_params *mp, int force,
-                       double *y)
-{
-    int C = clip->nchannels;
-    double *x = malloc((n ? n : 1) * sizeof *x), *d = malloc((n ? n : 1) * sizeof *d);
-    double *work = malloc(sisri_model_work_size(m, n) * sizeof *work);
-    int64_t *r = malloc((n ? n : 1) * sizeof *r);
-    int *unit_ch = malloc(sizeof(int) * 3 * (size_t)(C ? C : 1));
-    int *unit_size = malloc(sizeof(int) * (size_t)(C ? C : 1));
-    int rc = SISR_E_NOMEM;
-    if (!x || !d || !work || !r || !unit_ch || !unit_size) goto done;
-    int nu = sisri_branch_units(clip, unit_ch, unit_size);
-    for (int u = 0; u < nu; u++) {
-        double saving = 0, tbits = 0;
-        int kept = 0;
-        for (int j = 0; j < unit_size[u]; j++) {
-            int c = unit_ch[3 * u + j];
-            double *yc = y + (size_t)c * n;
-            if (!m->natoms[c]) { memset(yc, 0, n * sizeof *yc); continue; }
-            if (tbits == 0) tbits = sisri_model_times_bits(m->atoms[c], m->natoms[c]);
-            sisri_model_reconstruct(m, dict, c, n, yc, work);
-            for (size_t t = 0; t < n; t++) {
-                x[t] = cont[t * (size_t)C + (size_t)c];
-                d[t] = x[t] - yc[t];
-            }
-            double pbits = lossy_channel_bits(&clip->ch[c], x, n, s, r);
-            double sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                        sisri_model_channel_bits(m, c, dict);
-            if (m->alt_atoms && m->alt_natoms[c]) {
-                /* the Eq. 1 form instead, if it is estimated cheaper */
-                swap_forms(m, c);
-                sisri_model_reconstruct(m, dict, c, n, d, work);
-                for (size_t t = 0; t < n; t++) d[t] = x[t] - d[t];
-                double sv1 = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                             sisri_model_channel_bits(m, c, dict);
-                if (sv1 > sv) {
-                    sv = sv1;
-                    sisri_model_reconstruct(m, dict, c, n, yc, work);
-                } else {
-                    swap_forms(m, c);
-                }
-            }
-            if (mp->rate && m->natoms[c]) {
-                rc = rate_select(&clip->ch[c], x, n, s, r, m, dict, c, yc, d, work);
-                if (rc) goto done;
-                sisri_model_reconstruct(m, dict, c, n, yc, work);
-                for (size_t t = 0; t < n; t++) d[t] = x[t] - yc[t];
-                sv = pbits - lossy_channel_bits(&clip->ch[c], d, n, s, r) -
-                     (m->natoms[c] ? sisri_model_channel_bits(m, c, dict) : 0);
-                rc = SISR_E_NOMEM;
-            }
-            if ((force || sv > 0) && m->natoms[c]) {
-                saving += sv;
-                kept++;
-            } else {
-                m->natoms[c] = 0;
-                memset(yc, 0, n * sizeof *yc);
-            }
-        }
-        if (!force && kept && saving <= tbits)
-            for (int j = 0; j < unit_size[u]; j++) {
-                int c = unit_ch[3 * u + j];
-                m->natoms[c] = 0;
-                memset(y + (size_t)c * n, 0, n * sizeof *y);
-            }
-    }
-    /* channels outside rotation units never carry the model */
-    for (int c = 0; c < C; c++)
-        if (!BVH_IS_ROT(clip->ch[c].kind)) {
-            m->natoms[c] = 0;
-            memset(y + (size_t)c * n, 0, n * sizeof *y);
-        }
-    rc = SISR_OK;
-done:
-    free(x); free(d); free(work); free(r); free(unit_ch); free(unit_size);
-    return rc;
-}
-
-static int encode_lossy(rc_enc *e, block_models *md, const clip_desc *clip, const double *orig,
-                        const double *cont, const block_branch *br, size_t n, scratch *s,
-                        const double *y, double *dec)
-{
-    int C = clip->nchannels;
-    double *x = malloc((n ? n : 1) * sizeof *x);
-    int64_t *r = malloc((n ? n : 1) * sizeof *r);
-    if (!x || !r) { free(x); free(r); return SISR_E_NOMEM; }
-    int rc = SISR_OK;
-    for (int c = 0; c < C && rc == SISR_OK; c++) {
-        const clip_channel *ch = &clip->ch[c];
-        const double *yc = y ? y + (size_t)c * n : NULL;
-        for (size_t t = 0; t < n; t++) {
-            size_t i = t * (size_t)C + (size_t)c;
-            if (!(fabs(orig[i]) < 1e9) || !(fabs(cont[i]) < 1e9)) { rc = SISR_E_LIMIT; break; }
-            x[t] = yc ? cont[i] - yc[t] : cont[i];
-        }
-        if (rc) break;
-        code_lossy_channel(e, md, ch, x, n, s, r);
-        /* Self-check of the guarantee, on exactly what the decoder will write. */
-        double scale = pow(10.0, ch->out_dec);
-        for (size_t t = 0; t < n; t++) {
-            size_t i = t * (size_t)C + (size_t)c;
-            dec[i] = yc ? yc[t] + s->v[t] : s->v[t];
-            double o = br->sigma[i] * dec[i] + 180.0 * br->a[i];
-            double written = (double)llround(o * scale) / scale;
-            if (!(fabs(written - orig[i]) <= ch->bound)) { rc = SISR_E_GENERIC; break; }
-        }
-    }
-    free(x);
-    free(r);
-    return rc;
-}
-
-/* Lossless: every token as (m, x, style) on the continuous branch, or verbatim. */
-static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
-                           const bvh_block_text *txt, const block_branch *br, size_t n,
-                           scratch *s)
+/* Step 5 for the tokens of a lossless block: per channel its mode, styles, exponents (or
+ * verbatim bytes) and values; then the whitespace before every token, in text order. */
+static int code_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
+                         const bvh_block_text *txt, size_t n, scratch *s, const tokens *tk)
 {
     int C = clip->nchannels;
     for (int c = 0; c < C; c++) {
-        for (size_t t = 0; t < n; t++) {
-            size_t i = t * (size_t)C + (size_t)c;
-            const char *tok = txt->text + txt->tok_off[i];
-            size_t len = txt->tok_len[i];
-            int64_t m;
-            int x;
-            unsigned st;
-            int ok = sisri_token_parse(tok, len, &m, &x, &st);
-            int32_t a = br->a[i];
-            if (ok && a != 0) {
-                /* m_c = sigma * (m - 180 a 10^-x), exactly, or verbatim. */
-                int64_t p = sisri_token_pow10i(-x), off;
-                if (x > 0 || p == 0 || __builtin_mul_overflow((int64_t)180 * a, p, &off) ||
-                    __builtin_sub_overflow(m, off, &m))
-                    ok = 0;
-            }
-            if (ok && br->sigma[i] < 0) m = -m;
-            if (ok && (m > INT64_C(1000000000000000000) || m < -INT64_C(1000000000000000000)))
-                ok = 0;
-            if (ok) {
-                s->m[t] = m;
-                s->x[t] = x;
-                s->style[t] = st;
-                s->v[t] = sisri_token_value(m, x);
-            } else {
-                if (len > TOKEN_VERBATIM_MAX) return SISR_E_LIMIT;
-                s->m[t] = 0;
-                s->x[t] = 0;
-                s->style[t] = TOKEN_VERBATIM;
-                s->v[t] = br->sigma[i] * (sisri_token_verbatim_value(tok, len) - 180.0 * a);
-            }
-        }
-        int mode = choose_mode(s, n, 1, 1.0, s->style);
+        int mode = tk->mode[c];
+        size_t o = (size_t)c * n;
+        memcpy(s->m, tk->m + o, n * sizeof *s->m);
+        memcpy(s->x, tk->x + o, n * sizeof *s->x);
+        memcpy(s->style, tk->style + o, n * sizeof *s->style);
+        memcpy(s->v, tk->v + o, n * sizeof *s->v);
         sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
         int xref = 0;
         for (size_t t = 0; t < n; t++) {
@@ -489,66 +123,131 @@ static int encode_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
     return SISR_OK;
 }
 
-int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
-                 size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
-                 block_text *out)
-{
-    int C = clip->nchannels;
-    size_t N = n * (size_t)C;
-    double *cont = malloc((N ? N : 1) * sizeof *cont);
-    double *dec = malloc((N ? N : 1) * sizeof *dec); /* decoded continuous values */
-    block_branch br = {malloc((N ? N : 1) * sizeof(int32_t)), malloc(N ? N : 1)};
-    block_models *md = malloc(sizeof *md);
-    double *y = NULL; /* the model's values, channel-major */
+
+/* The buffers of one block's pipeline. */
+typedef struct {
+    double *cont;      /* step 1: n x C continuous values, frame-major */
+    block_branch br;
+    double *y;         /* step 3: the model's values, channel-major (NULL: no model) */
     block_model model;
-    memset(&model, 0, sizeof model);
-    scratch s = {0};
+    quantised q;       /* step 4, lossy */
+    tokens tk;         /* step 4, lossless */
+    double *dec;       /* the decoded continuous values (lossy), frame-major */
+    scratch s;
+} block_work;
+
+static void work_free(block_work *w)
+{
+    free(w->cont);
+    free(w->br.a);
+    free(w->br.sigma);
+    free(w->y);
+    sisri_block_model_free(&w->model);
+    free(w->q.mode); free(w->q.konst); free(w->q.r); free(w->q.lvl);
+    free(w->tk.m); free(w->tk.x); free(w->tk.style); free(w->tk.v); free(w->tk.mode);
+    free(w->dec);
+    sisri_scratch_free(&w->s);
+}
+
+static int work_alloc(block_work *w, const clip_desc *clip, size_t n, int model)
+{
+    size_t C = (size_t)(clip->nchannels ? clip->nchannels : 1), N = (n ? n : 1) * C;
+    memset(w, 0, sizeof *w);
+    w->cont = malloc(N * sizeof *w->cont);
+    w->br.a = malloc(N * sizeof *w->br.a);
+    w->br.sigma = malloc(N);
+    int ok = w->cont && w->br.a && w->br.sigma && sisri_scratch_alloc(&w->s, n) == 0;
+    if (model) ok = ok && (w->y = malloc(N * sizeof *w->y));
+    if (clip->lossless) {
+        w->tk.m = malloc(N * sizeof *w->tk.m);
+        w->tk.x = malloc(N * sizeof *w->tk.x);
+        w->tk.style = malloc(N * sizeof *w->tk.style);
+        w->tk.v = malloc(N * sizeof *w->tk.v);
+        w->tk.mode = malloc(C * sizeof *w->tk.mode);
+        ok = ok && w->tk.m && w->tk.x && w->tk.style && w->tk.v && w->tk.mode;
+    } else {
+        w->q.mode = malloc(C * sizeof *w->q.mode);
+        w->q.konst = malloc(C * sizeof *w->q.konst);
+        w->q.r = malloc(N * sizeof *w->q.r);
+        w->q.lvl = malloc(N);
+        w->dec = malloc(N * sizeof *w->dec);
+        ok = ok && w->q.mode && w->q.konst && w->q.r && w->q.lvl && w->dec;
+    }
+    return ok ? SISR_OK : SISR_E_NOMEM;
+}
+
+/* Step 5: the payload (first frame, n, then the range-coded data of SPEC.md 6). */
+static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t n,
+                        uint64_t first_frame, block_model_opt *mo, block_work *w, sisr_buf *payload)
+{
     rc_enc e;
     sisri_rc_enc_init(&e);
-    int rc = SISR_E_NOMEM;
-    if (!cont || !dec || !br.a || !br.sigma || !md || scratch_alloc(&s, n)) goto done;
-    rc = sisri_branch_choose(clip, values, n, &br, cont);
-    if (rc) goto done;
-    sisri_block_models_init(md);
-    sisr_buf_varint(payload, first_frame);
-    sisr_buf_varint(payload, n);
-    sisri_branch_encode(&e, md, clip, &br, n);
-    if (clip->lossless) {
-        rc = encode_lossless(&e, md, clip, txt, &br, n, &s);
-        if (rc == SISR_OK && sisri_block_text_reserve(out, txt->text_len) == 0) {
+    block_models *md = malloc(sizeof *md);
+    int rc = md ? SISR_OK : SISR_E_NOMEM;
+    if (rc == SISR_OK) {
+        sisri_block_models_init(md);
+        sisr_buf_varint(payload, first_frame);
+        sisr_buf_varint(payload, n);
+        sisri_branch_encode(&e, md, clip, &w->br, n);
+        if (clip->lossless) {
+            rc = code_lossless(&e, md, clip, txt, n, &w->s, &w->tk);
+        } else {
+            if (mo) {
+                size_t before = e.len;
+                sisri_model_encode(&e, md, clip, mo->dict, &w->model);
+                mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
+            }
+            for (int c = 0; c < clip->nchannels; c++)
+                code_lossy_channel(&e, md, &clip->ch[c], w->q.mode[c], w->q.konst[c],
+                                   w->q.r + (size_t)c * n, w->q.lvl + (size_t)c * n, n);
+        }
+    }
+    if (rc == SISR_OK) {
+        sisri_rc_enc_finish(&e);
+        if (e.oom) rc = SISR_E_NOMEM;
+    }
+    if (rc == SISR_OK) {
+        sisr_buf_put(payload, e.buf, e.len);
+        rc = payload->oom ? SISR_E_NOMEM : SISR_OK;
+    }
+    sisri_rc_enc_free(&e);
+    free(md);
+    return rc;
+}
+
+int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
+                       size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
+                       block_text *out)
+{
+    block_work w;
+    int model = mo && !clip->lossless;
+    int rc = work_alloc(&w, clip, n, model);
+    /* 1. branch tracking */
+    if (rc == SISR_OK) rc = sisri_branch_choose(clip, values, n, &w.br, w.cont);
+    /* 2. segmentation: mo->seg, made by the caller for the block; 3. model fit */
+    if (rc == SISR_OK && model) {
+        rc = sisri_model_fit(mo->params, mo->dict, clip, w.cont, n, mo->seg, &w.model);
+        if (rc == SISR_OK)
+            rc = sisri_prune_model(clip, w.cont, n, &w.s, &w.model, mo->dict, mo->params, mo->force, w.y);
+        mo->kept_channels = 0;
+        for (int c = 0; rc == SISR_OK && c < clip->nchannels; c++) mo->kept_channels += w.model.natoms[c] > 0;
+    }
+    /* 4. quantise */
+    if (rc == SISR_OK)
+        rc = clip->lossless ? sisri_tokenise(clip, txt, &w.br, n, &w.s, &w.tk)
+                            : sisri_quantise_lossy(clip, values, w.cont, &w.br, n, w.y, &w.s, &w.q, w.dec);
+    /* 5. entropy code */
+    if (rc == SISR_OK) rc = entropy_code(clip, txt, n, first_frame, mo, &w, payload);
+    /* and the text the decoder will write, for the checksums */
+    if (rc == SISR_OK && clip->lossless) {
+        if (sisri_block_text_reserve(out, txt->text_len) != 0) rc = SISR_E_NOMEM;
+        else {
             memcpy(out->text + out->len, txt->text, txt->text_len);
             out->len += txt->text_len;
-        } else if (rc == SISR_OK) rc = SISR_E_NOMEM;
-    } else {
-        if (mo) {
-            y = malloc((N ? N : 1) * sizeof *y);
-            if (!y) { rc = SISR_E_NOMEM; goto done; }
-            rc = sisri_model_fit(mo->params, mo->dict, clip, cont, n, mo->seg, &model);
-            if (rc == SISR_OK) rc = prune_model(clip, cont, n, &s, &model, mo->dict, mo->params, mo->force, y);
-            if (rc) goto done;
-            size_t before = e.len;
-            sisri_model_encode(&e, md, clip, mo->dict, &model);
-            mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
-            mo->kept_channels = 0;
-            for (int c = 0; c < C; c++) mo->kept_channels += model.natoms[c] > 0;
         }
-        rc = encode_lossy(&e, md, clip, values, cont, &br, n, &s, y, dec);
-        if (rc == SISR_OK) rc = sisri_block_render_lossy(clip, dec, &br, n, out);
+    } else if (rc == SISR_OK) {
+        rc = sisri_block_render_lossy(clip, w.dec, &w.br, n, out);
     }
-    if (rc) goto done;
-    sisri_rc_enc_finish(&e);
-    if (e.oom) { rc = SISR_E_NOMEM; goto done; }
-    sisr_buf_put(payload, e.buf, e.len);
-    rc = payload->oom ? SISR_E_NOMEM : SISR_OK;
-done:
-    sisri_rc_enc_free(&e);
-    scratch_free(&s);
-    free(md);
-    free(y);
-    sisri_block_model_free(&model);
-    free(cont);
-    free(dec);
-    free(br.a);
-    free(br.sigma);
+    work_free(&w);
     return rc;
 }

@@ -117,12 +117,12 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         c->max_error = 0;
         return SISR_OK;
     case SISR_P_MAX_ERROR:
-        if (!(v >= 1e-6 && v <= 90)) return fail(c, SISR_E_PARAM, "--max-error must be in [1e-6, 90] degrees");
+        if (!(v >= 1e-6 && v <= 90)) return fail(c, SISR_E_PARAM, "the max error must be in [1e-6, 90] degrees");
         c->max_error = v;
         return SISR_OK;
     case SISR_P_MAX_POS_ERROR:
         if (!(v == 0 || (v >= 1e-6 && v <= 1e6)))
-            return fail(c, SISR_E_PARAM, "--max-pos-error must be 0 (automatic) or in [1e-6, 1e6]");
+            return fail(c, SISR_E_PARAM, "the max position error must be 0 (automatic) or in [1e-6, 1e6]");
         c->max_pos_error = v;
         return SISR_OK;
     case SISR_P_LOSSLESS:
@@ -130,7 +130,7 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         return SISR_OK;
     case SISR_P_BLOCK_FRAMES:
         if (!(v >= 16 && v <= SISR_LIMIT_BLOCK_FRAMES) || v != floor(v))
-            return fail(c, SISR_E_PARAM, "--block-frames must be 16..%d", SISR_LIMIT_BLOCK_FRAMES);
+            return fail(c, SISR_E_PARAM, "the block frames must be 16..%d", SISR_LIMIT_BLOCK_FRAMES);
         c->block_frames = (uint32_t)v;
         return SISR_OK;
     case SISR_P_METHOD:
@@ -473,7 +473,7 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             block_job *jb = &jobs[j];
             rc = jb->rc;
             if (rc == SISR_E_LIMIT) {
-                fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use --lossless", name);
+                fail(c, rc, "%s: a value is too large for lossy coding (|v| >= 1e9); use lossless coding", name);
                 goto done;
             }
             if (rc == SISR_E_GENERIC) {

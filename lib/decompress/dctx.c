@@ -117,7 +117,7 @@ int sisri_dctx_fail_code(sisr_dctx *d, int code, const char *where)
     case SISR_E_TRUNCATED: return sisri_dctx_fail(d, code, "truncated file: unexpected end of input%s%s", in, w);
     case SISR_E_CORRUPT: return sisri_dctx_fail(d, code, "corrupt data%s%s (checksum or field mismatch)", in, w);
     case SISR_E_UNSUPPORTED: return sisri_dctx_fail(d, code, "unsupported version or feature%s%s: a newer sisr may read it", in, w);
-    case SISR_E_MEMLIMIT: return sisri_dctx_fail(d, code, "decoding needs more memory than the limit (%llu MiB); raise it with --memlimit", (unsigned long long)(d->memlimit >> 20));
+    case SISR_E_MEMLIMIT: return sisri_dctx_fail(d, code, "decoding needs more memory than the memory limit (%llu MiB)", (unsigned long long)(d->memlimit >> 20));
     case SISR_E_NOMEM: return sisri_dctx_fail(d, code, "out of memory");
     case SISR_E_IO: return sisri_dctx_fail(d, code, "read or write error");
     default: return sisri_dctx_fail(d, code, "%s", sisr_error_name(code));
@@ -288,11 +288,11 @@ static int resolve_dict(sisr_dctx *d, const clip_info *ci, const sparse_dict **o
     }
     if (d->user_dict.id)
         return sisri_dctx_fail(d, SISR_E_DICTIONARY,
-                         "dictionary mismatch: the file needs dictionary %08x, -D gives %08x",
+                         "dictionary mismatch: the file needs dictionary %08x, the one given is %08x",
                          (unsigned)ci->dict_id, (unsigned)d->user_dict.id);
     return sisri_dctx_fail(d, SISR_E_DICTIONARY,
                      "dictionary mismatch: the file needs dictionary %08x, which is not the built-in "
-                     "one (%08x); give it with -D FILE.sisd", (unsigned)ci->dict_id,
+                     "one (%08x)", (unsigned)ci->dict_id,
                      b ? (unsigned)b->id : 0u);
 }
 
