@@ -216,7 +216,8 @@ corpus: $(BUILD)/gen_clips
 
 # ---------------------------------------------------------------- tests and demo
 
-# What tests/run.sh needs to build tests/unit/test_*.c (also printed by `make -s test-env`).
+# What tests/run.sh needs to build the test programs of tests/lib and tests/programs (also
+# printed by `make -s test-env`).
 TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) $(LIB_INCS) -Iprograms/common -Iprograms/bench -Iprograms/analyze' \
 	SISR_LDLIBS='$(ANALYZE_LIB) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
 	SISR_DECODER_ONLY='$(BUILD)/decoder_only'

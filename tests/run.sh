@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # run.sh - build and run every test, count the results (called by `make test`).
 #
-# 1. tests/unit/test_*.c: each is a standalone program (with main()), compiled against
-#    libsisr.a with the build's flags into build/tests/, then run.
+# 1. tests/lib/*/test_*.c and tests/programs/*/test_*.c (the tree mirrors lib/ and
+#    programs/: one test program per module): each is a standalone program (with main()),
+#    compiled against libsisr.a (and the programs' libraries) with the build's flags into
+#    build/tests/, then run.
 # 2. tests/cli/*.sh: each is run with bash and the environment
 #      SISRZ UNSISRZ BVHCMP   absolute paths of the programs under test
 #      SISR_TMP               a fresh, empty temporary directory for this script
@@ -98,13 +100,13 @@ fi
 
 # ---------------------------------------------------------------- unit tests
 mkdir -p "$build/tests"
-for src in tests/unit/test_*.c; do
+for src in $(find tests/lib tests/programs -name 'test_*.c' | LC_ALL=C sort); do
     [ -e "$src" ] || continue
     name=$(basename "$src" .c)
     bin="$build/tests/$name"
     log="$tmproot/$name.log"
     # shellcheck disable=SC2086 # the flag strings are meant to be split
-    if ! $SISR_CC $SISR_CFLAGS -o "$bin" "$src" $SISR_LDLIBS >"$log" 2>&1; then
+    if ! $SISR_CC $SISR_CFLAGS -Itests -Itests/lib -o "$bin" "$src" $SISR_LDLIBS >"$log" 2>&1; then
         head -n 30 "$log" | sed "s|^|    $name: |"
         echo "FAIL $name (does not compile)"
         failed=$((failed + 1))

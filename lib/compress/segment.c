@@ -25,7 +25,7 @@
 
 void sisri_seg_params_default(seg_params *p)
 {
-    /* Chosen on the synthetic clips of tests/unit/test_segment.c and on corpus clips at 30,
+    /* Chosen on the synthetic clips of tests/lib/compress/test_segment.c and on corpus clips at 30,
      * 60 and 120 fps (walks, runs, jumping jacks), where they give one segment per step
      * (walk ~0.55 s, slow walk 0.70 s, brisk walk 0.40 s, run 0.38-0.45 s) and the result
      * changes little when epsilon, min_gap or active_frac move by +-20-50%.

@@ -117,7 +117,7 @@ int sisri_dctx_fail_code(sisr_dctx *d, int code, const char *where)
     case SISR_E_TRUNCATED: return sisri_dctx_fail(d, code, "truncated file: unexpected end of input%s%s", in, w);
     case SISR_E_CORRUPT: return sisri_dctx_fail(d, code, "corrupt data%s%s (checksum or field mismatch)", in, w);
     case SISR_E_UNSUPPORTED: return sisri_dctx_fail(d, code, "unsupported version or feature%s%s: a newer sisr may read it", in, w);
-    case SISR_E_MEMLIMIT: return sisri_dctx_fail(d, code, "decoding needs more memory than the memory limit (%llu MiB)", (unsigned long long)(d->memlimit >> 20));
+    case SISR_E_MEMLIMIT: return sisri_dctx_fail(d, code, "decoding needs more memory than the limit (%llu MiB)", (unsigned long long)(d->memlimit >> 20));
     case SISR_E_NOMEM: return sisri_dctx_fail(d, code, "out of memory");
     case SISR_E_IO: return sisri_dctx_fail(d, code, "read or write error");
     default: return sisri_dctx_fail(d, code, "%s", sisr_error_name(code));

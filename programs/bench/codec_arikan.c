@@ -108,7 +108,7 @@ typedef struct {
 /* The defaults (see the sweep notes at the top). */
 static const arikan_config arikan_cfg = {0, 0, 6.0, 0.1, 0.3, 0.2, 1, 30};
 
-/* Helpers exported for the unit test (tests/unit/test_bench_arikan.c declares them). */
+/* Helpers exported for the unit test (tests/programs/bench/test_bench_arikan.c declares them). */
 void arikan_procrustes(const double *model, const double *obs, int n, double *R, double *t);
 void arikan_euler_from_matrix(const double *R, const int *axes, int naxes, double *deg);
 void arikan_matrix_from_euler(const int *axes, int naxes, const double *deg, double *R);

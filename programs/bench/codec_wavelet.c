@@ -32,7 +32,7 @@
  * Guarantee.  The error of every coefficient is at most (1 - r) step (details) or step / 2
  * (approximation), so the error of a decoded sample t is at most
  * (1 - r) step max_t sum_k |phi_k(t)|, phi_k the synthesis functions: a constant times the
- * step for a given length and wavelet (tests/unit/test_bench_wavelet.c computes and checks it:
+ * step for a given length and wavelet (tests/programs/bench/test_bench_wavelet.c computes and checks it:
  * 3.09 step for the default at 480 frames, 2.66 for CDF 9/7).  In practice the max error is
  * about 1.1 to 1.4 step and the mean error about 0.05 step on 120 fps clips (0.17 at 30 fps).
  *
@@ -68,195 +68,12 @@
 #include <string.h>
 
 #include "bench.h"
+#include "wavelet.h"
 #include "sisr.h"
 #define SISR_EXPERIMENTAL
 #include "sisr_experimental.h"
 
-enum { WL_CDF97 = 0, WL_I42 = 1, WL_I44 = 2, WL_KINDS = 3 };
-
 #define WL_VERSION 1
-#define WL_MAX_LEVELS 15
-
-/* Encoder settings; the decoder reads what it needs from the bytes. */
-typedef struct {
-    int kind;         /* WL_CDF97, WL_I42, WL_I44 */
-    int levels;       /* levels asked for (fewer when the clip is short), <= WL_MAX_LEVELS */
-    int beta8;        /* per-level step exponent beta, in eighths */
-    int rho64;        /* reconstruction offset rho of detail codes, in 64ths */
-    double round;     /* quantiser rounding offset r of detail coefficients */
-    double pos_scale; /* position step = pos_scale * param * S * 0.1 * pi / 180 */
-} wl_config;
-
-static wl_config wl_cfg = {WL_I44, 6, 0, 10, 1.0 / 3, 1.0};
-
-/* ------------------------------------------------------------------ transform */
-
-/* Index i reflected into [0, n) by whole-sample symmetry (n >= 2). */
-static size_t wl_reflect(long i, long n)
-{
-    long p = 2 * (n - 1);
-    i %= p;
-    if (i < 0) i += p;
-    if (i >= n) i = p - i;
-    return (size_t)i;
-}
-
-/* x[m] += w1 (x[m-1] + x[m+1]) + w3 (x[m-3] + x[m+3]) for every m of parity `par` (n >= 2);
- * the neighbours have the other parity, which reflection keeps, so each step is undone
- * exactly by the same step with the weights negated. */
-static void wl_step(double *x, size_t n, int par, double w1, double w3)
-{
-    long N = (long)n;
-    for (long m = par; m < N; m += 2) {
-        double a;
-        if (m >= 3 && m + 3 < N) {
-            a = w1 * (x[m - 1] + x[m + 1]);
-            if (w3 != 0) a += w3 * (x[m - 3] + x[m + 3]);
-        } else {
-            a = w1 * (x[wl_reflect(m - 1, N)] + x[wl_reflect(m + 1, N)]);
-            if (w3 != 0) a += w3 * (x[wl_reflect(m - 3, N)] + x[wl_reflect(m + 3, N)]);
-        }
-        x[m] += a;
-    }
-}
-
-static void wl_scale(double *x, size_t n, double even, double odd)
-{
-    for (size_t m = 0; m < n; m++) x[m] *= (m & 1) ? odd : even;
-}
-
-#define WL_SQRT2 1.41421356237309504880
-#define WL_A97 (-1.586134342059924)
-#define WL_B97 (-0.052980118572961)
-#define WL_C97 0.882911075530934
-#define WL_D97 0.443506852043971
-#define WL_Z97 1.149604398860241
-
-/* One level in place on interleaved samples (n >= 2): the evens become the approximation,
- * the odds the details. */
-static void wl_lift_fwd(double *x, size_t n, int kind)
-{
-    if (kind == WL_CDF97) {
-        wl_step(x, n, 1, WL_A97, 0);
-        wl_step(x, n, 0, WL_B97, 0);
-        wl_step(x, n, 1, WL_C97, 0);
-        wl_step(x, n, 0, WL_D97, 0);
-        wl_scale(x, n, WL_Z97, 1 / WL_Z97);
-    } else {
-        wl_step(x, n, 1, -9.0 / 16, 1.0 / 16);
-        if (kind == WL_I42) wl_step(x, n, 0, 1.0 / 4, 0);
-        else wl_step(x, n, 0, 9.0 / 32, -1.0 / 32);
-        wl_scale(x, n, WL_SQRT2, 1 / WL_SQRT2);
-    }
-}
-
-static void wl_lift_inv(double *x, size_t n, int kind)
-{
-    if (kind == WL_CDF97) {
-        wl_scale(x, n, 1 / WL_Z97, WL_Z97);
-        wl_step(x, n, 0, -WL_D97, 0);
-        wl_step(x, n, 1, -WL_C97, 0);
-        wl_step(x, n, 0, -WL_B97, 0);
-        wl_step(x, n, 1, -WL_A97, 0);
-    } else {
-        wl_scale(x, n, 1 / WL_SQRT2, WL_SQRT2);
-        if (kind == WL_I42) wl_step(x, n, 0, -1.0 / 4, 0);
-        else wl_step(x, n, 0, -9.0 / 32, 1.0 / 32);
-        wl_step(x, n, 1, 9.0 / 16, -1.0 / 16);
-    }
-}
-
-/* Levels actually applied to n samples when `levels` are asked for. */
-static int wl_levels(size_t n, int levels)
-{
-    int l = 0;
-    while (l < levels && n >= 2) {
-        n = (n + 1) / 2;
-        l++;
-    }
-    return l;
-}
-
-/* Length of the approximation after l levels. */
-static size_t wl_approx_len(size_t n, int l)
-{
-    while (l-- > 0) n = (n + 1) / 2;
-    return n;
-}
-
-/* Forward transform of x[0..n) in place into the Mallat layout; tmp holds n doubles.
- * Returns the levels applied. */
-static int wl_forward(double *x, size_t n, int levels, int kind, double *tmp)
-{
-    int L = wl_levels(n, levels);
-    size_t m = n;
-    for (int l = 0; l < L; l++) {
-        wl_lift_fwd(x, m, kind);
-        size_t h = (m + 1) / 2;
-        for (size_t i = 0; i < m; i++) tmp[(i & 1) ? h + i / 2 : i / 2] = x[i];
-        memcpy(x, tmp, m * sizeof *x);
-        m = h;
-    }
-    return L;
-}
-
-static void wl_inverse(double *x, size_t n, int levels, int kind, double *tmp)
-{
-    int L = wl_levels(n, levels);
-    for (int l = L - 1; l >= 0; l--) {
-        size_t m = wl_approx_len(n, l), h = (m + 1) / 2;
-        for (size_t i = 0; i < m; i++) tmp[i] = x[(i & 1) ? h + i / 2 : i / 2];
-        memcpy(x, tmp, m * sizeof *x);
-        wl_lift_inv(x, m, kind);
-    }
-}
-
-/* Bands of the Mallat layout: band 0 the approximation, band b = 1..L the details of level
- * L + 1 - b (band 1 the coarsest details, band L the finest). */
-typedef struct {
-    int L;
-    size_t off[WL_MAX_LEVELS + 2], len[WL_MAX_LEVELS + 1];
-} wl_layout;
-
-static void wl_layout_init(wl_layout *ly, size_t n, int levels)
-{
-    ly->L = wl_levels(n, levels);
-    ly->off[0] = 0;
-    ly->len[0] = wl_approx_len(n, ly->L);
-    for (int b = 1; b <= ly->L; b++) {
-        ly->off[b] = wl_approx_len(n, ly->L - b + 1);
-        ly->len[b] = wl_approx_len(n, ly->L - b) - ly->off[b];
-    }
-    ly->off[ly->L + 1] = n;
-}
-
-/* Step of each band for a channel step, beta in eighths. */
-static void wl_band_steps(double step, const wl_layout *ly, int beta8, double *bs)
-{
-    double beta = beta8 / 8.0;
-    int L = ly->L;
-    bs[0] = step * pow(2.0, beta * (L > 0 ? L - 1 : 0) / 2);
-    for (int b = 1; b <= L; b++) bs[b] = step * pow(2.0, beta * (L - b) / 2);
-}
-
-/* ------------------------------------------------------------------ helpers */
-
-/* Bounding-box diagonal of the rest pose (as sisr's encoder computes it). */
-
-/* 1 for each rotation channel of the header, 0 for the others; NULL when out of memory. */
-static unsigned char *wl_channel_is_rot(const sisr_skeleton *h, int C)
-{
-    unsigned char *rot = calloc((size_t)(C > 0 ? C : 1), 1);
-    if (!rot) return NULL;
-    for (int i = 0; i < h->nnodes; i++) {
-        const sisr_joint *nd = &h->nodes[i];
-        for (int k = 0; k < nd->nch; k++) {
-            int ch = nd->first_channel + k;
-            if (ch >= 0 && ch < C) rot[ch] = SISR_IS_ROT(nd->ch[k]) ? 1 : 0;
-        }
-    }
-    return rot;
-}
 
 static size_t wl_put_varint(unsigned char *p, uint64_t v)
 {

@@ -62,9 +62,14 @@ void msg_info(const char *fmt, ...)
     va_end(ap);
 }
 
+static const char *(*lib_hint)(int code);
+
+void msg_set_lib_hint(const char *(*hint)(int code)) { lib_hint = hint; }
+
 void msg_lib_error(const char *name, int code, const char *ctx_message, int saved_errno)
 {
     const char *text = (ctx_message && *ctx_message) ? ctx_message : sisr_error_name(code);
+    const char *hint = lib_hint ? lib_hint(code) : NULL;
     size_t n = strlen(name);
 
     if (code == SISR_E_IO && !(ctx_message && *ctx_message) && saved_errno != 0) {
@@ -72,9 +77,9 @@ void msg_lib_error(const char *name, int code, const char *ctx_message, int save
         return;
     }
     if (strncmp(text, name, n) == 0 && text[n] == ':')
-        msg_error("%s", text);
+        msg_error("%s%s%s", text, hint ? "; " : "", hint ? hint : "");
     else
-        msg_error("%s: %s", name, text);
+        msg_error("%s: %s%s%s", name, text, hint ? "; " : "", hint ? hint : "");
 }
 
 void msg_lib_callback(void *opaque, int level, const char *text)

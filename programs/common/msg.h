@@ -32,6 +32,10 @@ void msg_info(const char *fmt, ...) SISRZ_PRINTF(1, 2);
 /* A library error: TEXT is the context's message, or the error's name when it is empty.  BVH
  * messages already start with "NAME:line:col:", so NAME is not repeated in front of them. */
 void msg_lib_error(const char *name, int code, const char *ctx_message, int saved_errno);
+/* What the program's own options can do about a library error (the library names its
+ * parameters, not a program's flags): hint(code) is appended to msg_lib_error's message
+ * ("...; raise it with --memlimit"), or nothing when it returns NULL. */
+void msg_set_lib_hint(const char *(*hint)(int code));
 
 /* The sisr_message_fn given to the library; opaque is the input's display name. */
 void msg_lib_callback(void *opaque, int level, const char *text);

@@ -19,14 +19,15 @@ enum { FS_TITLE = 14, FS_LABEL = 12, FS_TICK = 11, FS_SMALL = 10 };
 #define LEGEND_ROW 16.0
 #define VLINE_ROW 13.0
 #define MAX_VLINE_ROWS 3
-#define MAX_TICKS 64
+#define MAX_TICKS SVGPLOT_MAX_TICKS
 #define MAX_MINOR 256
 #define PX_LIMIT 1e6 /* coordinates are clamped to this: the clip path hides them anyway */
 
 /* Tableau 10: distinguishable on white, and familiar from matplotlib.  After ten series the
  * colours repeat with dashes. */
-static const char *const palette[10] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                        "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+const char *const svgplot_palette[10] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                         "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+#define palette svgplot_palette
 
 struct series {
     char *name;

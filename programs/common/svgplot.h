@@ -70,5 +70,9 @@ void svgplot_free(svgplot *p);
  * most max_ticks of them are, else (under two powers of ten) linear ticks.  Returns the count,
  * 0 for a bad range (not finite, lo >= hi, lo <= 0 on a log axis). */
 int svgplot_ticks(double lo, double hi, int log_axis, int max_ticks, double *ticks);
+#define SVGPLOT_MAX_TICKS 64 /* max_ticks is capped at this */
+
+/* The colours of series 0..9 (Tableau 10); series 10 on repeat them dashed. */
+extern const char *const svgplot_palette[10];
 
 #endif /* SISR_SVGPLOT_H */

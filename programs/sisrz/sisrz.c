@@ -36,6 +36,16 @@ static int named_unsisrz(const char *argv0)
     return strncmp(base, "unsisrz", 7) == 0;
 }
 
+/* sisrz's options for what the library reports in its own terms (msg_set_lib_hint). */
+static const char *lib_hint(int code)
+{
+    switch (code) {
+    case SISR_E_MEMLIMIT: return "raise it with --memlimit";
+    case SISR_E_DICTIONARY: return "give it with -D FILE.sisd";
+    default: return NULL;
+    }
+}
+
 int main(int argc, char **argv)
 {
     cli_options o;
@@ -45,6 +55,7 @@ int main(int argc, char **argv)
     int nfiles, i, uses_stdin = 0;
 
     memset(&o, 0, sizeof o);
+    msg_set_lib_hint(lib_hint);
     o.suffix = DEFAULT_SUFFIX;
     o.method = -1;
     o.threads = 1;

@@ -1,5 +1,5 @@
 /*
- * check.h - header-only test helper for tests/unit/test_*.c (one translation unit per test).
+ * check.h - header-only test helper of the test programs of tests/lib and tests/programs (one translation unit per test).
  *
  *   CHECK(cond, "name")            prints "PASS name" or "FAIL name (file:line)"
  *   CHECKF(cond, "fmt %d", ...)    the same with a printf-style name

@@ -3,9 +3,6 @@
  * tick values (1-2-5 steps, decades), well-formed XML (a small checker below, itself tested),
  * escaping, NaN/inf and log-axis skipping, one line per stem, legends, empty plots, bad
  * arguments and write errors, determinism, independence from LC_NUMERIC.
- *
- * Unit tests are linked against libsisr.a only, which holds format/ and codec/ but not cli/,
- * so the two sources are compiled in here (each is self-contained).
  */
 #include <locale.h>
 #include <math.h>
@@ -15,8 +12,8 @@
 
 #include "check.h"
 
-#include "../../programs/common/csvout.c"
-#include "../../programs/common/svgplot.c"
+#include "csvout.h"
+#include "svgplot.h"
 
 /* ------------------------------------------------------------------ helpers */
 
@@ -230,7 +227,7 @@ static void test_xml_checker(void)
 
 static int ticks_are(double lo, double hi, int log_axis, int max, const double *want, int n)
 {
-    double t[MAX_TICKS];
+    double t[SVGPLOT_MAX_TICKS];
     int got = svgplot_ticks(lo, hi, log_axis, max, t);
     if (got != n) return 0;
     for (int i = 0; i < n; i++)
@@ -262,7 +259,7 @@ static void test_ticks(void)
           "log ticks 1..1e12: every third decade");
     CHECK(ticks_are(1, 10, 1, 6, (const double[]){1, 2, 5, 10}, 4), "log ticks 1..10: 1, 2, 5, 10");
     CHECK(ticks_are(2, 8, 1, 6, (const double[]){2, 5}, 2), "log ticks 2..8: 2, 5");
-    double t[MAX_TICKS];
+    double t[SVGPLOT_MAX_TICKS];
     CHECK(svgplot_ticks(0, 10, 1, 6, t) == 0 && svgplot_ticks(-1, 10, 1, 6, t) == 0,
           "log ticks: none for a non-positive range");
     CHECK(svgplot_ticks(1, 1, 0, 6, t) == 0 && svgplot_ticks(2, 1, 0, 6, t) == 0 &&
@@ -443,7 +440,7 @@ static void test_legend(void)
     char *a = render(p, 400, 300), *b = render(q, 400, 300);
     CHECK(a && !strstr(a, "alpha"), "legend: none with one named series");
     CHECK(b && strstr(b, ">alpha<") && strstr(b, ">beta<"), "legend: both names with two");
-    CHECK(a && b && strstr(b, palette[1]) && !strstr(a, palette[3]), "legend: palette in order");
+    CHECK(a && b && strstr(b, svgplot_palette[1]) && !strstr(a, svgplot_palette[3]), "legend: palette in order");
     free(a);
     free(b);
     svgplot_free(p);

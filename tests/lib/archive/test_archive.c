@@ -323,7 +323,7 @@ int main(void)
     fclose(p);
     rewind(f);
     o1 = tmpfile();
-    CHECK(sisr_decompress_stream(d, f, o1) == SISR_E_PARAM && strstr(sisr_dctx_message(d), "--clip"),
+    CHECK(sisr_decompress_stream(d, f, o1) == SISR_E_PARAM && strstr(sisr_dctx_message(d), "sisr_archive_open"),
           "sisr_decompress_stream on an archive of 3 clips: PARAM, says what to do");
     fclose(o1);
 

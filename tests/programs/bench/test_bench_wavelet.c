@@ -21,8 +21,6 @@
  *               quick bior4.4 script of ../shared/BASELINES.md) at no more mean error than
  *               its 0.045 deg (85.7:1 at 0.042 / 1.10 deg mean / max on the 16 clips).
  *
- * The codec's static functions are reached by including its source (it is not otherwise
- * linked in: nothing here refers to the archive's copy).
  */
 #include <dirent.h>
 #include <math.h>
@@ -33,7 +31,8 @@
 
 #include "check.h"
 
-#include "../../programs/bench/codec_wavelet.c"
+#include "bench.h"
+#include "wavelet.h"
 
 /* ------------------------------------------------------------------ helpers */
 
