@@ -503,8 +503,83 @@ static void test_api(void)
     free(text);
 }
 
+/* sisr_motion: a clip read whole, written back, compressed from memory and decoded into
+ * memory.  The lossless round trip gives the 9-decimal values exactly; the lossy one keeps
+ * every value within the bound the encoder chose (checked on every value). */
+static void test_motion(void)
+{
+    sisr_motion m, back, dec;
+    char err[256];
+    int rc = sisr_motion_read_path("corpus/bvh/walk.bvh", &m, err, sizeof err);
+    if (rc != SISR_OK) {
+        SKIP("sisr_motion", "corpus/bvh/walk.bvh not found (make corpus)");
+        return;
+    }
+    CHECK(m.frames == 480 && m.skel.nchannels == 75 && m.skel.nnodes > 20 && m.values,
+          "sisr_motion_read: 480 frames of 75 channels and the hierarchy");
+    /* written with 9 decimals and read back: the same numbers to 5e-10 */
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    rc = sisr_motion_write(&m, f, 9);
+    fclose(f);
+    f = fmemopen(text, len, "rb");
+    int ok = rc == SISR_OK && f && sisr_motion_read(f, "back", &back, err, sizeof err) == SISR_OK;
+    if (f) fclose(f);
+    size_t N = (size_t)m.frames * (size_t)m.skel.nchannels, bad = 0;
+    for (size_t i = 0; ok && i < N; i++) bad += !(fabs(back.values[i] - m.values[i]) <= 5e-10);
+    CHECKF(ok && back.frames == m.frames && bad == 0,
+           "sisr_motion_write then sisr_motion_read: %zu of %zu values off", bad, N);
+    if (ok) sisr_motion_free(&back);
+    /* lossless from memory: the text's numbers exactly */
+    sisr_cctx *c = sisr_cctx_create();
+    sisr_dctx *d = sisr_dctx_create();
+    FILE *o = tmpfile();
+    rc = sisr_cctx_set_param(c, SISR_P_LOSSLESS, 1);
+    if (rc == SISR_OK) rc = sisr_compress_motion(c, &m, o);
+    rewind(o);
+    ok = rc == SISR_OK && sisr_decompress_motion(d, o, &dec) == SISR_OK;
+    f = fmemopen(text, len, "rb");
+    int ok2 = ok && f && sisr_motion_read(f, "text", &back, err, sizeof err) == SISR_OK;
+    if (f) fclose(f);
+    bad = 0;
+    for (size_t i = 0; ok2 && i < N; i++) bad += dec.values[i] != back.values[i];
+    CHECKF(ok2 && dec.frames == m.frames && bad == 0,
+           "sisr_compress_motion lossless, sisr_decompress_motion: %zu of %zu values differ", bad, N);
+    if (ok) sisr_motion_free(&dec);
+    if (ok2) sisr_motion_free(&back);
+    fclose(o);
+    /* lossy at 0.5 deg: every rotation within 0.5, every position within the file's bound */
+    sisr_cctx_free(c);
+    c = sisr_cctx_create();
+    o = tmpfile();
+    rc = sisr_cctx_set_param(c, SISR_P_MAX_ERROR, 0.5);
+    if (rc == SISR_OK) rc = sisr_cctx_set_param(c, SISR_P_MAX_POS_ERROR, 0.25);
+    if (rc == SISR_OK) rc = sisr_compress_motion(c, &m, o);
+    rewind(o);
+    ok = rc == SISR_OK && sisr_decompress_motion(d, o, &dec) == SISR_OK;
+    bad = 0;
+    for (size_t t = 0; ok && t < m.frames; t++)
+        for (int j = 0; j < m.skel.nnodes; j++)
+            for (int k = 0; k < m.skel.nodes[j].nch; k++) {
+                size_t i = t * (size_t)m.skel.nchannels + (size_t)(m.skel.nodes[j].first_channel + k);
+                double e = fabs(dec.values[i] - m.values[i]);
+                if (SISR_IS_ROT(m.skel.nodes[j].ch[k])) e = fmin(e, fabs(360 - e));
+                bad += !(e <= (SISR_IS_ROT(m.skel.nodes[j].ch[k]) ? 0.5 : 0.25) + 1e-9);
+            }
+    CHECKF(ok && dec.frames == m.frames && bad == 0,
+           "sisr_compress_motion at 0.5 deg / 0.25 units: %zu of %zu values outside the bound", bad, N);
+    if (ok) sisr_motion_free(&dec);
+    fclose(o);
+    sisr_cctx_free(c);
+    sisr_dctx_free(d);
+    free(text);
+    sisr_motion_free(&m);
+}
+
 int main(void)
 {
     test_api();
+    test_motion();
     return check_done();
 }
