@@ -256,6 +256,7 @@ install: all $(BUILD)/sisr.pc
 	ln -sf sisrz $(DESTDIR)$(BINDIR)/unsisrz
 	$(INSTALL) -m 644 libsisr.a $(DESTDIR)$(LIBDIR)/libsisr.a
 	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
+	$(INSTALL) -m 644 include/sisr_experimental.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h
 	$(INSTALL) -m 644 $(BUILD)/sisr.pc $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc
 	@if [ -f programs/sisrz/sisrz.1 ]; then \
 	    echo "$(INSTALL) -m 644 programs/sisrz/sisrz.1 $(DESTDIR)$(MANDIR)/man1/sisrz.1"; \
@@ -266,7 +267,7 @@ install: all $(BUILD)/sisr.pc
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz $(DESTDIR)$(BINDIR)/sisr-analyze \
 	    $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1 \
-	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(INCLUDEDIR)/sisr.h \
+	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(INCLUDEDIR)/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h \
 	    $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc \
 	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
 
