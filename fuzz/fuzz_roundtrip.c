@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
 #include "sisr.h"
 
 /* All values of a BVH text; NULL if it does not parse.  rot (may be NULL, 1024 entries):
@@ -18,33 +17,22 @@ static double *values_of(const uint8_t *p, size_t n, size_t *frames, int *channe
 {
     FILE *f = fuzz_open(p, n);
     if (!f) return NULL;
-    bvh_reader *r = sisri_bvh_reader_create(f, "fuzz");
-    bvh_header h = {0};
-    double *v = NULL;
-    size_t k = 0, cap = 0;
-    int ok = r && sisri_bvh_read_header(r, &h) == 0 && h.nchannels > 0 && h.nchannels <= 1024;
-    for (int j = 0; ok && rot && j < h.nnodes; j++)
-        for (int q = 0; q < h.nodes[j].nch; q++)
-            rot[h.nodes[j].first_channel + q] = BVH_IS_ROT(h.nodes[j].ch[q]);
-    while (ok) {
-        if (k + 64 > cap) {
-            cap = cap ? 2 * cap : 256;
-            if (cap > 200000) { ok = 0; break; }
-            double *nv = realloc(v, cap * (size_t)h.nchannels * sizeof *v);
-            if (!nv) { ok = 0; break; }
-            v = nv;
-        }
-        long got = sisri_bvh_read_frames(r, v + k * (size_t)h.nchannels, 64, NULL);
-        if (got < 0) ok = 0;
-        if (got <= 0) break;
-        k += (size_t)got;
-    }
-    *frames = k;
-    *channels = h.nchannels;
-    sisri_bvh_header_free(&h);
-    if (r) sisri_bvh_reader_free(r);
+    sisr_motion m;
+    int rc = sisr_motion_read(f, "fuzz", &m, NULL, 0);
     fclose(f);
-    if (!ok) { free(v); return NULL; }
+    if (rc != SISR_OK) return NULL;
+    if (m.skel.nchannels <= 0 || m.skel.nchannels > 1024) {
+        sisr_motion_free(&m);
+        return NULL;
+    }
+    for (int j = 0; rot && j < m.skel.nnodes; j++)
+        for (int q = 0; q < m.skel.nodes[j].nch; q++)
+            rot[m.skel.nodes[j].first_channel + q] = SISR_IS_ROT(m.skel.nodes[j].ch[q]);
+    double *v = m.values;
+    *frames = (size_t)m.frames;
+    *channels = m.skel.nchannels;
+    m.values = NULL; /* kept by the caller */
+    sisr_motion_free(&m);
     return v;
 }
 
