@@ -1,7 +1,7 @@
 /*
  * bvhcmp.c - compare the motion data of two BVH files, independently of libsisr.
  *
- * Usage: bvhcmp [--max-rot E] [--max-pos P] [--same-skeleton] ORIG.bvh DECODED.bvh
+ * Usage: bvhcmp [--max-rot E] [--max-pos P] [--max-fk D] [--same-skeleton] ORIG.bvh DECODED.bvh
  *
  * The tests and `make demo` use it to check what unsisrz writes, so it deliberately shares no
  * code with the library: its own small parser reads the CHANNELS lines of the HIERARCHY (to
@@ -11,7 +11,14 @@
  * Prints one line
  *   frames=N channels=C max_rot=.. mean_rot=.. max_pos=.. mean_pos=.. worst=F:K max_rot_wrapped=..
  * Errors are plain absolute differences |a - b| (the decoder restores the original angle
- * range); max_rot_wrapped = max of min_k |a - b + 360k| is for information only.  worst is the
+ * range); max_rot_wrapped = max of min_k |a - b + 360k| is for information only.
+ *
+ * With --max-fk D (or always, printed as max_fk=), the world position of every joint and End
+ * Site in every frame by forward kinematics of ORIG's hierarchy: a node's local transform is
+ * a translation, its OFFSET with each position channel replacing its axis's component, then
+ * the rotations of its rotation channels in the order they are listed (intrinsic, degrees),
+ * composed from the root down; max_fk is the largest distance between the two files' points,
+ * worst_fk=frame:node.  The rotation code is this file's own (a 3x3 matrix per node).  worst is the
  * frame:channel (both from 0) of the largest rotation error (position error if the clip has no
  * rotation channels).
  *
@@ -38,6 +45,12 @@ typedef struct {
     unsigned char *is_rot; /* per channel: 1 rotation, 0 position */
     char **label;          /* per channel: "Joint.Xrotation" */
     long long frames_declared; /* -1 when unparseable */
+    /* the hierarchy, for --max-fk: nodes (ROOT, JOINT, End Site) in file order */
+    int nnodes;
+    int *parent;           /* -1 for a root */
+    double (*offset)[3];
+    int *first_ch, *nchan; /* channels of the node: [first_ch, first_ch + nchan) */
+    unsigned char *axis;   /* per channel: 0 X, 1 Y, 2 Z */
     double *v;
     size_t nv;
     size_t frames;
@@ -201,7 +214,8 @@ static int parse_bvh(bvh_file *f)
     const char *p = f->buf, *tok;
     size_t n;
     char *joint = NULL;
-    int cap = 0;
+    int cap = 0, ncap = 0, depth = 0, pending = -1;
+    int stack[1024];
 
     if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
         p += 3;
@@ -216,18 +230,31 @@ static int parse_bvh(bvh_file *f)
             free(joint);
             return parse_error(f, tok, "no MOTION section");
         }
-        if (tok_is(tok, n, "ROOT") || tok_is(tok, n, "JOINT")) {
+        if (tok_is(tok, n, "ROOT") || tok_is(tok, n, "JOINT") || tok_is(tok, n, "End")) {
             free(joint);
             joint = rest_of_line(&p);
-        } else if (tok_is(tok, n, "End")) {
-            free(rest_of_line(&p));
+            if (f->nnodes == ncap) {
+                ncap = ncap ? 2 * ncap : 64;
+                f->parent = xrealloc(f->parent, (size_t)ncap * sizeof *f->parent);
+                f->offset = xrealloc(f->offset, (size_t)ncap * sizeof *f->offset);
+                f->first_ch = xrealloc(f->first_ch, (size_t)ncap * sizeof *f->first_ch);
+                f->nchan = xrealloc(f->nchan, (size_t)ncap * sizeof *f->nchan);
+            }
+            pending = f->nnodes++;
+            f->parent[pending] = depth > 0 ? stack[depth - 1] : -1;
+            f->offset[pending][0] = f->offset[pending][1] = f->offset[pending][2] = 0;
+            f->first_ch[pending] = f->nch;
+            f->nchan[pending] = 0;
         } else if (tok_is(tok, n, "OFFSET")) {
             double d;
-            for (int i = 0; i < 3; i++)
+            for (int i = 0; i < 3; i++) {
                 if (parse_number_token(f, &p, &d, "bad OFFSET value") != 0) {
                     free(joint);
                     return -1;
                 }
+                if (depth > 0)
+                    f->offset[stack[depth - 1]][i] = d;
+            }
         } else if (tok_is(tok, n, "CHANNELS")) {
             double d;
             if (parse_number_token(f, &p, &d, "bad CHANNELS count") != 0) {
@@ -248,8 +275,14 @@ static int parse_bvh(bvh_file *f)
                 if (f->nch == cap) {
                     cap = cap ? 2 * cap : 64;
                     f->is_rot = xrealloc(f->is_rot, (size_t)cap);
+                    f->axis = xrealloc(f->axis, (size_t)cap);
                     f->label = xrealloc(f->label, (size_t)cap * sizeof *f->label);
                 }
+                f->axis[f->nch] = (unsigned char)(n > 0 ? (tok[0] | 0x20) - 'x' : 0);
+                if (f->axis[f->nch] > 2)
+                    return parse_error(f, tok, "bad channel name");
+                if (depth > 0)
+                    f->nchan[stack[depth - 1]]++;
                 const char *jn = joint ? joint : "?";
                 size_t ln = strlen(jn) + 1 + n + 1;
                 char *label = xrealloc(NULL, ln);
@@ -258,8 +291,15 @@ static int parse_bvh(bvh_file *f)
                 f->label[f->nch] = label;
                 f->nch++;
             }
-        } else if (tok_is(tok, n, "{") || tok_is(tok, n, "}")) {
-            continue;
+        } else if (tok_is(tok, n, "{")) {
+            if (pending < 0 || depth >= 1024)
+                return parse_error(f, tok, "unexpected {");
+            stack[depth++] = pending;
+            pending = -1;
+        } else if (tok_is(tok, n, "}")) {
+            if (depth == 0)
+                return parse_error(f, tok, "unexpected }");
+            depth--;
         } else if (tok_is(tok, n, "MOTION")) {
             const char *ls = tok;
             while (ls > f->buf + f->text_off && ls[-1] != '\n' && ls[-1] != '\r')
@@ -332,6 +372,11 @@ static int parse_bvh(bvh_file *f)
 
 static void free_bvh(bvh_file *f)
 {
+    free(f->parent);
+    free(f->offset);
+    free(f->first_ch);
+    free(f->nchan);
+    free(f->axis);
     for (int i = 0; i < f->nch; i++)
         free(f->label[i]);
     free(f->label);
@@ -354,12 +399,55 @@ static int same_skeleton(const bvh_file *a, const bvh_file *b)
     return 0;
 }
 
+/* World positions of every node of frame t of f into pos[3 * nnodes], with the hierarchy
+ * of h (ORIG's: both files hold the same one).  rot: scratch of 9 * nnodes. */
+static void world_positions(const bvh_file *h, const bvh_file *f, size_t t, double *pos, double *rot)
+{
+    const double *v = f->v + t * (size_t)f->nch;
+    for (int j = 0; j < h->nnodes; j++) {
+        double off[3] = {h->offset[j][0], h->offset[j][1], h->offset[j][2]};
+        double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+        for (int k = 0; k < h->nchan[j]; k++) {
+            int c = h->first_ch[j] + k, ax = h->axis[c];
+            if (!h->is_rot[c]) {
+                off[ax] = v[c];
+                continue;
+            }
+            double a = v[c] * (3.14159265358979323846 / 180.0), ca = cos(a), sa = sin(a);
+            double e[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+            int i1 = (ax + 1) % 3, i2 = (ax + 2) % 3; /* rotation about ax */
+            e[i1 * 3 + i1] = ca; e[i1 * 3 + i2] = -sa;
+            e[i2 * 3 + i1] = sa; e[i2 * 3 + i2] = ca;
+            double m[9];
+            for (int x = 0; x < 3; x++)
+                for (int y = 0; y < 3; y++)
+                    m[x * 3 + y] = r[x * 3] * e[y] + r[x * 3 + 1] * e[3 + y] + r[x * 3 + 2] * e[6 + y];
+            memcpy(r, m, sizeof m);
+        }
+        int p = h->parent[j];
+        double *pj = pos + 3 * j, *rj = rot + 9 * j;
+        if (p < 0) {
+            memcpy(pj, off, sizeof off);
+            memcpy(rj, r, sizeof r);
+            continue;
+        }
+        const double *pp = pos + 3 * p, *rp = rot + 9 * p;
+        for (int x = 0; x < 3; x++) {
+            pj[x] = pp[x] + rp[x * 3] * off[0] + rp[x * 3 + 1] * off[1] + rp[x * 3 + 2] * off[2];
+            for (int y = 0; y < 3; y++)
+                rj[x * 3 + y] = rp[x * 3] * r[y] + rp[x * 3 + 1] * r[3 + y] + rp[x * 3 + 2] * r[6 + y];
+        }
+    }
+}
+
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: bvhcmp [--max-rot E] [--max-pos P] [--same-skeleton] ORIG.bvh DECODED.bvh\n"
+            "usage: bvhcmp [--max-rot E] [--max-pos P] [--max-fk D] [--same-skeleton] ORIG.bvh DECODED.bvh\n"
             "  --max-rot E      fail if any rotation value differs by more than E degrees\n"
             "  --max-pos P      fail if any position value differs by more than P units\n"
+            "  --max-fk D       fail if any joint or End Site is more than D units from its world\n"
+            "                   position in ORIG (forward kinematics), in any frame\n"
             "  --same-skeleton  fail unless the text before the MOTION line is identical\n"
             "                   (a leading UTF-8 BOM aside)\n"
             "prints frames= channels= max_rot= mean_rot= max_pos= mean_pos= worst=frame:channel\n"
@@ -390,7 +478,7 @@ static double sample_error(double a, double b)
 
 int main(int argc, char **argv)
 {
-    double max_rot_bound = -1, max_pos_bound = -1;
+    double max_rot_bound = -1, max_pos_bound = -1, max_fk_bound = -1;
     int want_same_skeleton = 0;
     const char *paths[2];
     int npaths = 0, opts_done = 0;
@@ -417,6 +505,17 @@ int main(int argc, char **argv)
                 return 2;
             }
             if (parse_bound(val, arg[6] == 'r' ? &max_rot_bound : &max_pos_bound) != 0)
+                return 2;
+        } else if (!opts_done && strncmp(arg, "--max-fk", 8) == 0 && (arg[8] == '\0' || arg[8] == '=')) {
+            if (arg[8] == '=')
+                val = arg + 9;
+            else if (i + 1 < argc)
+                val = argv[++i];
+            else {
+                fprintf(stderr, "bvhcmp: %s needs a value\n", arg);
+                return 2;
+            }
+            if (parse_bound(val, &max_fk_bound) != 0)
                 return 2;
         } else if (!opts_done && arg[0] == '-' && arg[1] != '\0') {
             fprintf(stderr, "bvhcmp: unknown option %s\n", arg);
@@ -505,13 +604,51 @@ int main(int argc, char **argv)
         status = 1;
     }
 
+    /* forward kinematics of both, every node of every frame */
+    double max_fk = 0;
+    size_t fk_over = 0, worst_fk_t = 0;
+    int worst_fk_j = 0;
+    if (a->nnodes > 0) {
+        double *pa = xrealloc(NULL, 3 * (size_t)a->nnodes * sizeof *pa);
+        double *pb = xrealloc(NULL, 3 * (size_t)a->nnodes * sizeof *pb);
+        double *ra = xrealloc(NULL, 9 * (size_t)a->nnodes * sizeof *ra);
+        for (size_t t = 0; t < a->frames; t++) {
+            world_positions(a, a, t, pa, ra);
+            world_positions(a, b, t, pb, ra);
+            for (int j = 0; j < a->nnodes; j++) {
+                double dx = pa[3 * j] - pb[3 * j], dy = pa[3 * j + 1] - pb[3 * j + 1];
+                double dz = pa[3 * j + 2] - pb[3 * j + 2], d = sqrt(dx * dx + dy * dy + dz * dz);
+                if (!(d <= max_fk)) {
+                    max_fk = d;
+                    worst_fk_t = t;
+                    worst_fk_j = j;
+                }
+                if (max_fk_bound >= 0 && !(d <= max_fk_bound)) {
+                    if (fk_over < MAX_REPORTS)
+                        fprintf(stderr, "bvhcmp: frame %zu node %d: world position %.6g from the "
+                                "original's > --max-fk %g\n", t, j, d, max_fk_bound);
+                    fk_over++;
+                }
+            }
+        }
+        free(pa);
+        free(pb);
+        free(ra);
+    }
+    if (fk_over > 0) {
+        if (fk_over > MAX_REPORTS)
+            fprintf(stderr, "bvhcmp: ... %zu points in all exceed --max-fk\n", fk_over);
+        status = 1;
+    }
+
     int wk = count[1] > 0 ? 1 : 0;
     size_t w = worst[wk];
     printf("frames=%zu channels=%d max_rot=%.6g mean_rot=%.6g max_pos=%.6g mean_pos=%.6g "
-           "worst=%zu:%zu max_rot_wrapped=%.6g\n",
+           "worst=%zu:%zu max_rot_wrapped=%.6g max_fk=%.6g worst_fk=%zu:%d\n",
            a->frames, a->nch, max_err[1], count[1] ? sum_err[1] / (double)count[1] : 0.0,
            max_err[0], count[0] ? sum_err[0] / (double)count[0] : 0.0,
-           a->nch ? w / (size_t)a->nch : 0, a->nch ? w % (size_t)a->nch : 0, max_wrapped);
+           a->nch ? w / (size_t)a->nch : 0, a->nch ? w % (size_t)a->nch : 0, max_wrapped,
+           max_fk, worst_fk_t, worst_fk_j);
     if (fflush(stdout) != 0)
         status = 2;
     free_bvh(&f[0]);

@@ -56,7 +56,7 @@ BVH
 a=$tmp/a.bvh
 make_bvh "$a" 1.0 3.0
 expect 0 "identical files" "$bvhcmp" --max-rot 0 --max-pos 0 --same-skeleton "$a" "$a"
-check_out "identical: zero error, counts" '^frames=2 channels=9 max_rot=0 mean_rot=0 max_pos=0 mean_pos=0 worst=[0-9]+:[0-9]+ max_rot_wrapped=0$'
+check_out "identical: zero error, counts" '^frames=2 channels=9 max_rot=0 mean_rot=0 max_pos=0 mean_pos=0 worst=[0-9]+:[0-9]+ max_rot_wrapped=0 max_fk=0 worst_fk=0:0$'
 
 # rotation difference of exactly 0.5 degrees (3.0 -> 3.5, exact in binary)
 make_bvh "$tmp/rot.bvh" 1.0 3.5
@@ -114,3 +114,26 @@ sed 's/^1.0 90.0 -3.0/1.0 90.0-3.0/' "$a" >"$tmp/glued.bvh"
 expect 2 "numbers without a separator" "$bvhcmp" "$a" "$tmp/glued.bvh"
 printf 'not a bvh\n' >"$tmp/junk.bvh"
 expect 2 "not a BVH file" "$bvhcmp" "$a" "$tmp/junk.bvh"
+
+# --max-fk: world positions by forward kinematics.  A chain root -> joint (offset 0 10 0) ->
+# End Site (offset 0 5 0); turning the root by 90 degrees about Z moves the joint from
+# (0,10,0) to (-10,0,0) (distance 10 sqrt 2) and the End Site from (0,15,0) to (-15,0,0)
+# (15 sqrt 2 = 21.21); turning the joint alone by 90 about Z moves only the End Site, by
+# 5 sqrt 2 = 7.07.
+fkchain() { # fkchain ROOT_Z JOINT_Z
+    printf 'HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n'
+    printf ' JOINT j\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 5 0\n  }\n }\n}\n'
+    printf 'MOTION\nFrames: 1\nFrame Time: 0.0333\n0 0 0 %s 0 0 %s 0 0\n' "$1" "$2"
+}
+fkchain 0 0 >"$tmp/fk0.bvh"
+fkchain 90 0 >"$tmp/fk_root.bvh"
+fkchain 0 90 >"$tmp/fk_joint.bvh"
+out=$("$bvhcmp" "$tmp/fk0.bvh" "$tmp/fk_root.bvh" | sed 's/.*max_fk=\([^ ]*\) worst_fk=\(.*\)/\1 \2/')
+if [ "$out" = "21.2132 0:2" ]; then echo "PASS bvhcmp max_fk: the root turned 90 degrees moves the End Site 15 sqrt 2"; else echo "FAIL bvhcmp max_fk root: got $out"; fi
+out=$("$bvhcmp" "$tmp/fk0.bvh" "$tmp/fk_joint.bvh" | sed 's/.*max_fk=\([^ ]*\) worst_fk=\(.*\)/\1 \2/')
+if [ "$out" = "7.07107 0:2" ]; then echo "PASS bvhcmp max_fk: the joint turned moves only its End Site, 5 sqrt 2"; else echo "FAIL bvhcmp max_fk joint: got $out"; fi
+expect 1 "--max-fk 7 refuses a 7.07 move" "$bvhcmp" --max-fk 7 "$tmp/fk0.bvh" "$tmp/fk_joint.bvh"
+expect 0 "--max-fk 7.1 accepts it" "$bvhcmp" --max-fk 7.1 "$tmp/fk0.bvh" "$tmp/fk_joint.bvh"
+sed 's/^0 0 0 0 0 0 0 0 0$/0 2 0 0 0 0 0 0 0/' "$tmp/fk0.bvh" >"$tmp/fk_pos.bvh"
+out=$("$bvhcmp" "$tmp/fk0.bvh" "$tmp/fk_pos.bvh" | sed 's/.*max_fk=\([^ ]*\) .*/\1/')
+if [ "$out" = "2" ]; then echo "PASS bvhcmp max_fk: a root position channel moves every point by its value"; else echo "FAIL bvhcmp max_fk position: got $out"; fi
