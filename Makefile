@@ -104,14 +104,44 @@ $(BENCH_LIB): $(BENCH_LIB_OBJ)
 	@rm -f $@
 	$(AR) $(ARFLAGS) $@ $^
 
-sisr-bench: $(BENCH_MAIN) $(BENCH_LIB) libsisr.a
-	$(CC) $(ALL_CFLAGS) -o $@ $(BENCH_MAIN) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)
+# ---- ACL baseline (issue 15) -----------------------------------------------------------
+# programs/bench/codec_acl.cpp (C++17, C entry points) against ACL 2.1.0 and rtm, header-only,
+# built in place from $(SHARED)/third_party (never copied into the project), and only when
+# both are found: without them sisr-bench builds as before (sisr_bench.c and pose_time.c
+# refer to the ACL codecs weakly).  The object takes a while to compile (ACL's headers: 17 s
+# on one core here); `make test` does not list it, tests/cli/test_bench_acl.sh makes it (and
+# sisr-bench) when the headers are there and it is stale.  The sisr-bench rule below links
+# $(BENCH_ACL_OBJ) and $(BENCH_ACL_LIBS), empty without ACL.
+SHARED ?= ../shared
+ACL_DIR = $(SHARED)/third_party/acl-2.1.0
+RTM_DIR = $(SHARED)/third_party/rtm
+ifneq ($(wildcard $(ACL_DIR)/includes/acl/compression/compress.h),)
+ifneq ($(wildcard $(RTM_DIR)/includes/rtm/qvvf.h),)
+BENCH_ACL_OBJ = $(BUILD)/programs/bench/codec_acl.o
+BENCH_ACL_LIBS = -lstdc++
+endif
+endif
+ACL_CXXFLAGS = -std=c++17 -O3 -DNDEBUG -Wall -Wextra -Iinclude -Iprograms/bench \
+	-isystem $(ACL_DIR)/includes -isystem $(RTM_DIR)/includes
+
+$(BUILD)/programs/bench/codec_acl.o: programs/bench/codec_acl.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CXX) $(ACL_CXXFLAGS) $(CPPFLAGS) $(CXXFLAGS) $(DEPFLAGS) -c $< -o $@
+
+-include $(BUILD)/programs/bench/codec_acl.d
+# ---- end of the ACL baseline ------------------------------------------------------------
+
+sisr-bench: $(BENCH_MAIN) $(BENCH_ACL_OBJ) $(BENCH_LIB) libsisr.a
+	$(CC) $(ALL_CFLAGS) -o $@ $(BENCH_MAIN) $(BENCH_ACL_OBJ) $(BENCH_LIB) libsisr.a $(ALL_LIBS) \
+	    $(BENCH_LIBS) $(BENCH_ACL_LIBS)
 
 # make bench: every codec on ../shared/corpus (corpus/bvh when it is absent), results in
-# bench/results/ (report.md, results.csv, plot-*.svg).  BENCH_POINTS settings per codec.
+# bench/results/ (report.md, results.csv, plot-*.svg).  BENCH_POINTS settings per codec;
+# BENCH_CODECS=sisr,wavelet,acl (a comma-separated list) runs only those codecs.
 BENCH_POINTS ?= 8
+BENCH_CODECS ?=
 bench: sisr-bench
-	sh tools/bench.sh $(SHARED_CORPUS) bench/results $(BENCH_POINTS)
+	sh tools/bench.sh $(SHARED_CORPUS) bench/results $(BENCH_POINTS) $(BENCH_CODECS)
 
 # ---------------------------------------------------------------- sanitizers
 # make asan / make ubsan: the whole test suite on a copy of the tree built with

@@ -83,6 +83,29 @@ extern const bench_codec bench_codec_wavelet;     /* Beaudoin et al. 2007 style 
 extern const bench_codec bench_codec_zfp;         /* libzfp fixed accuracy */
 extern const bench_codec bench_codec_arikan;      /* Arikan 2006 */
 extern const bench_codec bench_codec_xz, bench_codec_zstd, bench_codec_gzip;
+/* ACL 2.1 (codec_acl.cpp, C++): linked into sisr-bench only when ../shared/third_party holds
+ * ACL and rtm (Makefile); sisr_bench.c refers to them weakly, so they are absent otherwise. */
+extern const bench_codec bench_codec_acl;        /* pre-processed, then compressed */
+extern const bench_codec bench_codec_acl_nopre;  /* compressed without pre-processing */
+
+/* ------------------------------------------------------------------ decode time per pose */
+
+/* A pose timer: the decoder's own time to produce one full pose (one frame, every channel)
+ * from the bytes encode made, in nanoseconds (thread CPU time, the median of
+ * bench_pose_median_ns's rounds); negative on error. */
+typedef double (*bench_pose_fn)(const bench_clip *c, const bench_setting *s, void *ctx,
+                                const unsigned char *in, size_t len);
+/* The pose timer of a codec (pose_time.c), NULL if it has none: sisr's for sisr, sisr-model
+ * and predictive (sisr_decompress_motion of the whole clip, one thread, divided by the
+ * frames); bench_acl_pose_ns for ACL (every frame sampled). */
+bench_pose_fn bench_pose_timer(const bench_codec *cd);
+double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
+                         const unsigned char *in, size_t len); /* codec_acl.cpp */
+/* Times round(arg), one decode of `poses` poses (SISR_OK or an error): a warm-up call, then
+ * BENCH_POSE_ROUNDS rounds of as many calls as last at least 5 ms of this thread's CPU time
+ * (CLOCK_THREAD_CPUTIME_ID); the median round's ns per pose, or -1 if a call failed. */
+#define BENCH_POSE_ROUNDS 7
+double bench_pose_median_ns(int (*round)(void *arg), void *arg, size_t poses);
 
 /* ------------------------------------------------------------------ metrics */
 

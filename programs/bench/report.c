@@ -16,8 +16,8 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
 {
     memset(p, 0, sizeof *p);
     double bytes = 0, f32 = 0, bvh = 0, values = 0, secs = 0, shared = 0, enc = 0, dec = 0;
-    double rot_n = 0, rot_sum = 0, rot_sq = 0, fr = 0, geo_sum = 0, fk_sum = 0;
-    int n = 0;
+    double rot_n = 0, rot_sum = 0, rot_sq = 0, fr = 0, geo_sum = 0, fk_sum = 0, pose = 0;
+    int n = 0, all_posed = 1;
     for (size_t i = 0; i < nr; i++) {
         const bench_record *x = &r[i];
         if (strcmp(x->dataset, dataset) || strcmp(x->codec, codec) || x->setting_index != setting_index) continue;
@@ -42,6 +42,8 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
         fr += (double)x->frames;
         geo_sum += x->err.geo_mean * (double)x->frames;
         fk_sum += x->err.fk_mean * (double)x->frames;
+        if (x->pose_ns > 0) pose += x->pose_ns * (double)x->frames;
+        else all_posed = 0;
         p->rot_max = fmax(p->rot_max, x->err.rot_max);
         p->geo_max = fmax(p->geo_max, x->err.geo_max);
         p->fk_max = fmax(p->fk_max, x->err.fk_max);
@@ -64,6 +66,7 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
     p->fk_mean = fr > 0 ? fk_sum / fr : 0;
     p->enc_mbs = enc > 0 ? bvh / enc / 1e6 : 0;
     p->dec_mbs = dec > 0 ? bvh / dec / 1e6 : 0;
+    p->pose_ns = all_posed && fr > 0 ? pose / fr : 0;
     return 0;
 }
 
@@ -154,18 +157,18 @@ int bench_write_csv(FILE *out, const bench_record *r, size_t nr)
     fprintf(out, "dataset,clip,codec,setting,param,frames,channels,seconds_of_motion,bvh_bytes,"
                  "f32_bytes,bytes,shared_bytes,ratio_f32,ratio_bvh,enc_s,dec_s,peak_kib,"
                  "rot_mean,rot_rms,rot_max,geo_mean,geo_rms,geo_max,pos_mean,pos_max,"
-                 "fk_mean,fk_rms,fk_max,shell_max,shell_p99,failed\n");
+                 "fk_mean,fk_rms,fk_max,shell_max,shell_p99,failed,pose_ns\n");
     for (size_t i = 0; i < nr; i++) {
         const bench_record *x = &r[i];
         const bench_errors *e = &x->err;
         fprintf(out, "%s,%s,%s,\"%s\",%.9g,%zu,%zu,%.6g,%.0f,%.0f,%.0f,%.0f,%.6g,%.6g,%.6g,%.6g,"
-                     "%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n",
+                     "%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n",
                 x->dataset, x->clip, x->codec, x->setting, x->param, x->frames, x->channels,
                 x->seconds, x->bvh_bytes, x->f32_bytes, x->bytes, x->shared_bytes,
                 x->bytes > 0 ? x->f32_bytes / x->bytes : 0, x->bytes > 0 ? x->bvh_bytes / x->bytes : 0,
                 x->enc_s, x->dec_s, x->peak_kb, e->rot_mean, e->rot_rms, e->rot_max, e->geo_mean,
                 e->geo_rms, e->geo_max, e->pos_mean, e->pos_max, e->fk_mean, e->fk_rms, e->fk_max,
-                e->shell_max, e->shell_p99, x->failed);
+                e->shell_max, e->shell_p99, x->failed, x->pose_ns);
     }
     return ferror(out) ? -1 : 0;
 }
@@ -308,23 +311,35 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
         }
         fprintf(out, "\nSpeed and memory (medians over the codec's settings; MB of BVH text per "
                      "second, whole dataset; peak = largest resident-memory growth of one "
-                     "encode + decode):\n\n| codec | settings | encode MB/s | decode MB/s | peak MB | "
+                     "encode + decode; decode ns/pose = the decoder's own time for one frame, "
+                     "thread CPU time, median of %d rounds (programs/bench/pose_time.c): ACL "
+                     "samples every frame (seek + decompress_tracks, no Euler conversion), sisr "
+                     "decodes the whole clip to values with sisr_decompress_motion on one thread "
+                     "and divides by the frames; - when the codec has no pose timer):\n\n"
+                     "| codec | settings | encode MB/s | decode MB/s | decode ns/pose | peak MB | "
                      "bits per value (finest .. coarsest) | bytes per second of motion (finest .. coarsest) |\n"
-                     "|---|---|---|---|---|---|---|\n");
+                     "|---|---|---|---|---|---|---|---|\n", BENCH_POSE_ROUNDS);
         for (int c = 0; c < ncodecs; c++) {
             if (cc[c].n == 0) continue;
             double *e = malloc((size_t)cc[c].n * sizeof *e), *dd = malloc((size_t)cc[c].n * sizeof *dd);
+            double *pn = malloc((size_t)cc[c].n * sizeof *pn);
             double peak = 0;
-            if (!e || !dd) { free(e); free(dd); rc = -1; break; }
+            int npn = 0;
+            if (!e || !dd || !pn) { free(e); free(dd); free(pn); rc = -1; break; }
             for (int s = 0; s < cc[c].n; s++) {
                 e[s] = cc[c].pts[s].enc_mbs;
                 dd[s] = cc[c].pts[s].dec_mbs;
+                if (cc[c].pts[s].pose_ns > 0) pn[npn++] = cc[c].pts[s].pose_ns;
                 peak = fmax(peak, cc[c].pts[s].peak_mb);
             }
             qsort(e, (size_t)cc[c].n, sizeof *e, cmp_dbl);
             qsort(dd, (size_t)cc[c].n, sizeof *dd, cmp_dbl);
-            fprintf(out, "| %s | %d | %.2f | %.2f | %.1f | %.3f .. %.3f | %.0f .. %.0f |\n", codecs[c]->name,
-                    cc[c].n, e[cc[c].n / 2], dd[cc[c].n / 2], peak, cc[c].pts[0].bits_per_value,
+            qsort(pn, (size_t)npn, sizeof *pn, cmp_dbl);
+            char pose[32] = "-";
+            if (npn == cc[c].n) snprintf(pose, sizeof pose, "%.0f", pn[npn / 2]);
+            free(pn);
+            fprintf(out, "| %s | %d | %.2f | %.2f | %s | %.1f | %.3f .. %.3f | %.0f .. %.0f |\n", codecs[c]->name,
+                    cc[c].n, e[cc[c].n / 2], dd[cc[c].n / 2], pose, peak, cc[c].pts[0].bits_per_value,
                     cc[c].pts[cc[c].n - 1].bits_per_value, cc[c].pts[0].bytes_per_second,
                     cc[c].pts[cc[c].n - 1].bytes_per_second);
             free(e);

@@ -20,6 +20,7 @@ typedef struct {
     double shared_bytes;       /* the dataset's shared model (same in every record of it) */
     double enc_s, dec_s;       /* seconds */
     double peak_kb;            /* peak RSS growth of the run (encode + decode), KiB */
+    double pose_ns;            /* decode ns per pose (bench_pose_timer); 0: not measured */
     int lossless;
     bench_errors err;
     int failed;                /* 1: the codec returned an error (sizes/errors meaningless) */
@@ -34,6 +35,7 @@ typedef struct {
     double pos_max;
     double enc_mbs, dec_mbs;      /* MB of BVH text per second */
     double peak_mb;               /* largest peak of a run */
+    double pose_ns;               /* decode ns per pose, frame-weighted over the clips; 0: none */
     int setting_index;
     char setting[64];
     int lossless, nclips;

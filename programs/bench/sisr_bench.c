@@ -26,10 +26,15 @@
 #include "report.h"
 #include "sisr.h"
 
+/* ACL (codec_acl.cpp) is linked only when ../shared/third_party was found (Makefile): a weak
+ * reference, NULL otherwise, and then skipped. */
+extern const bench_codec bench_codec_acl __attribute__((weak));
+extern const bench_codec bench_codec_acl_nopre __attribute__((weak));
+
 static const bench_codec *const ALL[] = {
     &bench_codec_sisr, &bench_codec_sisr_model, &bench_codec_predictive, &bench_codec_resample,
-    &bench_codec_wavelet, &bench_codec_zfp, &bench_codec_arikan, &bench_codec_xz,
-    &bench_codec_zstd, &bench_codec_gzip,
+    &bench_codec_wavelet, &bench_codec_zfp, &bench_codec_arikan, &bench_codec_acl,
+    &bench_codec_acl_nopre, &bench_codec_xz, &bench_codec_zstd, &bench_codec_gzip,
 };
 #define NALL (sizeof ALL / sizeof ALL[0])
 #define MAX_SETTINGS 256
@@ -106,6 +111,7 @@ typedef struct {
     int rc;
     size_t bytes;
     double enc_s, dec_s;
+    double pose_ns; /* bench_pose_timer's, 0 if none */
     bench_errors err;
     char msg[200];
 } run_result;
@@ -137,6 +143,11 @@ static void child_run(const bench_codec *cd, const bench_clip *c, const bench_se
     if (r.rc == SISR_OK) r.rc = cd->decode(c, s, ctx, buf, len, v);
     double t2 = now();
     if (r.rc == SISR_OK) r.rc = bench_metrics(&c->h, c->n, c->v, v, &r.err);
+    bench_pose_fn pose = bench_pose_timer(cd);
+    if (r.rc == SISR_OK && pose) {
+        r.pose_ns = pose(c, s, ctx, buf, len);
+        if (!(r.pose_ns > 0)) r.pose_ns = 0;
+    }
     if (r.rc) snprintf(r.msg, sizeof r.msg, "%s", sisr_error_name(r.rc));
     r.bytes = len;
     r.enc_s = t1 - t0;
@@ -184,7 +195,8 @@ static void usage(void)
 {
     fprintf(stderr, "usage: sisr-bench [--codecs LIST] [--points N] [--out DIR] FILES|DIRS...\n"
                     "codecs:");
-    for (size_t i = 0; i < NALL; i++) fprintf(stderr, " %s", ALL[i]->name);
+    for (size_t i = 0; i < NALL; i++)
+        if (ALL[i]) fprintf(stderr, " %s", ALL[i]->name);
     fprintf(stderr, "\n");
     exit(2);
 }
@@ -239,6 +251,7 @@ int main(int argc, char **argv)
     const bench_codec *sel[NALL];
     int nsel = 0;
     for (size_t i = 0; i < NALL; i++) {
+        if (!ALL[i]) continue;
         if (codecs_arg) {
             char list[512];
             snprintf(list, sizeof list, ",%s,", codecs_arg);
@@ -323,6 +336,7 @@ int main(int argc, char **argv)
                         x->bytes = (double)r.bytes;
                         x->enc_s = r.enc_s;
                         x->dec_s = r.dec_s;
+                        x->pose_ns = r.pose_ns;
                         x->peak_kb = peak;
                         x->err = r.err;
                     }
