@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 2
+#define SISR_VERSION_MINOR 3
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.2.0"
+#define SISR_VERSION_STRING "0.3.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
@@ -128,6 +128,12 @@ int sisr_motion_read_path(const char *path, sisr_motion *m, char *err, size_t er
 int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals);
 void sisr_motion_free(sisr_motion *m); /* frees the members; accepts a zeroed struct */
 
+/* The file's length unit as sisr guesses it (SPEC.md 10.1): centimetres per file unit, from
+ * the size of the rest pose against a person's (1 for CMU Daz and Bandai-Namco rigs, 2.54 /
+ * 0.45 for the CMU MotionBuilder rigs, 100 for metres, ...).  BVH has no unit; this is what
+ * --max-fk-error 1cm and sisr-bench's centimetres use unless the user says (--units). */
+double sisr_skeleton_cm_per_unit(const sisr_skeleton *skel);
+
 /* ------------------------------------------------------------------ compression */
 
 typedef struct sisr_cctx_s sisr_cctx;
@@ -153,9 +159,18 @@ typedef enum {
     SISR_P_MODEL_FORM = 15,    /* 0 free weights, 1 the paper's Eq. 1 form, 2 per channel (2) */
     SISR_P_MODEL_RATE = 16,    /* 1: activations chosen by rate (bits saved vs cost) (1) */
     SISR_P_MODEL_SHARED = 17,  /* 1: a joint's channels share activation times (1) */
-    SISR_P_THREADS = 18        /* blocks coded at once, each in its own thread, 1..256; 0 = one
+    SISR_P_THREADS = 18,       /* blocks coded at once, each in its own thread, 1..256; 0 = one
                                   per core (default 1).  The output does not depend on it; memory
                                   grows with it (one block of frames per thread) */
+    /* A world-space bound (SPEC.md 10.1): every joint and End Site of every decoded frame
+     * within this distance of its position in the original, by forward kinematics of the
+     * file's own hierarchy.  The encoder gives each channel its own bound from the lever arms
+     * of the skeleton; SISR_P_MAX_ERROR and SISR_P_MAX_POS_ERROR, when also given, cap them
+     * (both hold).  0: none (default). */
+    SISR_P_MAX_FK_ERROR = 19,    /* in file units */
+    SISR_P_MAX_FK_ERROR_CM = 20, /* in centimetres, through SISR_P_UNITS */
+    SISR_P_UNITS = 21            /* centimetres per file unit; 0 = guessed from the skeleton
+                                    (sisr_info.cm_per_unit shows the guess) */
 } sisr_param;
 
 typedef enum {
@@ -181,6 +196,12 @@ typedef struct {
     uint64_t blocks, model_blocks; /* blocks, of which coded with the sparse model */
     uint64_t model_channels;       /* channel-blocks that kept the model */
     uint64_t model_bytes;          /* bytes of activations in the model blocks */
+    /* a world-space bound (SISR_P_MAX_FK_ERROR): the bound and the largest distance of a
+     * decoded joint or End Site from the original (file units; both 0 without one), the
+     * blocks' step scales (steps times 2^(q/4), SPEC.md 5.2) and the encodes tried */
+    double fk_bound, fk_error;
+    int fk_scale_min, fk_scale_max;
+    uint64_t fk_trials;
 } sisr_cstats;
 void sisr_cctx_stats(const sisr_cctx *cctx, sisr_cstats *stats);
 
@@ -253,6 +274,10 @@ typedef struct {
     uint32_t dict_id;            /* dictionary of the sparse model, 0 = none */
     unsigned method;             /* sisr_method the file was made with */
     unsigned model_blocks;       /* blocks coded with the sparse model */
+    double max_fk_error;         /* world-space bound, file units (0: none) */
+    double cm_per_unit;          /* with a world-space bound: centimetres per file unit, as the
+                                    encoder took it (0 without one) */
+    int units_guessed;           /* ... guessed from the skeleton (else given, SISR_P_UNITS) */
 } sisr_info;
 
 /* ------------------------------------------------------------------ dictionaries */

@@ -19,6 +19,7 @@
 # and the exit status is nonzero if anything failed.
 #
 # Environment: V=1 verbose; SISR_TEST_TIMEOUT seconds per test program/script (default 240);
+# SISR_TEST_JOBS tests at once (default: the number of cores);
 # SISR_CC SISR_CFLAGS SISR_LDLIBS SISR_BUILD are set by make (else taken from `make test-env`).
 set -u
 
@@ -98,34 +99,74 @@ if [ -n "${SISR_DECODER_ONLY:-}" ] && [ -x "$SISR_DECODER_ONLY" ]; then
     export DECODER_ONLY="$top/$SISR_DECODER_ONLY"
 fi
 
+# Tests run SISR_TEST_JOBS at a time (default: the cores); each has its own log, exit status
+# and temporary directory, and the results are counted in a fixed order afterwards, so the
+# output does not depend on the number of jobs.  The slowest are listed at the end.
+jobs_max=${SISR_TEST_JOBS:-$(nproc 2>/dev/null || echo 1)}
+order=()
+
+# run_unit SRC NAME: compile and run one test program (its log, .rc and .secs)
+run_unit() {
+    local src=$1 name=$2 bin="$build/tests/$2" log="$tmproot/$2.log" t0=$SECONDS
+    # shellcheck disable=SC2086 # the flag strings are meant to be split
+    if ! $SISR_CC $SISR_CFLAGS -Itests -Itests/lib -o "$bin" "$src" $SISR_LDLIBS >"$log" 2>&1; then
+        { head -n 30 "$log" | sed "s|^|    $name: |"; echo "FAIL $name (does not compile)"; } > "$log.cc"
+        mv "$log.cc" "$log"
+        echo 0 > "$log.rc"
+    else
+        # in a subshell, so that bash's "Aborted"/"Segmentation fault" note lands in the log too
+        (SISR_TMP=$(mktemp -d "$tmproot/$name.XXXXXX") timeout "$timeout_s" "$bin"; exit $?) >"$log" 2>&1
+        echo $? > "$log.rc"
+    fi
+    echo $((SECONDS - t0)) > "$log.secs"
+}
+
+# run_cli SCRIPT NAME: one command-line test script
+run_cli() {
+    local script=$1 log="$tmproot/$2.log" t0=$SECONDS
+    (SISR_TMP=$(mktemp -d "$tmproot/cli.XXXXXX") timeout "$timeout_s" bash "$script"; exit $?) \
+        >"$log" 2>&1
+    echo $? > "$log.rc"
+    echo $((SECONDS - t0)) > "$log.secs"
+}
+
+throttle() { while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n; done; }
+
 # ---------------------------------------------------------------- unit tests
 mkdir -p "$build/tests"
 for src in $(find tests/lib tests/programs -name 'test_*.c' | LC_ALL=C sort); do
     [ -e "$src" ] || continue
     name=$(basename "$src" .c)
-    bin="$build/tests/$name"
-    log="$tmproot/$name.log"
-    # shellcheck disable=SC2086 # the flag strings are meant to be split
-    if ! $SISR_CC $SISR_CFLAGS -Itests -Itests/lib -o "$bin" "$src" $SISR_LDLIBS >"$log" 2>&1; then
-        head -n 30 "$log" | sed "s|^|    $name: |"
-        echo "FAIL $name (does not compile)"
-        failed=$((failed + 1))
-        continue
-    fi
-    # in a subshell, so that bash's "Aborted"/"Segmentation fault" note lands in the log too
-    (SISR_TMP=$(mktemp -d "$tmproot/$name.XXXXXX") timeout "$timeout_s" "$bin"; exit $?) >"$log" 2>&1
-    tally "$name" "$log" $?
+    throttle
+    run_unit "$src" "$name" &
+    order+=("$name:$name")
 done
 
 # ---------------------------------------------------------------- command-line tests
+# (the longest first, so that the jobs end together)
+slow="test_corpus test_fk test_valgrind test_refdec test_model test_archive"
+scripts=()
+for s in $slow; do [ -e "tests/cli/$s.sh" ] && scripts+=("tests/cli/$s.sh"); done
 for script in tests/cli/*.sh; do
-    [ -e "$script" ] || continue
-    name=cli/$(basename "$script" .sh)
-    log="$tmproot/$(basename "$script").log"
-    (SISR_TMP=$(mktemp -d "$tmproot/cli.XXXXXX") timeout "$timeout_s" bash "$script"; exit $?) \
-        >"$log" 2>&1
-    tally "$name" "$log" $?
+    case " $slow " in *" $(basename "$script" .sh) "*) continue ;; esac
+    scripts+=("$script")
 done
+for script in "${scripts[@]}"; do
+    [ -e "$script" ] || continue
+    base=$(basename "$script" .sh)
+    throttle
+    run_cli "$script" "cli_$base" &
+    order+=("cli/$base:cli_$base")
+done
+wait
+
+for entry in "${order[@]}"; do
+    name=${entry%%:*} file=${entry#*:}
+    log="$tmproot/$file.log"
+    tally "$name" "$log" "$(cat "$log.rc" 2>/dev/null || echo 1)"
+    echo "$(cat "$log.secs" 2>/dev/null || echo 0) $name" >> "$tmproot/times"
+done
+echo "slowest: $(sort -rn "$tmproot/times" | head -n 5 | awk '{ printf "%s%s %ss", n++ ? ", " : "", $2, $1 }')"
 
 if [ "$skipped" -gt 0 ]; then
     echo "$passed passed, $failed failed, $skipped skipped"

@@ -1,5 +1,6 @@
 /*
- * refdec.c - an independent reference decoder for the .sisr format, version 1.
+ * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.3,
+ * CLIP flag FK included: 5.1, 5.2).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -444,7 +445,7 @@ static const Dict *find_dict(u32 id)
  * CLIP (5.1).
  * ==================================================================================== */
 
-enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16 };
+enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32 };
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -462,10 +463,12 @@ typedef struct {
     const u8 *ftime; size_t ftime_len;
     u64 joints, end_sites;
     double max_error, max_pos_error;
+    double max_fk_error, cm_per_unit; int unit_given; /* only with FK (5.1): the units byte */
     u32 C;
-    int K;
-    int out_decimals[4];
-    double bound[4], step[4];
+    int K; /* at most 4 without FK, 255 with FK */
+    int out_decimals[255];
+    double bound[255], step[255];
+    double largest[255]; /* with FK: the largest step of the class (5.1); without, the step */
     u8 *kind, *role, *cls; /* per channel */
     Unit *units; int nunits;
     u64 P, skel_off, skel_len, ref_off;
@@ -489,6 +492,94 @@ static void check_frame_time(const u8 *s, size_t len)
     if (e != buf + len || !isfinite(v)) fail(E_CORRUPT, "frame-time text is not a number");
 }
 
+/* 5.2: F(q) = 2^(q/8) as ldexp(T[q - 8 floor(q / 8)], floor(q / 8)), T[r] = 2^(r/8) rounded to
+ * nearest, written as SPEC.md writes them.  F gives the FK classes' bounds (5.1) and the
+ * blocks' step scales (5.2). */
+static const double FK_T[8] = {0x1p+0, 0x1.172b83c7d517bp+0, 0x1.306fe0a31b715p+0, 0x1.4bfdad5362a27p+0,
+                               0x1.6a09e667f3bcdp+0, 0x1.8ace5422aa0dbp+0, 0x1.ae89f995ad3adp+0,
+                               0x1.d5818dcfba487p+0};
+static double fk_F(int q)
+{
+    int e = q >= 0 ? q / 8 : -((7 - q) / 8); /* floor(q / 8): C's / truncates toward zero */
+    return ldexp(FK_T[q - 8 * e], e);
+}
+
+/* 5.1: one channel record (kind, role, class), and the checks on roles and classes: roles
+ * 1..4 on rotation kinds only, every triple 2, 3, 4 in order (role 0 or 1 channels may stand
+ * between), every class index below K.  `open` is the unit of the triple being read, `expect`
+ * the role it needs next. */
+static void add_channel(Clip *c, u32 i, int kind, int role, int cls, int *open, int *expect)
+{
+    if (kind > 5) fail(E_CORRUPT, "channel %u: kind %d", i, kind);
+    if (role > 4) fail(E_CORRUPT, "channel %u: role %d", i, role);
+    if (cls >= c->K) fail(E_CORRUPT, "channel %u: class %d not below K = %d", i, cls, c->K);
+    if (role >= 1 && kind < 3) fail(E_CORRUPT, "channel %u: angle role on a position kind", i);
+    c->kind[i] = (u8)kind;
+    c->role[i] = (u8)role;
+    c->cls[i] = (u8)cls;
+    if (role == ROLE_LONE) {
+        c->units[c->nunits++] = (Unit){0, {(int)i, -1, -1}};
+    } else if (role == ROLE_FIRST) {
+        if (*open >= 0) fail(E_CORRUPT, "channel %u: a triple opened before the last one ended", i);
+        *open = c->nunits++;
+        c->units[*open] = (Unit){1, {(int)i, -1, -1}};
+        *expect = ROLE_MIDDLE;
+    } else if (role == ROLE_MIDDLE || role == ROLE_LAST) {
+        if (*open < 0 || role != *expect) fail(E_CORRUPT, "channel %u: role %d out of order", i, role);
+        c->units[*open].ch[role - ROLE_FIRST] = (int)i;
+        if (role == ROLE_LAST) *open = -1;
+        else *expect = ROLE_LAST;
+    }
+}
+
+/* 5.1, with FK: the channel table, a zstd frame whose content size is present and equals L.
+ * "one zstd frame": read, as for the prefix, as exactly one frame with nothing after it. */
+static u8 *decompress_table(const u8 *z, size_t zlen, u64 L)
+{
+    unsigned long long cs = ZSTD_getFrameContentSize(z, zlen);
+    if (cs == ZSTD_CONTENTSIZE_ERROR) fail(E_CORRUPT, "FK channel table is not a zstd frame");
+    if (cs == ZSTD_CONTENTSIZE_UNKNOWN || cs != L) fail(E_CORRUPT, "FK channel table: frame content size is not L");
+    size_t fs = ZSTD_findFrameCompressedSize(z, zlen);
+    if (ZSTD_isError(fs) || fs != zlen) fail(E_CORRUPT, "FK channel table is not exactly one zstd frame");
+    u8 *out = xmalloc((size_t)L);
+    size_t n = ZSTD_decompress(out, (size_t)L, z, zlen);
+    if (ZSTD_isError(n) || n != L) fail(E_CORRUPT, "FK channel table does not decompress (%s)",
+                                        ZSTD_isError(n) ? ZSTD_getErrorName(n) : "wrong size");
+    return out;
+}
+
+/* 5.1, with FK: K (1..255) classes of (u8 d, i16 k, i16 m), then C records of (u8 kind | role
+ * << 3, u8 class), L = 1 + 5 K + 2 C.  A class's bound b = F(k), its step 2 (b - 10^-d) and its
+ * largest step 2 (F(m) - 10^-d), binary64 in that order, 10^-d the quotient 1 / 10^d. */
+static void parse_fk_table(Clip *c, const u8 *t, u64 L, int *open, int *expect)
+{
+    static const double p10[10] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    c->K = t[0]; /* L >= 1: checked by the caller */
+    if (c->K < 1) fail(E_CORRUPT, "FK channel table: K = 0 (1..255)");
+    if (L != 1 + 5 * (u64)c->K + 2 * (u64)c->C)
+        fail(E_CORRUPT, "FK channel table: L = %llu, not 1 + 5 K + 2 C = %llu", (unsigned long long)L,
+             (unsigned long long)(1 + 5 * (u64)c->K + 2 * (u64)c->C));
+    const u8 *p = t + 1;
+    for (int j = 0; j < c->K; j++, p += 5) {
+        int d = p[0];
+        int k = (int16_t)(u16)(p[1] | p[2] << 8), m = (int16_t)(u16)(p[3] | p[4] << 8);
+        if (d > 9) fail(E_CORRUPT, "FK class %d: %d decimals", j, d);
+        if (!(-320 <= k && k <= m && m <= 320)) fail(E_CORRUPT, "FK class %d: k = %d, m = %d (-320 <= k <= m <= 320)", j, k, m);
+        double tenth = 1.0 / p10[d]; /* 10^-d */
+        double b = fk_F(k), fm = fk_F(m);
+        if (!(b > tenth)) fail(E_CORRUPT, "FK class %d: bound F(%d) = %g does not exceed 10^-%d", j, k, b, d);
+        if (!(fm < 5e8)) fail(E_CORRUPT, "FK class %d: F(%d) = %g not below 5e8", j, m, fm);
+        c->out_decimals[j] = d;
+        c->bound[j] = b;
+        c->step[j] = 2 * (b - tenth);
+        c->largest[j] = 2 * (fm - tenth);
+    }
+    for (u32 i = 0; i < c->C; i++, p += 2) {
+        if (p[0] & 0xC0) fail(E_CORRUPT, "FK channel %u: bits 6..7 of the record set", i);
+        add_channel(c, i, p[0] & 7, (p[0] >> 3) & 7, p[1], open, expect);
+    }
+}
+
 static void parse_clip(const Section *s, Clip *c)
 {
     memset(c, 0, sizeof *c);
@@ -497,8 +588,9 @@ static void parse_clip(const Section *s, Clip *c)
     Rd r = {c->payload, c->payload + s->len, "CLIP"};
     c->frames = rd_u64(&r);
     c->flags = rd_u8(&r);
-    if (c->flags & 0xE0) fail(E_UNSUP, "CLIP flags: reserved bits set (0x%02x)", c->flags);
+    if (c->flags & 0xC0) fail(E_UNSUP, "CLIP flags: reserved bits set (0x%02x)", c->flags);
     if ((c->flags & F_CRLF) && (c->flags & F_CR)) fail(E_CORRUPT, "CLIP flags CRLF and CR both set");
+    if ((c->flags & F_FK) && (c->flags & F_LOSSLESS)) fail(E_CORRUPT, "CLIP flags FK and LOSSLESS both set");
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
     u64 bf = rd_varint(&r);
@@ -518,47 +610,51 @@ static void parse_clip(const Section *s, Clip *c)
     if (c->joints > 16384 || c->end_sites > 16384) fail(E_CORRUPT, "more than 16384 joints or end sites");
     c->max_error = rd_f64(&r);
     c->max_pos_error = rd_f64(&r);
+    if (c->flags & F_FK) { /* 5.1: the FK fields */
+        c->max_fk_error = rd_f64(&r);
+        c->cm_per_unit = rd_f64(&r);
+        c->unit_given = rd_u8(&r);
+        if (!(isfinite(c->max_fk_error) && c->max_fk_error > 0))
+            fail(E_CORRUPT, "max_fk_error %g is not finite and > 0", c->max_fk_error);
+        if (!(isfinite(c->cm_per_unit) && c->cm_per_unit > 0))
+            fail(E_CORRUPT, "cm_per_unit %g is not finite and > 0", c->cm_per_unit);
+        if (c->unit_given > 1) fail(E_CORRUPT, "FK units byte %d (0 or 1, others corrupt)", c->unit_given);
+    }
     u64 C = rd_varint(&r);
     if (C > 65536) fail(E_CORRUPT, "%llu channels (at most 65536)", (unsigned long long)C);
     c->C = (u32)C;
-    c->K = rd_u8(&r);
-    if (c->K > 4) fail(E_CORRUPT, "%d bound classes (at most 4)", c->K);
-    for (int k = 0; k < c->K; k++) {
-        c->out_decimals[k] = rd_u8(&r);
-        c->bound[k] = rd_f64(&r);
-        c->step[k] = rd_f64(&r);
-        if (c->out_decimals[k] > 9) fail(E_CORRUPT, "class %d: %d decimals", k, c->out_decimals[k]);
-        if (!(c->flags & F_LOSSLESS) && !(c->step[k] > 0 && c->step[k] < 1e9))
-            fail(E_CORRUPT, "class %d: step %g out of (0, 1e9)", k, c->step[k]);
-    }
-    /* channel records, and the checks on roles and classes */
     c->kind = xmalloc(C + 1);
     c->role = xmalloc(C + 1);
     c->cls = xmalloc(C + 1);
     c->units = xmalloc((C + 1) * sizeof(Unit));
     int open = -1, expect = 0; /* the unit of the triple being read, the role it expects next */
-    for (u32 i = 0; i < C; i++) {
-        u8 rec = rd_u8(&r);
-        int kind = rec & 7, role = (rec >> 3) & 7, cls = rec >> 6;
-        if (kind > 5) fail(E_CORRUPT, "channel %u: kind %d", i, kind);
-        if (role > 4) fail(E_CORRUPT, "channel %u: role %d", i, role);
-        if (cls >= c->K) fail(E_CORRUPT, "channel %u: class %d not below K = %d", i, cls, c->K);
-        if (role >= 1 && kind < 3) fail(E_CORRUPT, "channel %u: angle role on a position kind", i);
-        c->kind[i] = (u8)kind;
-        c->role[i] = (u8)role;
-        c->cls[i] = (u8)cls;
-        if (role == ROLE_LONE) {
-            c->units[c->nunits++] = (Unit){0, {(int)i, -1, -1}};
-        } else if (role == ROLE_FIRST) {
-            if (open >= 0) fail(E_CORRUPT, "channel %u: a triple opened before the last one ended", i);
-            open = c->nunits++;
-            c->units[open] = (Unit){1, {(int)i, -1, -1}};
-            expect = ROLE_MIDDLE;
-        } else if (role == ROLE_MIDDLE || role == ROLE_LAST) {
-            if (open < 0 || role != expect) fail(E_CORRUPT, "channel %u: role %d out of order", i, role);
-            c->units[open].ch[role - ROLE_FIRST] = (int)i;
-            if (role == ROLE_LAST) open = -1;
-            else expect = ROLE_LAST;
+    if (c->flags & F_FK) {
+        /* 5.1: varint L, then the channel table as a zstd frame (a bytes field).  L is bounded
+         * by 1 + 5 * 255 + 2 C before anything is allocated for it. */
+        u64 L = rd_varint(&r);
+        size_t zlen;
+        const u8 *z = rd_bytes(&r, &zlen);
+        if (L < 1 || L > 1 + 5 * 255 + 2 * C)
+            fail(E_CORRUPT, "FK channel table length %llu (1 + 5 K + 2 C, K 1..255)", (unsigned long long)L);
+        u8 *table = decompress_table(z, zlen, L);
+        parse_fk_table(c, table, L, &open, &expect);
+        free(table);
+    } else {
+        c->K = rd_u8(&r);
+        if (c->K > 4) fail(E_CORRUPT, "%d bound classes (at most 4)", c->K);
+        for (int k = 0; k < c->K; k++) {
+            c->out_decimals[k] = rd_u8(&r);
+            c->bound[k] = rd_f64(&r);
+            c->step[k] = rd_f64(&r);
+            c->largest[k] = c->step[k];
+            if (c->out_decimals[k] > 9) fail(E_CORRUPT, "class %d: %d decimals", k, c->out_decimals[k]);
+            if (!(c->flags & F_LOSSLESS) && !(c->step[k] > 0 && c->step[k] < 1e9))
+                fail(E_CORRUPT, "class %d: step %g out of (0, 1e9)", k, c->step[k]);
+        }
+        /* channel records: bits 0..2 kind, 3..5 role, 6..7 class */
+        for (u32 i = 0; i < C; i++) {
+            u8 rec = rd_u8(&r);
+            add_channel(c, (u32)i, rec & 7, (rec >> 3) & 7, rec >> 6, &open, &expect);
         }
     }
     if (open >= 0) fail(E_CORRUPT, "a triple is left unfinished");
@@ -1065,8 +1161,11 @@ static void put_fixed(Buf *b, double o, int d)
     }
 }
 
-static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const signed char *sigma,
-                                  const i64 *a, double **y, Buf *text, const char *eol)
+/* `bstep[class]`: the step of each class in this block (the class step, or with FK the scaled
+ * one of 5.2); used wherever 6.6 says "step". */
+static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const double *bstep,
+                                  const signed char *sigma, const i64 *a, double **y, Buf *text,
+                                  const char *eol)
 {
     u32 C = c->C;
     double *o = xmalloc((size_t)n * C * sizeof *o + 1); /* o[t*C + ch] */
@@ -1074,7 +1173,7 @@ static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const
     u32 *ord = xmalloc((size_t)n * sizeof *ord);
     int *lev = xmalloc((size_t)n * sizeof *lev);
     for (u32 ch = 0; ch < C; ch++) {
-        double step = c->step[c->cls[ch]];
+        double step = bstep[c->cls[ch]];
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS; /* the kind class */
         int mode = decode_mode(rc, M, n, 0);
         if (mode == MODE_CONST) {
@@ -1341,6 +1440,20 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
     check_memory(c, n, "a block");
     if (s->type == T_MODEL_BLOCK && (c->dict_id == 0 || (c->flags & F_LOSSLESS)))
         fail(E_CORRUPT, "MODEL_BLOCK in a clip without a dictionary or lossless");
+    /* 5.2: with FK, the step scale byte s, q = s - 128 (every value valid); every channel uses
+     * min(step F(q), largest step) of its class, step F(q) one binary64 multiplication */
+    double bstep[255];
+    int q = 0, capped = 0;
+    if (c->flags & F_FK) q = (int)rd_u8(&r) - 128;
+    for (int k = 0; k < c->K; k++) {
+        if (c->flags & F_FK) {
+            double scaled = c->step[k] * fk_F(q);
+            bstep[k] = scaled < c->largest[k] ? scaled : c->largest[k];
+            capped += scaled > c->largest[k];
+        } else {
+            bstep[k] = c->step[k];
+        }
+    }
 
     RC rc;
     rc_init(&rc, r.p, r.end);
@@ -1355,14 +1468,15 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
         decode_sparse_model(&rc, M, c, D, (u32)n, y);
     }
     if (c->flags & F_LOSSLESS) decode_lossless_channels(&rc, M, c, (u32)n, sigma, a, text);
-    else decode_lossy_channels(&rc, M, c, (u32)n, sigma, a, y, text, eol);
+    else decode_lossy_channels(&rc, M, c, (u32)n, bstep, sigma, a, y, text, eol);
     if (y) {
         for (u32 ch = 0; ch < c->C; ch++) free(y[ch]);
         free(y);
     }
     if (getenv("REFDEC_DEBUG"))
-        fprintf(stderr, "refdec: block at %llu: %llu frames, %zu coded bytes left unread\n",
-                (unsigned long long)s->off, (unsigned long long)n, (size_t)(rc.end - rc.p));
+        fprintf(stderr, "refdec: block at %llu: %llu frames, step scale q %d (%d of %d classes at their largest "
+                "step), %zu coded bytes left unread\n", (unsigned long long)s->off, (unsigned long long)n, q,
+                capped, c->K, (size_t)(rc.end - rc.p));
     free(M);
     free(sigma);
     free(a);

@@ -49,6 +49,13 @@ static inline const char *bvh_eol_text(int eol)
 
 void sisri_bvh_header_free(bvh_header *h); /* frees the members; accepts a zeroed struct */
 
+/* Bounding-box diagonal of the rest pose: the skeleton's size in file units (0 if none), the
+ * scale of the default position bound (SPEC.md 10) (units.c). */
+double sisri_skeleton_size(const bvh_header *h);
+/* The guess of the file's length unit from the rest pose, centimetres per file unit (SPEC.md
+ * 10.1; sisr_skeleton_cm_per_unit) (units.c). */
+double sisri_skeleton_cm_per_unit(const bvh_header *h);
+
 /* Text of one block of frames, for the lossless coder.  The motion section after the prefix is
  *   sep_0 tok_0 sep_1 tok_1 ... sep_{N-1} tok_{N-1} tail
  * where each tok is one number token exactly as written and each sep is the whitespace

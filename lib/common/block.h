@@ -33,6 +33,8 @@ typedef struct {
     unsigned char out_dec; /* lossy: decimals written */
     double bound;          /* lossy: guaranteed max absolute error */
     double step;           /* lossy: quantiser step */
+    double max_step;       /* flag FK: the largest step a block's scale may give (SPEC.md 5.1) */
+    short fk_k, fk_m;      /* flag FK: bound 2^(fk_k / 8), largest bound 2^(fk_m / 8) */
     int triple;            /* TRIPLE roles: index of the triple's first channel */
 } clip_channel;
 
@@ -41,7 +43,23 @@ typedef struct {
     int eol;               /* BVH_EOL_*: the line ending of lossy motion lines */
     int nchannels;
     clip_channel *ch;
+    int block_scale;       /* flag FK: every block payload carries a step scale (SPEC.md 5.2) */
+    int scale_q;           /* encoder: the scale its block is written with (-128..127) */
 } clip_desc;
+
+/* Flag FK (SPEC.md 5.2): the step factor F(q) = 2^(q/8) of a block's scale q, exactly as the
+ * format defines it (a binary64 constant times a power of two), and the block's channels:
+ * step min(step F(q), max_step), bound step / 2 + 10^-decimals (what the rounding of the
+ * quantiser and of the text leave).  out: nchannels entries. */
+#define SISR_BLOCK_SCALE_MIN (-128)
+#define SISR_BLOCK_SCALE_MAX 127
+double sisri_block_scale_factor(int q);
+/* Flag FK: a class (SPEC.md 5.1) from its decimals d and ladder indices k <= m: bound
+ * F(k), step 2 (F(k) - 10^-d), max_step 2 (F(m) - 10^-d).  SISR_OK, or SISR_E_CORRUPT for
+ * values a file may not hold. */
+#define SISR_FK_LADDER_MAX 320
+int sisri_fk_class(clip_channel *ch, unsigned d, int k, int m);
+void sisri_block_scale_channels(const clip_desc *clip, int q, clip_channel *out);
 
 /* Residual context classes. */
 enum { CLS_ROT = 0, CLS_POS = 1, CLS_SCI = 2, CLS_N = 3 };

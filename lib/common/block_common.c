@@ -36,6 +36,44 @@ void sisri_block_models_init(block_models *m)
     rc_probs_init(m->mid, 64);
 }
 
+double sisri_block_scale_factor(int q)
+{
+    /* 2^(r/8), r = 0..7, rounded to binary64 (SPEC.md 5.2 gives the same hex constants) */
+    static const double T[8] = {0x1p+0,
+                                0x1.172b83c7d517bp+0, 0x1.306fe0a31b715p+0, 0x1.4bfdad5362a27p+0,
+                                0x1.6a09e667f3bcdp+0, 0x1.8ace5422aa0dbp+0, 0x1.ae89f995ad3adp+0,
+                                0x1.d5818dcfba487p+0};
+    int a = q >= 0 ? q / 8 : -((-q + 7) / 8); /* floor(q / 8) */
+    return ldexp(T[q - 8 * a], a);
+}
+
+int sisri_fk_class(clip_channel *ch, unsigned d, int k, int m)
+{
+    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    if (d > 9 || k > m || k < -SISR_FK_LADDER_MAX || m > SISR_FK_LADDER_MAX) return SISR_E_CORRUPT;
+    double margin = 1.0 / P10[d], b = sisri_block_scale_factor(k), top = sisri_block_scale_factor(m);
+    if (!(b > margin) || !(top < 5e8)) return SISR_E_CORRUPT; /* steps in (0, 1e9) */
+    ch->out_dec = (unsigned char)d;
+    ch->fk_k = (short)k;
+    ch->fk_m = (short)m;
+    ch->bound = b;
+    ch->step = 2.0 * (b - margin);
+    ch->max_step = 2.0 * (top - margin);
+    return SISR_OK;
+}
+
+void sisri_block_scale_channels(const clip_desc *clip, int q, clip_channel *out)
+{
+    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    double f = sisri_block_scale_factor(q);
+    for (int c = 0; c < clip->nchannels; c++) {
+        out[c] = clip->ch[c];
+        double s = clip->ch[c].step * f;
+        out[c].step = s < clip->ch[c].max_step ? s : clip->ch[c].max_step;
+        out[c].bound = 0.5 * out[c].step + 1.0 / P10[out[c].out_dec];
+    }
+}
+
 void sisri_block_text_free(block_text *t)
 {
     free(t->text);

@@ -65,6 +65,70 @@ int sisri_clip_frame_time_ok(const char *s)
     return *end == 0 && isfinite(v);
 }
 
+/* The classes and channel records of a clip without flag FK (SPEC.md 5.1). */
+static int read_channel_table(sisr_rd *r, clip_info *ci, unsigned ncls)
+{
+    clip_channel cls[4];
+    memset(cls, 0, sizeof cls);
+    for (unsigned k = 0; k < ncls; k++) {
+        cls[k].out_dec = (unsigned char)sisr_rd_u8(r);
+        cls[k].bound = sisr_rd_f64(r);
+        cls[k].step = sisr_rd_f64(r);
+        cls[k].max_step = cls[k].step;
+        if (cls[k].out_dec > 9) return SISR_E_CORRUPT;
+        if (!(ci->flags & SISR_CLIP_F_LOSSLESS) &&
+            !(cls[k].step > 0 && cls[k].step < 1e9 && cls[k].bound > 0 && isfinite(cls[k].bound)))
+            return SISR_E_CORRUPT;
+    }
+    for (int c = 0; c < ci->desc.nchannels; c++) {
+        unsigned v = sisr_rd_u8(r);
+        unsigned kind = v & 7, role = (v >> 3) & 7, k = v >> 6;
+        if (kind > BVH_ZROT || role > SISR_ROLE_TRIPLE_3 || k >= ncls) return SISR_E_CORRUPT;
+        ci->desc.ch[c] = cls[k];
+        ci->desc.ch[c].kind = (unsigned char)kind;
+        ci->desc.ch[c].role = (unsigned char)role;
+    }
+    return r->err ? SISR_E_CORRUPT : derive_triples(&ci->desc);
+}
+
+/* Flag FK: the channel table as one zstd frame of L bytes: K, K classes (decimals, i16 k,
+ * i16 m), C records (kind | role << 3, class) (SPEC.md 5.1). */
+static int read_fk_table(sisr_rd *r, clip_desc *d)
+{
+    uint64_t L = sisr_rd_varint(r);
+    size_t zn;
+    const unsigned char *z = sisr_rd_bytes(r, &zn, sisr_rd_left(r));
+    int C = d->nchannels;
+    if (r->err || L < 6 || L > 1 + 5 * SISR_MAX_CLASSES + 2 * (uint64_t)C ||
+        ZSTD_getFrameContentSize(z, zn) != L || ZSTD_findFrameCompressedSize(z, zn) != zn)
+        return SISR_E_CORRUPT; /* one frame, nothing after it (not even a skippable one) */
+    unsigned char *t = malloc((size_t)L);
+    if (!t) return SISR_E_NOMEM;
+    size_t got = ZSTD_decompress(t, (size_t)L, z, zn);
+    unsigned K = t[0];
+    int rc = ZSTD_isError(got) || got != L || K == 0 || L != 1 + 5 * (uint64_t)K + 2 * (uint64_t)C
+                 ? SISR_E_CORRUPT : SISR_OK;
+    if (got != L) K = 0; /* t[0] may not have been written */
+    clip_channel cls[SISR_MAX_CLASSES];
+    memset(cls, 0, sizeof cls);
+    for (unsigned k = 0; rc == SISR_OK && k < K; k++) {
+        const unsigned char *e = t + 1 + 5 * k;
+        rc = sisri_fk_class(&cls[k], e[0], (int16_t)(e[1] | e[2] << 8), (int16_t)(e[3] | e[4] << 8));
+    }
+    for (int c = 0; rc == SISR_OK && c < C; c++) {
+        const unsigned char *e = t + 1 + 5 * K + 2 * c;
+        unsigned kind = e[0] & 7, role = e[0] >> 3;
+        if (kind > BVH_ZROT || role > SISR_ROLE_TRIPLE_3 || e[1] >= K) rc = SISR_E_CORRUPT;
+        else {
+            d->ch[c] = cls[e[1]];
+            d->ch[c].kind = (unsigned char)kind;
+            d->ch[c].role = (unsigned char)role;
+        }
+    }
+    free(t);
+    return rc ? rc : derive_triples(d);
+}
+
 int sisri_clip_info_read(clip_info *ci, const unsigned char *p, size_t len, uint64_t memlimit)
 {
     return sisri_clip_info_read_ref(ci, p, len, memlimit, NULL, 0);
@@ -89,49 +153,44 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     uint64_t nj = sisr_rd_varint(&r), ne = sisr_rd_varint(&r);
     ci->max_error = sisr_rd_f64(&r);
     ci->max_pos_error = sisr_rd_f64(&r);
+    if (ci->flags & SISR_CLIP_F_FK) {
+        ci->max_fk_error = sisr_rd_f64(&r);
+        ci->cm_per_unit = sisr_rd_f64(&r);
+        unsigned u = sisr_rd_u8(&r);
+        if (u > 1) return SISR_E_CORRUPT;
+        ci->units_guessed = u == 0;
+    }
     uint64_t C = sisr_rd_varint(&r);
-    unsigned ncls = sisr_rd_u8(&r);
+    int fk = !!(ci->flags & SISR_CLIP_F_FK);
+    unsigned ncls = fk ? 0 : sisr_rd_u8(&r);
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
     if (!sisri_clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if (fk && !(ci->max_fk_error > 0 && isfinite(ci->max_fk_error) && ci->cm_per_unit > 0 &&
+                isfinite(ci->cm_per_unit)))
+        return SISR_E_CORRUPT;
     if (ci->method > SISR_METHOD_SISR) return SISR_E_UNSUPPORTED;
     if (ci->method != SISR_METHOD_PREDICTIVE && ci->dict_id == 0 && !(ci->flags & SISR_CLIP_F_LOSSLESS))
         return SISR_E_CORRUPT; /* the model methods name their dictionary */
     if (ci->method == SISR_METHOD_PREDICTIVE && ci->dict_id != 0) return SISR_E_CORRUPT;
     if (bf == 0 || bf > SISR_LIMIT_BLOCK_FRAMES || C > SISR_LIMIT_CHANNELS ||
         nj > SISR_LIMIT_NODES || ne > SISR_LIMIT_NODES || ncls > 4 ||
-        C + 17 * ncls > sisr_rd_left(&r))
+        (!fk && C + 17 * ncls > sisr_rd_left(&r)))
         return SISR_E_CORRUPT;
-    clip_channel cls[4];
-    memset(cls, 0, sizeof cls);
-    for (unsigned k = 0; k < ncls; k++) {
-        cls[k].out_dec = (unsigned char)sisr_rd_u8(&r);
-        cls[k].bound = sisr_rd_f64(&r);
-        cls[k].step = sisr_rd_f64(&r);
-        if (cls[k].out_dec > 9) return SISR_E_CORRUPT;
-        if (!(ci->flags & SISR_CLIP_F_LOSSLESS) &&
-            !(cls[k].step > 0 && cls[k].step < 1e9 && cls[k].bound > 0 && isfinite(cls[k].bound)))
-            return SISR_E_CORRUPT;
-    }
     ci->block_frames = (uint32_t)bf;
     ci->njoints = (unsigned)nj;
     ci->nend_sites = (unsigned)ne;
     ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
+    ci->desc.block_scale = fk;
+    if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
     if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;
     ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
     if (!ci->desc.ch) return SISR_E_NOMEM;
-    for (uint64_t c = 0; c < C; c++) {
-        unsigned v = sisr_rd_u8(&r);
-        unsigned kind = v & 7, role = (v >> 3) & 7, k = v >> 6;
-        if (kind > BVH_ZROT || role > SISR_ROLE_TRIPLE_3 || k >= ncls) return SISR_E_CORRUPT;
-        ci->desc.ch[c] = cls[k];
-        ci->desc.ch[c].kind = (unsigned char)kind;
-        ci->desc.ch[c].role = (unsigned char)role;
-    }
-    int rc = derive_triples(&ci->desc);
+    int rc = fk ? read_fk_table(&r, &ci->desc) : read_channel_table(&r, ci, ncls);
+    if (rc) return rc;
     if (rc) return rc;
     uint64_t plen = sisr_rd_varint(&r), soff = sisr_rd_varint(&r), slen = sisr_rd_varint(&r);
     ci->prefix_field = (size_t)(r.p - p);
@@ -144,7 +203,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     if (plen > BVH_MAX_HEADER || soff > plen || slen > plen - soff) return SISR_E_CORRUPT;
     if (plen > memlimit) return SISR_E_MEMLIMIT;
     unsigned long long fsz = ZSTD_getFrameContentSize(z, n);
-    if (fsz != plen) return SISR_E_CORRUPT;
+    if (fsz != plen || ZSTD_findFrameCompressedSize(z, n) != n) return SISR_E_CORRUPT;
     if ((ci->flags & SISR_CLIP_F_PREFIX_REF) && !ref_prefix) {
         /* the caller reads the clip at prefix_ref and calls again with its prefix */
         ci->prefix_len = plen;

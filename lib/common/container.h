@@ -44,7 +44,11 @@ enum {
 #define SISR_CLIP_F_FRAMES_EXACT 0x04 /* the frames field is the final count */
 #define SISR_CLIP_F_PREFIX_REF 0x08   /* archives: the prefix is coded against another clip's */
 #define SISR_CLIP_F_CR 0x10           /* lossy motion lines end in CR alone (CR-only files) */
-#define SISR_CLIP_F_RESERVED 0xE0
+#define SISR_CLIP_F_FK 0x20           /* a world-space bound: its fields, up to 255 classes with
+                                         a largest step, 2-byte channel records, and a step
+                                         scale in every block (SPEC.md 5.1, 5.2) */
+#define SISR_CLIP_F_RESERVED 0xC0
+#define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */
 enum {

@@ -176,7 +176,8 @@ static int work_alloc(block_work *w, const clip_desc *clip, size_t n, int model)
     return ok ? SISR_OK : SISR_E_NOMEM;
 }
 
-/* Step 5: the payload (first frame, n, then the range-coded data of SPEC.md 6). */
+/* Step 5: the payload (first frame, n, with flag FK the step scale, then the range-coded data
+ * of SPEC.md 6).  A scaled block is given its scaled channels (sisri_block_scale_channels). */
 static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t n,
                         uint64_t first_frame, block_model_opt *mo, block_work *w, sisr_buf *payload)
 {
@@ -188,6 +189,7 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
         sisri_block_models_init(md);
         sisr_buf_varint(payload, first_frame);
         sisr_buf_varint(payload, n);
+        if (clip->block_scale) sisr_buf_u8(payload, (unsigned)(clip->scale_q + 128));
         sisri_branch_encode(&e, md, clip, &w->br, n);
         if (clip->lossless) {
             rc = code_lossless(&e, md, clip, txt, n, &w->s, &w->tk);

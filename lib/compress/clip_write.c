@@ -1,5 +1,6 @@
 /* clip_write.c - writing the CLIP and CLIP_END payloads (clip_write.h, SPEC.md 5.1 and 5.3). */
 #include "clip_write.h"
+#include "container.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -10,7 +11,44 @@
 
 static int same_class(const clip_channel *a, const clip_channel *b)
 {
-    return a->out_dec == b->out_dec && a->bound == b->bound && a->step == b->step;
+    return a->out_dec == b->out_dec && a->bound == b->bound && a->step == b->step &&
+           a->max_step == b->max_step && a->fk_k == b->fk_k && a->fk_m == b->fk_m;
+}
+
+/* Flag FK: L, then the table (K, the classes' decimals and ladder indices k and m as i16, the
+ * channel records) as one zstd frame of content size L (SPEC.md 5.1). */
+static int write_fk_table(sisr_buf *b, const clip_info *ci, const int *cls_of, int ncls,
+                          const unsigned char *rec)
+{
+    size_t C = (size_t)ci->desc.nchannels, L = 1 + 5 * (size_t)ncls + 2 * C;
+    unsigned char *t = malloc(L);
+    size_t cap = ZSTD_compressBound(L);
+    void *z = malloc(cap);
+    if (!t || !z) {
+        free(t);
+        free(z);
+        return SISR_E_NOMEM;
+    }
+    t[0] = (unsigned char)ncls;
+    for (int k = 0; k < ncls; k++) {
+        const clip_channel *ch = &ci->desc.ch[cls_of[k]];
+        unsigned char *e = t + 1 + 5 * k;
+        e[0] = ch->out_dec;
+        e[1] = (unsigned char)(ch->fk_k & 0xFF);
+        e[2] = (unsigned char)((ch->fk_k >> 8) & 0xFF);
+        e[3] = (unsigned char)(ch->fk_m & 0xFF);
+        e[4] = (unsigned char)((ch->fk_m >> 8) & 0xFF);
+    }
+    memcpy(t + 1 + 5 * ncls, rec, 2 * C);
+    size_t zn = ZSTD_compress(z, cap, t, L, 19);
+    int rc = ZSTD_isError(zn) ? SISR_E_NOMEM : SISR_OK;
+    if (rc == SISR_OK) {
+        sisr_buf_varint(b, L);
+        sisr_buf_bytes(b, z, zn);
+    }
+    free(t);
+    free(z);
+    return rc;
 }
 
 int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
@@ -26,31 +64,48 @@ int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
     sisr_buf_varint(b, ci->nend_sites);
     sisr_buf_f64(b, ci->max_error);
     sisr_buf_f64(b, ci->max_pos_error);
-    /* Channel table: the distinct (decimals, bound, step) of the channels as a table of at
-     * most 4 classes, then one byte per channel: kind | role << 3 | class << 6. */
-    int C = ci->desc.nchannels, ncls = 0, cls_of[4] = {0, 0, 0, 0};
-    unsigned char *rec = malloc((size_t)(C ? C : 1));
+    if (ci->flags & SISR_CLIP_F_FK) {
+        sisr_buf_f64(b, ci->max_fk_error);
+        sisr_buf_f64(b, ci->cm_per_unit);
+        sisr_buf_u8(b, ci->units_guessed ? 0 : 1);
+    }
+    /* Channel table: the distinct (decimals, bound, step) of the channels as a table of
+     * classes, then per channel kind | role << 3 | class << 6 in one byte (at most 4 classes);
+     * with flag FK (the per-channel bounds of --max-fk-error) up to 255 classes of ladder
+     * indices and 2-byte records, all in one zstd frame. */
+    int C = ci->desc.nchannels, ncls = 0, fk = !!(ci->flags & SISR_CLIP_F_FK);
+    int cls_of[SISR_MAX_CLASSES];
+    unsigned char *rec = malloc(2 * (size_t)(C ? C : 1));
     if (!rec) return SISR_E_NOMEM;
     for (int c = 0; c < C; c++) {
         const clip_channel *ch = &ci->desc.ch[c];
         int k = 0;
         while (k < ncls && !same_class(&ci->desc.ch[cls_of[k]], ch)) k++;
         if (k == ncls) {
-            if (ncls == 4) { free(rec); return SISR_E_GENERIC; }
+            if (ncls == (fk ? SISR_MAX_CLASSES : 4)) { free(rec); return SISR_E_GENERIC; }
             cls_of[ncls++] = c;
         }
-        rec[c] = (unsigned char)(ch->kind | ch->role << 3 | k << 6);
+        if (fk) {
+            rec[2 * c] = (unsigned char)(ch->kind | ch->role << 3);
+            rec[2 * c + 1] = (unsigned char)k;
+        } else {
+            rec[c] = (unsigned char)(ch->kind | ch->role << 3 | k << 6);
+        }
     }
     sisr_buf_varint(b, (uint64_t)C);
-    sisr_buf_u8(b, (unsigned)ncls);
-    for (int k = 0; k < ncls; k++) {
-        const clip_channel *ch = &ci->desc.ch[cls_of[k]];
-        sisr_buf_u8(b, ch->out_dec);
-        sisr_buf_f64(b, ch->bound);
-        sisr_buf_f64(b, ch->step);
+    int rc = fk ? write_fk_table(b, ci, cls_of, ncls, rec) : SISR_OK;
+    if (!fk) {
+        sisr_buf_u8(b, (unsigned)ncls);
+        for (int k = 0; k < ncls; k++) {
+            const clip_channel *ch = &ci->desc.ch[cls_of[k]];
+            sisr_buf_u8(b, ch->out_dec);
+            sisr_buf_f64(b, ch->bound);
+            sisr_buf_f64(b, ch->step);
+        }
+        sisr_buf_put(b, rec, (size_t)C);
     }
-    sisr_buf_put(b, rec, (size_t)C);
     free(rec);
+    if (rc) return rc;
     sisr_buf_varint(b, ci->prefix_len);
     sisr_buf_varint(b, ci->skeleton_off);
     sisr_buf_varint(b, ci->skeleton_len);
@@ -94,4 +149,5 @@ void sisri_clip_channel_set_bound(clip_channel *ch, double e)
     ch->out_dec = (unsigned char)d;
     ch->bound = e;
     ch->step = 2.0 * (e - margin);
+    ch->max_step = ch->step;
 }

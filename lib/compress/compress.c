@@ -20,6 +20,8 @@
 #include "clip_write.h"
 #include "container.h"
 #include "dict.h"
+#include "fk_block.h"
+#include "fk_bound.h"
 #include "jobs.h"
 #include "model_enc.h"
 #include "segment.h"
@@ -32,6 +34,7 @@ static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2,
 struct sisr_cctx_s {
     int level;
     double max_error, max_pos_error;
+    double max_fk_error, max_fk_cm, cm_per_unit; /* SISR_P_MAX_FK_ERROR, _CM, SISR_P_UNITS */
     int lossless, method;
     int threads;          /* blocks coded at once (SISR_P_THREADS) */
     uint32_t block_frames;
@@ -128,6 +131,18 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
     case SISR_P_LOSSLESS:
         c->lossless = v != 0;
         return SISR_OK;
+    case SISR_P_MAX_FK_ERROR:
+    case SISR_P_MAX_FK_ERROR_CM:
+        if (!(v == 0 || (v >= 1e-6 && v <= 1e9)))
+            return fail(c, SISR_E_PARAM, "the max world-space error must be 0 (none) or in [1e-6, 1e9]");
+        c->max_fk_error = p == SISR_P_MAX_FK_ERROR ? v : 0;
+        c->max_fk_cm = p == SISR_P_MAX_FK_ERROR_CM ? v : 0;
+        return SISR_OK;
+    case SISR_P_UNITS:
+        if (!(v == 0 || (v >= 1e-6 && v <= 1e6)))
+            return fail(c, SISR_E_PARAM, "the units must be 0 (guess) or centimetres per file unit in [1e-6, 1e6]");
+        c->cm_per_unit = v;
+        return SISR_OK;
     case SISR_P_BLOCK_FRAMES:
         if (!(v >= 16 && v <= SISR_LIMIT_BLOCK_FRAMES) || v != floor(v))
             return fail(c, SISR_E_PARAM, "the block frames must be 16..%d", SISR_LIMIT_BLOCK_FRAMES);
@@ -188,26 +203,6 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
     return fail(c, SISR_E_PARAM, "unknown parameter %d", (int)p);
 }
 
-/* Bounding-box diagonal of the rest pose: the skeleton's size in file units. */
-static double skeleton_size(const bvh_header *h)
-{
-    double *pos = malloc(sizeof(double) * 3 * (size_t)(h->nnodes ? h->nnodes : 1));
-    if (!pos) return 0;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < h->nnodes; i++) {
-        const bvh_node *nd = &h->nodes[i];
-        for (int k = 0; k < 3; k++) {
-            pos[3 * i + k] = nd->offset[k] + (nd->parent >= 0 ? pos[3 * nd->parent + k] : 0);
-            if (pos[3 * i + k] < lo[k]) lo[k] = pos[3 * i + k];
-            if (pos[3 * i + k] > hi[k]) hi[k] = pos[3 * i + k];
-        }
-    }
-    free(pos);
-    if (h->nnodes == 0) return 0;
-    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    return isfinite(d) ? d : 0;
-}
 
 
 static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_info *ci)
@@ -248,7 +243,7 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
     if (ep == 0) {
         /* An angle error e at a bone a tenth of the skeleton long moves its end by this much:
          * a position bound that scales with the figure, not with the file's length unit. */
-        double S = skeleton_size(h);
+        double S = sisri_skeleton_size(h);
         ep = (S > 0 ? S : 1.0) * 0.1 * e * (3.14159265358979323846 / 180.0);
         if (ep < 1e-6) ep = 1e-6;
     }
@@ -284,6 +279,69 @@ static int set_value_limits(bvh_reader *r, const clip_info *ci, double **out)
     return SISR_OK;
 }
 
+/* Default caps of a world-space bound's channels when no angle or position bound is given:
+ * no rotation error beyond FK_CAP_DEGREES (a joint turned further looks wrong whatever its
+ * lever), no position error beyond the world-space bound itself. */
+#define FK_CAP_DEGREES 10.0
+
+/* --max-fk-error: every channel's bound from the lever arms of the skeleton and the channels'
+ * rates in the frames values[0..n) (the first block: a joint's position channels may lengthen
+ * its bone), with the caps: the classes of the CLIP (the bound at scale 0, the largest step a
+ * block's scale may reach) and its world-space fields. */
+static int fk_bounds(const sisr_cctx *c, const bvh_header *h, const double *values, size_t n,
+                     clip_info *ci)
+{
+    int C = h->nchannels;
+    double cm = c->cm_per_unit > 0 ? c->cm_per_unit : sisri_skeleton_cm_per_unit(h);
+    double D = c->max_fk_error > 0 ? c->max_fk_error : c->max_fk_cm / cm;
+    fk_levers lv;
+    fk_rate rt;
+    memset(&rt, 0, sizeof rt);
+    double *cap = malloc(2 * (size_t)(C ? C : 1) * sizeof *cap), *b = cap + (C ? C : 1);
+    int *ladder = malloc((size_t)(C ? C : 1) * sizeof *ladder);
+    int rc = cap && ladder ? sisri_fk_levers(h, values, n, &lv) : SISR_E_NOMEM;
+    if (rc) {
+        free(cap);
+        free(ladder);
+        return rc;
+    }
+    for (int k = 0; k < C; k++)
+        cap[k] = BVH_IS_ROT(ci->desc.ch[k].kind) ? (c->max_error > 0 ? c->max_error : FK_CAP_DEGREES)
+                                                 : (c->max_pos_error > 0 ? c->max_pos_error : D);
+    rc = sisri_fk_rate(h, values, n, &rt);
+    if (rc == SISR_OK) rc = sisri_fk_allocate(&lv, &rt, D, cap, b, ladder);
+    if (rc == SISR_OK) {
+        ci->max_error = ci->max_pos_error = 0;
+        for (int k = 0; k < C && rc == SISR_OK; k++) {
+            clip_channel *ch = &ci->desc.ch[k];
+            int top;
+            sisri_fk_ladder_below(cap[k], &top);
+            if (top < ladder[k]) top = ladder[k];
+            /* decimals as for any bound (SPEC.md 10), from the bound at scale 0 */
+            int d = (int)ceil(-log10(b[k])) + 2;
+            d = d < 1 ? 1 : d > 9 ? 9 : d;
+            rc = sisri_fk_class(ch, (unsigned)d, ladder[k], top);
+            /* the fields tell the largest error of a channel any block's scale allows */
+            double most = 0.5 * ch->max_step + pow(10.0, -d);
+            double *m = BVH_IS_ROT(ch->kind) ? &ci->max_error : &ci->max_pos_error;
+            if (most > *m) *m = most;
+        }
+        if (rc) rc = SISR_E_GENERIC; /* bounds the ladder cannot hold: not from these inputs */
+    }
+    if (rc == SISR_OK) {
+        ci->flags |= SISR_CLIP_F_FK;
+        ci->desc.block_scale = 1;
+        ci->max_fk_error = D;
+        ci->cm_per_unit = cm;
+        ci->units_guessed = !(c->cm_per_unit > 0);
+    }
+    sisri_fk_rate_free(&rt);
+    sisri_fk_levers_free(&lv);
+    free(cap);
+    free(ladder);
+    return rc;
+}
+
 static void warn(sisr_cctx *c, const char *fmt, ...)
 {
     if (!c->msg) return;
@@ -300,7 +358,7 @@ static void warn(sisr_cctx *c, const char *fmt, ...)
  * without; the smaller is kept, so auto is never larger than predictive.  The chosen payload
  * and text end up in payload / out_text, the section type in *sec_type. */
 static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const clip_info *ci,
-                              const double *values, size_t n, uint64_t first, sisr_buf *payload,
+                              const clip_desc *desc, const double *values, size_t n, uint64_t first, sisr_buf *payload,
                               block_text *out_text, sisr_buf *alt, block_text *alt_text,
                               int *sec_type, sisr_cstats *st)
 {
@@ -316,17 +374,17 @@ static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const cli
     block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0, 0};
     int rc;
     if (ci->method == SISR_METHOD_SISR) {
-        rc = sisri_block_encode(&ci->desc, values, NULL, n, first, &mo, payload, out_text);
+        rc = sisri_block_encode(desc, values, NULL, n, first, &mo, payload, out_text);
         *sec_type = SISR_SEC_MODEL_BLOCK;
         st->model_blocks++;
         st->model_channels += mo.kept_channels;
         st->model_bytes += mo.model_bytes;
     } else {
-        rc = sisri_block_encode(&ci->desc, values, NULL, n, first, NULL, payload, out_text);
+        rc = sisri_block_encode(desc, values, NULL, n, first, NULL, payload, out_text);
         *sec_type = SISR_SEC_BLOCK;
         alt->len = 0;
         alt_text->len = 0;
-        if (rc == SISR_OK) rc = sisri_block_encode(&ci->desc, values, NULL, n, first, &mo, alt, alt_text);
+        if (rc == SISR_OK) rc = sisri_block_encode(desc, values, NULL, n, first, &mo, alt, alt_text);
         if (rc == SISR_OK && mo.kept_channels > 0 && alt->len < payload->len) {
             sisr_buf tb = *payload;
             *payload = *alt;
@@ -355,6 +413,9 @@ typedef struct {
     block_text text, alt_text;
     int sec_type, rc;
     sisr_cstats st;
+    int fk_q;          /* flag FK: the block's step scale, its world-space error, encodes */
+    double fk_error;
+    unsigned fk_trials;
 } block_job;
 
 typedef struct {
@@ -364,6 +425,28 @@ typedef struct {
     block_job *jobs;
 } batch;
 
+/* The encoders of a block under a world-space bound (fk_block.h): predictive, and the
+ * clip's method. */
+typedef struct {
+    batch *b;
+    block_job *jb;
+} fk_arg;
+
+static int fk_predictive(void *arg, const clip_desc *desc, sisr_buf *payload, block_text *text)
+{
+    fk_arg *a = arg;
+    return sisri_block_encode(desc, a->jb->values, NULL, a->jb->n, a->jb->first, NULL, payload, text);
+}
+
+static int fk_method(void *arg, const clip_desc *desc, sisr_buf *payload, block_text *text)
+{
+    fk_arg *a = arg;
+    block_job *jb = a->jb;
+    memset(&jb->st, 0, sizeof jb->st);
+    return encode_model_block(a->b->c, a->b->h, a->b->ci, desc, jb->values, jb->n, jb->first, payload,
+                              text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
+}
+
 static void code_block(void *arg, int j)
 {
     batch *b = arg;
@@ -372,10 +455,30 @@ static void code_block(void *arg, int j)
     jb->text.len = 0;
     jb->sec_type = SISR_SEC_BLOCK;
     memset(&jb->st, 0, sizeof jb->st);
-    jb->rc = b->ci->method == SISR_METHOD_PREDICTIVE
-                 ? sisri_block_encode(&b->ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
+    const clip_info *ci = b->ci;
+    if (ci->flags & SISR_CLIP_F_FK) {
+        /* the coarsest step scale whose decoded text keeps the world-space bound: searched
+         * with the predictive coder (quick), then the clip's method at that scale */
+        fk_arg a = {b, jb};
+        int sisr = ci->method == SISR_METHOD_SISR, model = ci->method != SISR_METHOD_PREDICTIVE;
+        int used_final = 0;
+        fk_block_result res;
+        jb->rc = sisri_fk_code_block(b->h, &ci->desc, ci->max_fk_error, jb->values, jb->n,
+                                     sisr ? fk_method : fk_predictive, model && !sisr ? fk_method : NULL,
+                                     &a, &jb->payload, &jb->text, &used_final, &res);
+        if (!sisr && !used_final) {
+            jb->sec_type = SISR_SEC_BLOCK;
+            memset(&jb->st, 0, sizeof jb->st);
+        }
+        jb->fk_q = res.q;
+        jb->fk_error = res.error;
+        jb->fk_trials = (unsigned)res.trials;
+        return;
+    }
+    jb->rc = ci->method == SISR_METHOD_PREDICTIVE
+                 ? sisri_block_encode(&ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
                                 jb->first, NULL, &jb->payload, &jb->text)
-                 : encode_model_block(b->c, b->h, b->ci, jb->values, jb->n, jb->first, &jb->payload,
+                 : encode_model_block(b->c, b->h, ci, &ci->desc, jb->values, jb->n, jb->first, &jb->payload,
                                       &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
 }
 
@@ -436,14 +539,8 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     if (!jobs) goto oom;
     for (int j = 0; j < nthreads; j++)
         if (!(jobs[j].values = malloc(nval * sizeof *jobs[j].values))) goto oom;
-    rc = sisri_write_file_header(out);
-    if (rc) goto io;
-    pos = SISR_FILE_HEADER_LEN;
-    rc = sisri_clip_info_write(&ci, &clip_payload);
-    if (rc) goto oom;
-    clip_pos = pos;
-    rc = sisri_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
-    if (rc) goto io;
+    int fk = !c->lossless && (c->max_fk_error > 0 || c->max_fk_cm > 0);
+    int clip_written = 0;
 
     uint64_t frames = 0;
     batch bt = {c, &h, &ci, jobs};
@@ -468,6 +565,34 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             next += (uint64_t)got;
             nb++;
         }
+        if (!clip_written) {
+            /* the CLIP after the first batch: a world-space bound allocates the channels' bounds
+             * from the bones' lengths in these frames */
+            if (fk) {
+                rc = fk_bounds(c, &h, jobs[0].values, nb ? jobs[0].n : 0, &ci);
+                if (rc == SISR_E_GENERIC) {
+                    fail(c, rc, "%s: internal error: the world-space bound's channel bounds are out "
+                         "of the format's range; please report", name);
+                    goto done;
+                }
+                if (rc) goto oom;
+                c->stats.fk_bound = ci.max_fk_error;
+                /* the reader's limits for the rest follow the channels' new decimals */
+                double *old = limits;
+                rc = set_value_limits(r, &ci, &limits);
+                if (rc) goto oom;
+                free(old);
+            }
+            rc = sisri_write_file_header(out);
+            if (rc) goto io;
+            pos = SISR_FILE_HEADER_LEN;
+            rc = sisri_clip_info_write(&ci, &clip_payload);
+            if (rc) goto oom;
+            clip_pos = pos;
+            rc = sisri_write_section(out, SISR_SEC_CLIP, 0, clip_payload.data, clip_payload.len, &pos);
+            if (rc) goto io;
+            clip_written = 1;
+        }
         sisri_jobs_run(nb, code_block, &bt);
         for (int j = 0; j < nb; j++) {
             block_job *jb = &jobs[j];
@@ -479,6 +604,19 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             if (rc == SISR_E_GENERIC) {
                 fail(c, rc, "%s: internal error: the error bound check failed; please report", name);
                 goto done;
+            }
+            if (rc == SISR_E_PARAM && fk) {
+                fail(c, rc, "%s: frames %llu..%llu: no step scale keeps the world-space bound there "
+                     "(bones lengthened by position channels far beyond the first block's); give a "
+                     "block size that covers the clip, or angle and position bounds instead", name,
+                     (unsigned long long)jb->first, (unsigned long long)(jb->first + jb->n - 1));
+                goto done;
+            }
+            if (fk) {
+                if (c->stats.blocks == 0 || jb->fk_q < c->stats.fk_scale_min) c->stats.fk_scale_min = jb->fk_q;
+                if (c->stats.blocks == 0 || jb->fk_q > c->stats.fk_scale_max) c->stats.fk_scale_max = jb->fk_q;
+                if (jb->fk_error > c->stats.fk_error) c->stats.fk_error = jb->fk_error;
+                c->stats.fk_trials += jb->fk_trials;
             }
             if (rc) goto oom;
             uint32_t tcrc = sisri_crc32(0, jb->text.text, jb->text.len);

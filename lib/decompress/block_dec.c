@@ -90,6 +90,19 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         return SISR_E_CORRUPT;
     size_t n = (size_t)n64;
     int C = clip->nchannels;
+    /* flag FK: the block's step scale, and its channels' steps under it (SPEC.md 5.2) */
+    clip_desc scaled;
+    clip_channel *sch = NULL;
+    if (clip->block_scale) {
+        int q = (int)sisr_rd_u8(&rd) - 128;
+        if (rd.err) return SISR_E_CORRUPT;
+        sch = malloc((size_t)(C ? C : 1) * sizeof *sch);
+        if (!sch) return SISR_E_NOMEM;
+        sisri_block_scale_channels(clip, q, sch);
+        scaled = *clip;
+        scaled.ch = sch;
+        clip = &scaled;
+    }
     size_t N = n * (size_t)C;
     int rc = SISR_E_NOMEM;
     block_model model;
@@ -255,7 +268,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     rc = SISR_OK;
 done:
     free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
-    free(idx); free(lvl); free(voff); free(soff); free(fv);
+    free(idx); free(lvl); free(voff); free(soff); free(fv); free(sch);
     sisri_block_text_free(&vb);
     sisri_block_text_free(&sb);
     sisri_block_model_free(&model);

@@ -78,6 +78,7 @@ struct bench_codec {
 extern const bench_codec bench_codec_sisr;        /* --method auto, presets -1..-9 */
 extern const bench_codec bench_codec_sisr_model;  /* --method sisr */
 extern const bench_codec bench_codec_predictive;  /* --method predictive */
+extern const bench_codec bench_codec_sisr_fk;     /* --max-fk-error D cm */
 extern const bench_codec bench_codec_resample;    /* resample to 15..60 fps, predictive, back */
 extern const bench_codec bench_codec_wavelet;     /* Beaudoin et al. 2007 style */
 extern const bench_codec bench_codec_zfp;         /* libzfp fixed accuracy */
@@ -117,13 +118,20 @@ typedef struct {
     double geo_mean, geo_rms, geo_max;
     /* position channels, file units */
     double pos_mean, pos_max;
-    /* forward kinematics: world positions of every joint and end site, file units */
+    /* forward kinematics: world positions of every joint and end site, file units (the
+     * report: centimetres, bench_errors_in_cm) */
     double fk_mean, fk_rms, fk_max;
-    /* ACL's shell metric: points 3 units (cm) along each joint's local x, y, z axes in
-     * world space; max and 99th percentile of their displacement */
+    /* ACL's shell metric: points 3 file units along each joint's local x, y, z axes in
+     * world space; max and 99th percentile of their displacement (file units, as FK) */
     double shell_max, shell_p99;
     size_t rot_values, pos_values, joints;
 } bench_errors;
+
+/* The world-space errors of e (FK, shell) from file units into centimetres: times the unit
+ * sisr guesses from the skeleton (sisr_skeleton_cm_per_unit, SPEC.md 10.1: 1 for the CMU
+ * Daz/iClone and Bandai-Namco rigs, 2.54 / 0.45 for the CMU MotionBuilder rigs), the unit
+ * sisr-fk's bounds are given in (metrics.c). */
+void bench_errors_in_cm(const sisr_skeleton *h, bench_errors *e);
 
 /* Errors of decoded values d against the original o (both n x C, file channel order). */
 int bench_metrics(const sisr_skeleton *h, size_t n, const double *o, const double *d,

@@ -8,6 +8,7 @@
  *   sisr        --method auto        (the default: per block and channel the smaller coder)
  *   sisr-model  --method sisr        (sparse model + residual on every rotation channel)
  *   predictive  --method predictive  (the error-bounded predictive coder alone)
+ *   sisr-fk     --max-fk-error D     (the world-space bound, D in cm: SISR_P_MAX_FK_ERROR_CM)
  *
  * Settings: --max-error e from 0.005 to 16 degrees (beyond the presets, so that the coarse
  * matched-error columns are reached), geometric, `points` of them (rounded to
@@ -33,13 +34,20 @@
 int bench_sisr_compress(const unsigned char *text, size_t len, int method, double max_error,
                         unsigned char **out, size_t *out_len)
 {
+    return bench_sisr_compress_fk(text, len, method, max_error, 0, out, out_len);
+}
+
+int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, double max_error,
+                           double max_fk_cm, unsigned char **out, size_t *out_len)
+{
     *out = NULL;
     *out_len = 0;
     if (!text || len == 0) return SISR_E_PARAM;
     sisr_cctx *cc = sisr_cctx_create();
     if (!cc) return SISR_E_NOMEM;
     int rc = sisr_cctx_set_param(cc, SISR_P_METHOD, method);
-    if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_MAX_ERROR, max_error);
+    if (rc == SISR_OK && max_fk_cm > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_FK_ERROR_CM, max_fk_cm);
+    if (rc == SISR_OK && max_error > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_ERROR, max_error);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_MAX_POS_ERROR, 0);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_INPUT_SIZE, (double)len);
     /* The encoder seeks back to patch the frame count when its output can seek: a tmpfile
@@ -114,6 +122,31 @@ static int sisr_settings(int points, bench_setting *out, int max)
     return k;
 }
 
+/* sisr-fk: the world-space bound D from 0.01 to 10 cm, geometric (one point: 1 cm). */
+#define SISR_FK_LO 0.01
+#define SISR_FK_HI 10.0
+
+static int fk_settings(int points, bench_setting *out, int max)
+{
+    int k = points < max ? points : max;
+    if (k <= 0) return 0;
+    for (int i = 0; i < k; i++) {
+        double d = k == 1 ? 1.0 : SISR_FK_LO * pow(SISR_FK_HI / SISR_FK_LO, (double)i / (k - 1));
+        char num[32];
+        snprintf(num, sizeof num, "%.3g", d);
+        out[i].param = strtod(num, NULL);
+        snprintf(out[i].label, sizeof out[i].label, "fk=%scm", num);
+    }
+    return k;
+}
+
+static int enc_fk(const bench_clip *c, const bench_setting *s, void *ctx, unsigned char **out,
+                  size_t *out_len)
+{
+    (void)ctx;
+    return bench_sisr_compress_fk(c->text, c->text_len, SISR_METHOD_AUTO, 0, s->param, out, out_len);
+}
+
 static int encode_method(const bench_clip *c, const bench_setting *s, int method,
                          unsigned char **out, size_t *out_len)
 {
@@ -162,6 +195,17 @@ const bench_codec bench_codec_sisr = {
     .lossless = 0,
     .settings = sisr_settings,
     .encode = enc_auto,
+    .decode = sisr_decode,
+};
+
+const bench_codec bench_codec_sisr_fk = {
+    .name = "sisr-fk",
+    .about = "sisr --max-fk-error D (every joint and End Site within D of its world position; "
+             "SPEC.md 10.1), D 0.01..10 cm geometric through the unit sisr guesses, --method "
+             "auto",
+    .lossless = 0,
+    .settings = fk_settings,
+    .encode = enc_fk,
     .decode = sisr_decode,
 };
 

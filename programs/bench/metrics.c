@@ -9,7 +9,8 @@
  *                      keeps full precision for small angles (acos of a trace near 3 does not)
  *   position channels  |a - b|, file units
  *   forward kinematics distance between the world positions (bench_fk) of every node, end
- *                      sites included
+ *                      sites included, file units (sisr-bench reports them in cm:
+ *                      bench_errors_in_cm)
  *   shell (ACL)        for every node that is not an end site, the points pos + R_world (3,0,0),
  *                      (0,3,0), (0,0,3): their distance between original and decoded; max and
  *                      99th percentile
@@ -403,4 +404,14 @@ done:
     free(p.cand);
     free(ws);
     return rc;
+}
+
+void bench_errors_in_cm(const sisr_skeleton *h, bench_errors *e)
+{
+    double cm = sisr_skeleton_cm_per_unit(h);
+    e->fk_mean *= cm;
+    e->fk_rms *= cm;
+    e->fk_max *= cm;
+    e->shell_max *= cm;
+    e->shell_p99 *= cm;
 }

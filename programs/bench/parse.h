@@ -21,6 +21,10 @@ int bench_parse_bvh_values(const bench_clip *c, const unsigned char *text, size_
 /* sisr_compress_stream on a BVH text in memory: method a sisr_method, max_error the rotation
  * bound (degrees), the position bound automatic (SISR_P_MAX_POS_ERROR 0: scaled by the
  * skeleton).  *out is malloc'ed.  Defined in codec_sisr.c. */
+/* The same with a world-space bound max_fk_cm (centimetres, > 0) instead of (max_error 0) or
+ * with an angle bound. */
+int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, double max_error,
+                           double max_fk_cm, unsigned char **out, size_t *out_len);
 int bench_sisr_compress(const unsigned char *text, size_t len, int method, double max_error,
                         unsigned char **out, size_t *out_len);
 

@@ -115,7 +115,8 @@ double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
 bench_pose_fn bench_pose_timer(const bench_codec *cd)
 {
     if (!cd) return NULL;
-    if (cd == &bench_codec_sisr || cd == &bench_codec_sisr_model || cd == &bench_codec_predictive)
+    if (cd == &bench_codec_sisr || cd == &bench_codec_sisr_model || cd == &bench_codec_predictive ||
+        cd == &bench_codec_sisr_fk)
         return sisr_pose_ns;
     if (bench_acl_pose_ns && ((&bench_codec_acl && cd == &bench_codec_acl) ||
                               (&bench_codec_acl_nopre && cd == &bench_codec_acl_nopre)))

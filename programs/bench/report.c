@@ -194,7 +194,7 @@ static const struct {
 
 static const char *KIND_NAME[3] = {"mean-rotation", "max-rotation", "max-fk"};
 static const char *KIND_LABEL[3] = {"mean rotation error (deg)", "max rotation error (deg)",
-                                    "max FK position error (file units, cm)"};
+                                    "max FK position error (cm)"};
 
 static int write_plot(const char *dir, const char *dataset, int which, const codec_curve *cc, int nc)
 {
@@ -253,7 +253,10 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
                  "then a lower bound); the best of each column in bold.  Errors are computed by "
                  "the harness (programs/bench/metrics.c) from the decoded values, the same way for "
                  "every codec: mean / max = wrap-aware Euler angle error in degrees; FK = world "
-                 "position of every joint and end site, in file units (cm for these clips).\n\n");
+                 "position of every joint and end site, in centimetres: file units times the unit sisr "
+                 "guesses from the skeleton (SPEC.md 10.1, sisr_skeleton_cm_per_unit: 1 for the CMU "
+                 "Daz/iClone and Bandai-Namco rigs, 2.54 / 0.45 = 5.644 for the CMU MotionBuilder "
+                 "rigs), the unit sisr-fk's bounds are given in.\n\n");
     fprintf(out, "Codecs:\n\n");
     for (int c = 0; c < ncodecs; c++) fprintf(out, "- **%s**: %s\n", codecs[c]->name, codecs[c]->about);
     fprintf(out, "\n");

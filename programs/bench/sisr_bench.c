@@ -32,7 +32,8 @@ extern const bench_codec bench_codec_acl __attribute__((weak));
 extern const bench_codec bench_codec_acl_nopre __attribute__((weak));
 
 static const bench_codec *const ALL[] = {
-    &bench_codec_sisr, &bench_codec_sisr_model, &bench_codec_predictive, &bench_codec_resample,
+    &bench_codec_sisr, &bench_codec_sisr_fk, &bench_codec_sisr_model, &bench_codec_predictive,
+    &bench_codec_resample,
     &bench_codec_wavelet, &bench_codec_zfp, &bench_codec_arikan, &bench_codec_acl,
     &bench_codec_acl_nopre, &bench_codec_xz, &bench_codec_zstd, &bench_codec_gzip,
 };
@@ -143,6 +144,7 @@ static void child_run(const bench_codec *cd, const bench_clip *c, const bench_se
     if (r.rc == SISR_OK) r.rc = cd->decode(c, s, ctx, buf, len, v);
     double t2 = now();
     if (r.rc == SISR_OK) r.rc = bench_metrics(&c->h, c->n, c->v, v, &r.err);
+    if (r.rc == SISR_OK) bench_errors_in_cm(&c->h, &r.err);
     bench_pose_fn pose = bench_pose_timer(cd);
     if (r.rc == SISR_OK && pose) {
         r.pose_ns = pose(c, s, ctx, buf, len);

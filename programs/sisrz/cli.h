@@ -28,6 +28,10 @@ typedef struct {
     double max_error;
     int have_max_pos_error;
     double max_pos_error;
+    int have_max_fk_error;     /* --max-fk-error D[UNIT] */
+    double max_fk_error;       /* in file units, or in centimetres if max_fk_in_cm */
+    int max_fk_in_cm;
+    double units_cm;           /* --units: centimetres per file unit, 0 = guessed */
     int lossless;
     int block_frames;          /* 0 = library default */
     int method;                /* -1 = library default */

@@ -66,6 +66,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     ratio_text(ratio, sizeof ratio, info->original_size, info->compressed_size);
     if (info->lossless)
         snprintf(mode, sizeof mode, "lossless");
+    else if (info->max_fk_error > 0)
+        snprintf(mode, sizeof mode, "fk %.4g cm%s", info->max_fk_error * info->cm_per_unit,
+                 info->units_guessed ? " (unit guessed)" : "");
     else
         snprintf(mode, sizeof mode, "max %g deg, %g units", info->max_error, info->max_pos_error);
 
@@ -91,7 +94,14 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
         printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info->checksum);
         if (info->lossless)
             printf("    bounds:          none (lossless)\n");
-        else
+        else if (info->max_fk_error > 0) {
+            printf("    world space:     every joint and End Site within %g units = %g cm\n",
+                   info->max_fk_error, info->max_fk_error * info->cm_per_unit);
+            printf("    length unit:     %g cm (%s)\n", info->cm_per_unit,
+                   info->units_guessed ? "guessed from the skeleton's size" : "given with --units");
+            printf("    bounds:          per channel, at most rotation %g deg, position %g units\n",
+                   info->max_error, info->max_pos_error);
+        } else
             printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
                    info->max_pos_error);
     }

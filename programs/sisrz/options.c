@@ -24,6 +24,8 @@ enum {
     OPT_BEST,
     OPT_MAX_ERROR,
     OPT_MAX_POS_ERROR,
+    OPT_MAX_FK_ERROR,
+    OPT_UNITS,
     OPT_LOSSLESS,
     OPT_BLOCK_FRAMES,
     OPT_METHOD,
@@ -54,6 +56,7 @@ static const long_option long_options[] = {
     { "version", 0, 'V' },       { "fast", 0, OPT_FAST },
     { "best", 0, OPT_BEST },     { "max-error", 1, OPT_MAX_ERROR },
     { "max-pos-error", 1, OPT_MAX_POS_ERROR },
+    { "max-fk-error", 1, OPT_MAX_FK_ERROR }, { "units", 1, OPT_UNITS },
     { "lossless", 0, OPT_LOSSLESS },
     { "block-frames", 1, OPT_BLOCK_FRAMES },
     { "method", 1, OPT_METHOD }, { "memlimit", 1, OPT_MEMLIMIT },
@@ -105,6 +108,13 @@ static void help(void)
         "      --fast, --best   same as -1, -9\n"
         "      --max-error=DEG  maximum rotation error in degrees\n"
         "      --max-pos-error=X  maximum position error in file units (0 = automatic)\n"
+        "      --max-fk-error=D[cm|mm|m|in]  every joint and End Site of every frame within\n"
+        "                       D of where it is in the input (world space, by the file's\n"
+        "                       own hierarchy); D in file units, or in the unit given,\n"
+        "                       through the file's length unit (see --units; -l shows it).\n"
+        "                       With --max-error / --max-pos-error both bounds hold\n"
+        "      --units=U        the file's length unit: cm, mm, m, in, or a length such as\n"
+        "                       5.644cm (default: guessed from the skeleton's size)\n"
         "      --lossless       reproduce the input file byte for byte\n"
         "      --block-frames=N frames per independently decodable block (16..65536)\n"
         "      --method=M       auto (default: per block and channel the smaller of the\n"
@@ -209,6 +219,46 @@ static double parse_number(const char *opt, const char *s, int allow_zero)
     return v;
 }
 
+/* A length unit's centimetres (cm, mm, m, in), 0 if s is none of them. */
+static double unit_cm(const char *s)
+{
+    static const struct { const char *name; double cm; } units[] = {
+        {"cm", 1.0}, {"mm", 0.1}, {"m", 100.0}, {"in", 2.54},
+    };
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+        if (strcmp(s, units[i].name) == 0) return units[i].cm;
+    return 0;
+}
+
+/* --max-fk-error D[UNIT]: D in file units, or with a unit in centimetres (*in_cm = 1). */
+static double parse_fk_error(const char *opt, const char *s, int *in_cm)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    double cm = *end ? unit_cm(end) : 1.0;
+    if (end == s || cm == 0 || errno == ERANGE || !isfinite(v) || !(v > 0))
+        die("invalid value for %s: '%s' (expected a positive distance such as 0.5, 1cm, 5mm, "
+            "0.01m or 0.4in)", opt, s);
+    *in_cm = *end != '\0';
+    return v * cm;
+}
+
+/* --units U: cm, mm, m, in, or a length NUMBER[UNIT] (default unit cm): centimetres per file
+ * unit. */
+static double parse_units(const char *opt, const char *s)
+{
+    double cm = unit_cm(s);
+    if (cm > 0) return cm;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    double u = *end ? unit_cm(end) : 1.0;
+    if (end == s || u == 0 || errno == ERANGE || !isfinite(v) || !(v > 0))
+        die("invalid value for %s: '%s' (expected cm, mm, m, in or a length such as 5.644cm)", opt, s);
+    return v * u;
+}
+
 /* 64, 64K, 64KiB, 64M, 64MiB, 1G, 1GiB (powers of 1024; KB etc. accepted too). */
 static uint64_t parse_size(const char *opt, const char *s)
 {
@@ -279,6 +329,9 @@ int cli_apply_cparams(sisr_cctx *cctx, const cli_options *o, const char **which)
     SET(o->level > 0, "level", SISR_P_LEVEL, (double)o->level);
     SET(o->have_max_error, "--max-error", SISR_P_MAX_ERROR, o->max_error);
     SET(o->have_max_pos_error, "--max-pos-error", SISR_P_MAX_POS_ERROR, o->max_pos_error);
+    SET(o->have_max_fk_error, "--max-fk-error",
+        o->max_fk_in_cm ? SISR_P_MAX_FK_ERROR_CM : SISR_P_MAX_FK_ERROR, o->max_fk_error);
+    SET(o->units_cm > 0, "--units", SISR_P_UNITS, o->units_cm);
     SET(o->lossless, "--lossless", SISR_P_LOSSLESS, 1.0);
     SET(o->block_frames > 0, "--block-frames", SISR_P_BLOCK_FRAMES, (double)o->block_frames);
     SET(o->method >= 0, "--method", SISR_P_METHOD, (double)o->method);
@@ -380,6 +433,11 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
         o->max_pos_error = parse_number(spelled, arg, 1);
         o->have_max_pos_error = 1;
         break;
+    case OPT_MAX_FK_ERROR:
+        o->max_fk_error = parse_fk_error(spelled, arg, &o->max_fk_in_cm);
+        o->have_max_fk_error = 1;
+        break;
+    case OPT_UNITS: o->units_cm = parse_units(spelled, arg); break;
     case OPT_LOSSLESS: o->lossless = 1; break;
     case OPT_BLOCK_FRAMES:
         if (parse_u64(arg, &end, &v) != 0 || *end != '\0' || v == 0 || v > 1u << 30)

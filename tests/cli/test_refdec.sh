@@ -6,8 +6,9 @@
 #     and to what unsisrz writes, byte for byte; bad and unsupported ones exit 1, write
 #     nothing and name the error class of SPEC.md 9;
 #   - files made here with $SISRZ from corpus/bvh (every preset, lossless, blocks of 16,
-#     --method predictive and sisr, a trained dictionary, CRLF and CR-only input, archives
-#     with and without an embedded dictionary) decode to what $UNSISRZ -c writes;
+#     --method predictive and sisr, a trained dictionary, a world-space bound (CLIP flag FK),
+#     CRLF and CR-only input, archives with and without an embedded dictionary) decode to
+#     what $UNSISRZ -c writes;
 #   - a few real clips of $SISR_CORPUS_DIR when it is set.
 # The built-in dictionary that every --method auto or sisr file names is SPEC.md's Appendix A:
 # refdec is given it with -D, taken from SPEC.md itself (so SPEC.md alone is enough).
@@ -140,6 +141,10 @@ for f in "$B"/*.bvh; do
     made "$b --method sisr --block-frames 16 -9" "$f" --method sisr --block-frames 16 -9
     made "$b -D own.sisd --method sisr" "$f" -D own.sisd --method sisr -- -D own.sisd
     made "$b -D own.sisd (auto)" "$f" -D own.sisd -- -D own.sisd
+    # a world-space bound (SPEC.md 5.1 flag FK, 5.2 the block step scale, 10.1)
+    made "$b --max-fk-error 1cm" "$f" --max-fk-error 1cm
+    made "$b --max-fk-error 0.5 --block-frames 16" "$f" --max-fk-error 0.5 --block-frames 16
+    made "$b --max-fk-error 2 --method sisr --block-frames 16" "$f" --max-fk-error 2 --method sisr --block-frames 16
 done
 
 # line endings: CRLF and CR-only input (SPEC.md 5.1 flags CRLF, CR)

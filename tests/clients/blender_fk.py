@@ -19,6 +19,9 @@
 # Exit status: 0 all within tolerance, 1 a deviation above tolerance or a frame/skeleton mismatch,
 # 2 an exception (e.g. the importer failed on a file) thanks to --python-exit-code 2.
 #
+# ROT_DEG "fk": a file made with --max-fk-error, POS_BOUND its world-space bound D (file units):
+# the tolerance of every point is D + 1e-3.
+#
 # Tolerance (the same in three_fk.mjs; see tests/clients/README.md):
 #   A rotation error of at most e radians on each of the n (<= 3) rotation channels of a joint A
 #   changes A's rotation by an angle of at most n*e (the rotation angle is subadditive:
@@ -193,7 +196,10 @@ def main():
         line = 'FKRESULT label=%s' % label
         if status == 'PASS':
             xd = positions(ob_d, nodes, frames)
-            tol = tolerance(nodes, xo, math.radians(float(rot_deg)), float(pos_b))
+            if rot_deg == 'fk':  # a world-space bound: every point within POS_BOUND
+                tol = [[float(pos_b) + 1e-3] * len(nodes) for _ in frames]
+            else:
+                tol = tolerance(nodes, xo, math.radians(float(rot_deg)), float(pos_b))
             max_dev, best = 0.0, (-1.0, 0, 0, 0.0)
             for i in range(len(frames)):
                 for j in range(len(nodes)):

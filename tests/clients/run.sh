@@ -2,7 +2,7 @@
 # tests/clients/run.sh - do real BVH readers accept unsisrz's output, and do they compute the
 # same motion from it as from the original?  (`make test-clients`; not part of `make test`.)
 #
-# For each clip: sisrz (default bound, --max-error 0.5, --lossless), unsisrz -c, then
+# For each clip: sisrz (default bound, --max-error 0.5, --max-fk-error 1cm, --lossless), unsisrz -c, then
 #   blender  Blender's io_anim_bvh importer loads the decoded file (exit status via
 #            --python-exit-code 2) and its world positions of every joint and End Site match
 #            Blender's own positions for the original within the bound (tests/clients/blender_fk.py)
@@ -172,7 +172,7 @@ run_reader() {
     return 0
 }
 
-MODES_LOSSY="default max0.5"
+MODES_LOSSY="default max0.5 fk1cm"
 T_ALL=$(now)
 for clip in $CLIPS; do
     if [ -f "$CORPUS/$clip" ]; then orig=$CORPUS/$clip
@@ -189,6 +189,7 @@ for clip in $CLIPS; do
         case $mode in
             default)  opts=() ;;
             max0.5)   opts=(--max-error 0.5) ;;
+            fk1cm)    opts=(--max-fk-error 1cm) ;;
             lossless) opts=(--lossless) ;;
         esac
         t0=$(now)
@@ -215,8 +216,13 @@ for clip in $CLIPS; do
             fi
             continue
         fi
-        bounds=$("$SISRZ" -lv "$dir/$mode.sisr" 2>/dev/null |
-            sed -n 's/.*bounds: *rotation \([^ ]*\) deg, position \([^ ]*\) units.*/\1 \2/p')
+        if [ "$mode" = fk1cm ]; then   # the world-space bound, as the checkers' "fk" tolerance
+            bounds=$("$SISRZ" -lv "$dir/$mode.sisr" 2>/dev/null |
+                sed -n 's/.*world space: .* within \([^ ]*\) units.*/fk \1/p')
+        else
+            bounds=$("$SISRZ" -lv "$dir/$mode.sisr" 2>/dev/null |
+                sed -n 's/.*bounds: *rotation \([^ ]*\) deg, position \([^ ]*\) units.*/\1 \2/p')
+        fi
         read -r rot pos <<< "$bounds"
         if [ -z "${rot:-}" ] || [ -z "${pos:-}" ]; then
             fail "sisrz -lv $mode $clip: no 'bounds: rotation X deg, position Y units' line"; continue
@@ -235,7 +241,10 @@ for clip in $CLIPS; do
         else
             skip "blender $mode $clip: $WHY_BLENDER"
         fi
-        if [ "$HAVE_THREE" = 1 ]; then
+        if [ "$mode" = fk1cm ] && [ "$HAVE_THREE" = 1 ] &&
+            awk '/CHANNELS/ && /position/ { n++ } END { exit !(n > 1) }' "$orig"; then
+            skip "three $mode $clip: three.js adds position channels to OFFSET (BVH.md 1.3), the world-space bound is kept where they replace it (Blender, BVHView, SPEC.md 10.1)"
+        elif [ "$HAVE_THREE" = 1 ]; then
             run_reader three "$mode" "$clip" "$CACHE/logs/three_${tag}_$mode.log" \
                 timeout 900 node "$REPO/tests/clients/three_fk.mjs" "$orig" "$step" \
                 "$mode" "$dir/$mode.bvh" "$rot" "$pos"

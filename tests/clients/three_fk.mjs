@@ -182,7 +182,10 @@ for (let k = 2; k + 4 <= args.length; k += 4) {
     const pd = positions(dec.result, frames);
     notes.push(...pd.msgs.filter((m) => !po.msgs.includes(m)));
     const xd = pd.out;
-    const tol = tolerance(nodes, xo, (parseFloat(rotDeg) * Math.PI) / 180, parseFloat(posB));
+    // rotDeg "fk": a file made with --max-fk-error, posB its world-space bound D
+    const tol = rotDeg === 'fk'
+      ? xo.map((row) => row.map(() => parseFloat(posB) + 1e-3))
+      : tolerance(nodes, xo, (parseFloat(rotDeg) * Math.PI) / 180, parseFloat(posB));
     let maxDev = 0, best = [-1, 0, 0, 0], tmin = Infinity, tmax = 0;
     for (let i = 0; i < frames.length; i++) {
       for (let j = 0; j < nodes.length; j++) {

@@ -95,6 +95,41 @@ def clip_fields(b):
     f['classes'] = [p + 17 * i for i in range(k)]
     return f
 
+def fk_fields(b):
+    """Flag FK: offsets of the units byte and of the channel table (L varint .. frame end)."""
+    p0 = section(b, 1)[0] + 12
+    assert b[p0 + 8] & 0x20
+    p = p0 + 10
+    _, p = varint(b, p); p += 4
+    n, p = varint(b, p); p += n
+    n, p = varint(b, p); p += n
+    _, p = varint(b, p); _, p = varint(b, p); p += 16
+    f = {'units': p + 16}
+    p += 17
+    f['C'], p = varint(b, p)
+    f['table'] = p
+    f['L'], q = varint(b, p)
+    n, q = varint(b, q)
+    f['table_end'] = q + n
+    f['frame'] = bytes(b[q:q + n])
+    return f
+
+def zstd(data, decompress=False):
+    """The zstd command line (Python has no zstd module here): one frame with its size."""
+    with tempfile.TemporaryDirectory() as d:
+        src, out = os.path.join(d, 'in'), os.path.join(d, 'out')
+        open(src, 'wb').write(data)
+        subprocess.run(['zstd', '-q', '-d' if decompress else '-19', '-f', src, '-o', out], check=True)
+        return open(out, 'rb').read()
+
+def with_fk_table(b, change):
+    """b with its FK channel table decompressed, changed by change(bytearray), recompressed."""
+    f = fk_fields(b)
+    t = bytearray(zstd(f['frame'], decompress=True))
+    change(t)
+    z = zstd(bytes(t))
+    return fix_crcs(patch(b, f['table'], f['table_end'], put_varint(len(t)) + put_varint(len(z)) + z))
+
 def clip_end_fields(b):
     """Offsets in the CLIP_END: each block's offset delta varint, then frames, sizes."""
     s = section(b, 3)
@@ -159,6 +194,8 @@ def main():
     good('model', walk_bvh, '--method', 'sisr')
     good('crlf', run_bvh.replace(b'\n', b'\r\n'))
     good('cr-only', run_bvh.replace(b'\n', b'\r'))
+    fk = good('fk', run_bvh, '--max-fk-error', '1cm')
+    good('fk-model-b16', walk_bvh, '--max-fk-error', '2', '--method', 'sisr', '--block-frames', '16')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
@@ -205,6 +242,22 @@ def main():
     write('bad/index-block-past-end.sisr', fix_crcs(patch(blocks, q2, r2, put_varint(len(blocks) * 4))))
     write('bad/index-output-size-2e63.sisr',
           fix_crcs(patch(blocks, e['output'], e['output_end'], put_varint(2 ** 63))))
+
+    # flag FK: its units byte, its channel table (5.1), its LOSSLESS exclusion
+    b = bytearray(fk); b[fk_fields(fk)['units']] = 2
+    write('bad/fk-units-2.sisr', fix_crcs(b))
+    def k_above_m(t):  # class 0: k = m + 1
+        m = struct.unpack_from('<h', t, 4)[0]
+        struct.pack_into('<h', t, 2, m + 1)
+    write('bad/fk-class-k-above-m.sisr', with_fk_table(fk, k_above_m))
+    def class_out_of_range(t):  # channel 0 names class K
+        t[1 + 5 * t[0] + 1] = t[0]
+    write('bad/fk-channel-class-out-of-range.sisr', with_fk_table(fk, class_out_of_range))
+    def table_short(t):  # L one byte short of 1 + 5 K + 2 C
+        del t[-1]
+    write('bad/fk-table-length.sisr', with_fk_table(fk, table_short))
+    b = bytearray(fk); b[clip_fields(lossy)['flags']] |= 0x01
+    write('bad/fk-lossless.sisr', fix_crcs(b))
 
     # lossless: the coder runs out of data inside a channel's exponents (the decoder once
     # read the exponents it had not decoded): the first block's coded bytes cut short
