@@ -25,7 +25,8 @@ $(BUILD)/lib/%.o: INCS += $(LIB_INCS)
 # The decoder-only library: what reading a file needs, nothing of the encoder.
 DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
 	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c \
-	lib/archive/motion_decode.c lib/bvh/bvh_read.c lib/bvh/motion.c lib/bvh/units.c
+	lib/archive/motion_decode.c lib/bvh/bvh_read.c lib/bvh/motion.c lib/bvh/units.c \
+	lib/bvh/kinematics.c
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 
 # The programs: programs/common (what several tools share), programs/sisrz,

@@ -134,6 +134,13 @@ void sisr_motion_free(sisr_motion *m); /* frees the members; accepts a zeroed st
  * --max-fk-error 1cm and sisr-bench's centimetres use unless the user says (--units). */
 double sisr_skeleton_cm_per_unit(const sisr_skeleton *skel);
 
+/* The world position of every node (joints and End Sites, in skel's order) in one frame
+ * (skel->nchannels values): pos[3 * nnodes] (x, y, z), by the forward kinematics of SPEC.md
+ * 10.1 (what --max-fk-error bounds).  scratch: 9 * nnodes doubles, the nodes' world rotation
+ * matrices (row-major) on return. */
+void sisr_skeleton_positions(const sisr_skeleton *skel, const double *frame, double *pos,
+                             double *scratch);
+
 /* ------------------------------------------------------------------ compression */
 
 typedef struct sisr_cctx_s sisr_cctx;

@@ -55,6 +55,9 @@ double sisri_skeleton_size(const bvh_header *h);
 /* The guess of the file's length unit from the rest pose, centimetres per file unit (SPEC.md
  * 10.1; sisr_skeleton_cm_per_unit) (units.c). */
 double sisri_skeleton_cm_per_unit(const bvh_header *h);
+/* World positions pos[3 * nnodes] of one frame (values: h->nchannels); rot: scratch of
+ * 9 * nnodes doubles, the nodes' world rotations on return (kinematics.c). */
+void sisri_fk_positions(const bvh_header *h, const double *values, double *pos, double *rot);
 
 /* Text of one block of frames, for the lossless coder.  The motion section after the prefix is
  *   sep_0 tok_0 sep_1 tok_1 ... sep_{N-1} tok_{N-1} tail

@@ -80,8 +80,5 @@ double sisri_fk_ladder_below(double v, int *k);
 double sisri_fk_max_error(const bvh_header *h, const double *orig, const double *dec, size_t n,
                           size_t *worst_frame, int *worst_node);
 
-/* World positions pos[3 * nnodes] of one frame (values: h->nchannels); rot: scratch of
- * 9 * nnodes doubles. */
-void sisri_fk_positions(const bvh_header *h, const double *values, double *pos, double *rot);
 
 #endif
