@@ -22,6 +22,7 @@ int cmd_retrieve(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
 int cmd_coordination(int argc, char **argv);
 int cmd_explain(int argc, char **argv);
+int cmd_fk_error(int argc, char **argv);
 
 /* "sisr-analyze: " + message + "\n" on stderr. */
 void an_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

@@ -1,7 +1,8 @@
 /*
  * sisr_analyze.c - sisr-analyze: action analysis with the sparse representation (paper
  * sections 5.4 and 5.5): segments, features, retrieval, the paper's evaluation and the
- * coordination measure.  Dispatches to the subcommands of cmd_*.c.
+ * coordination measure; and fk-error, where the world-space error of a decoded clip goes.
+ * Dispatches to the subcommands of cmd_*.c.
  */
 #include <stdio.h>
 #include <string.h>
@@ -26,7 +27,9 @@ static void usage(FILE *out)
           "                            sisr against PCA and sparse PCA\n"
           "  coordination FILE.bvh     activation alignment score and approximation error\n"
           "  explain -o DIR FILE.bvh...  the dictionary and each clip's activations as CSV\n"
-          "                            and SVG (what sisrz --explain did)\n\n"
+          "                            and SVG (what sisrz --explain did)\n"
+          "  fk-error ORIG.bvh DECODED  where a decoded clip's world-space error goes: per\n"
+          "                            joint and frame, against a bound (-o: SVG)\n\n"
           "A SOURCE is a BVH file, a directory (every .bvh below it) or a .sisr archive.\n"
           "'sisr-analyze COMMAND --help' describes a command.\n", out);
 }
@@ -56,7 +59,7 @@ int main(int argc, char **argv)
         int (*run)(int, char **);
     } cmds[] = {{"segments", cmd_segments}, {"features", cmd_features}, {"retrieve", cmd_retrieve},
                 {"eval", cmd_eval},         {"coordination", cmd_coordination},
-                {"explain", cmd_explain}};
+                {"explain", cmd_explain},   {"fk-error", cmd_fk_error}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (strcmp(cmd, cmds[i].name) == 0) return cmds[i].run(argc - 1, argv + 1);
     an_error("unknown command '%s'", cmd);
