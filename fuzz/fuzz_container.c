@@ -1,5 +1,6 @@
 /* fuzz_container.c - the container reader on arbitrary bytes: file header, sections, the
- * index and the clip header (what `sisrz -l` reads), under a 64 MiB memory limit. */
+ * index and the clip header (what `sisrz -l` reads), under a 64 MiB memory limit.
+ * `make fuzz` links crc_repair.c: its mutator keeps the CRCs right. */
 #include "fuzz.h"
 
 #include "sisr.h"
