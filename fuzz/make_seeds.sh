@@ -37,6 +37,9 @@ $Z -q -c --method sisr "$T/walk40.bvh" > "$S/model.sisr"
 $Z -q -c --block-frames 16 "$T/jump48.bvh" > "$S/blocks-b16.sisr"
 $Z -q -c "$T/crlf12.bvh" > "$S/crlf.sisr"
 $Z -q -c --lossless "$T/allpos4.bvh" > "$S/allpos-lossless.sisr"
+# the world-space bound (CLIP flag FK: its channel table, a step scale per block)
+$Z -q -c --max-fk-error 1 "$T/walk12.bvh" > "$S/fk.sisr"
+$Z -q -c --max-fk-error 2 --method sisr --block-frames 16 "$T/walk40.bvh" > "$S/fk-model-b16.sisr"
 (cd "$T/a" && $Z -q -o ../seeds/archive3.sisr walk.bvh run.bvh jump.bvh)
 # with the dictionary learnt from its clips embedded, and used by every block (relative
 # paths: an absolute one is stored without its '/', with a warning)
