@@ -286,7 +286,7 @@ static size_t encode_group_bytes(const clip_desc *full, const int *chs, const do
             ch[k].triple = k;
         } else ch[k].triple = 0;
     }
-    clip_desc d = {0, 0, 3, ch};
+    clip_desc d = {.lossless = 0, .eol = 0, .nchannels = 3, .ch = ch};
     double *v = xmalloc(3 * n * sizeof(double));
     for (size_t t = 0; t < n; t++)
         for (int k = 0; k < 3; k++) v[t * 3 + (size_t)k] = cols[(size_t)k * n + t];

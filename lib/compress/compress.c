@@ -360,7 +360,7 @@ static void warn(sisr_cctx *c, const char *fmt, ...)
 static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const clip_info *ci,
                               const clip_desc *desc, const double *values, size_t n, uint64_t first, sisr_buf *payload,
                               block_text *out_text, sisr_buf *alt, block_text *alt_text,
-                              int *sec_type, sisr_cstats *st)
+                              int *sec_type, sisr_cstats *st, int model_only)
 {
     const sisr_dict *dict = cctx_dict(c);
     seg_result sr;
@@ -373,7 +373,8 @@ static int encode_model_block(const sisr_cctx *c, const bvh_header *h, const cli
     }
     block_model_opt mo = {&dict->d, &c->mp, &seg, ci->method == SISR_METHOD_SISR, 0, 0};
     int rc;
-    if (ci->method == SISR_METHOD_SISR) {
+    if (ci->method == SISR_METHOD_SISR || model_only) {
+        /* (model_only: the caller has the predictive block already and keeps the smaller) */
         rc = sisri_block_encode(desc, values, NULL, n, first, &mo, payload, out_text);
         *sec_type = SISR_SEC_MODEL_BLOCK;
         st->model_blocks++;
@@ -443,8 +444,9 @@ static int fk_method(void *arg, const clip_desc *desc, sisr_buf *payload, block_
     fk_arg *a = arg;
     block_job *jb = a->jb;
     memset(&jb->st, 0, sizeof jb->st);
+    /* under auto the scale search's predictive block is at hand: only the model is tried */
     return encode_model_block(a->b->c, a->b->h, a->b->ci, desc, jb->values, jb->n, jb->first, payload,
-                              text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
+                              text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st, 1);
 }
 
 static void code_block(void *arg, int j)
@@ -479,7 +481,7 @@ static void code_block(void *arg, int j)
                  ? sisri_block_encode(&ci->desc, jb->values, b->c->lossless ? &jb->txt : NULL, jb->n,
                                 jb->first, NULL, &jb->payload, &jb->text)
                  : encode_model_block(b->c, b->h, ci, &ci->desc, jb->values, jb->n, jb->first, &jb->payload,
-                                      &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st);
+                                      &jb->text, &jb->alt, &jb->alt_text, &jb->sec_type, &jb->st, 0);
 }
 
 static void free_jobs(block_job *jobs, int n)

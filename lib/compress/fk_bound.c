@@ -255,50 +255,74 @@ static double channel_bound(const rate_bins *rb, double s, double cap, double u0
 int sisri_fk_model_bounds(const fk_levers *l, const fk_rate *rt, double D, const double *cap, double *b)
 {
     int P = l->npoints, C = l->nchannels;
-    size_t PC = (size_t)(P ? P : 1) * (size_t)(C ? C : 1);
-    double *lam = malloc((size_t)(P ? P : 1) * sizeof *lam), *j2 = malloc(PC * sizeof *j2);
-    double *u = malloc((size_t)(C ? C : 1) * sizeof *u);
+    /* the levers squared, non-zero ones only (a channel moves only the points below it),
+     * both by channel and by point, each list in ascending order: the sums come out as the
+     * dense loops would make them */
+    size_t nnz = 0;
+    for (size_t i = 0; i < (size_t)P * (size_t)C; i++) nnz += l->j[i] != 0;
+    size_t *cstart = malloc(((size_t)C + 1) * sizeof *cstart), *pstart = malloc(((size_t)P + 1) * sizeof *pstart);
+    int *cidx = malloc((nnz ? nnz : 1) * sizeof *cidx), *pidx = malloc((nnz ? nnz : 1) * sizeof *pidx);
+    double *cval = malloc((nnz ? nnz : 1) * sizeof *cval), *pval = malloc((nnz ? nnz : 1) * sizeof *pval);
+    double *lam = malloc((size_t)(P ? P : 1) * sizeof *lam), *u = malloc((size_t)(C ? C : 1) * sizeof *u);
     rate_bins *rb = malloc((size_t)(C ? C : 1) * sizeof *rb);
-    if (!lam || !j2 || !u || !rb) {
-        free(lam);
-        free(j2);
-        free(u);
-        free(rb);
-        return SISR_E_NOMEM;
-    }
-    /* the model: minimise the bits subject to sum_c (J[p][c] b_c)^2 <= D^2 for every point */
-    for (size_t i = 0; i < (size_t)P * (size_t)C; i++) j2[i] = l->j[i] * l->j[i];
-    for (int c = 0; c < C; c++) {
-        rate_bins_of(rt->hist + (size_t)c * RATE_BINS, &rb[c]);
-        u[c] = log(cap[c]);
-    }
-    double D2 = D * D;
-    for (int p = 0; p < P; p++) lam[p] = 1.0 / D2;
-    for (int it = 0; it < FK_ITERATIONS; it++) {
+    int rc = cstart && pstart && cidx && pidx && cval && pval && lam && u && rb ? SISR_OK : SISR_E_NOMEM;
+    if (rc == SISR_OK) {
+        size_t k = 0;
         for (int c = 0; c < C; c++) {
-            double s = 0;
-            for (int p = 0; p < P; p++) s += lam[p] * j2[(size_t)p * (size_t)C + (size_t)c];
-            b[c] = s > 0 ? channel_bound(&rb[c], s, cap[c], u[c]) : cap[c];
-            u[c] = log(b[c]);
+            cstart[c] = k;
+            for (int p = 0; p < P; p++) {
+                double x = l->j[(size_t)p * (size_t)C + (size_t)c];
+                if (x != 0) cidx[k] = p, cval[k++] = x * x;
+            }
         }
-        double step = 0.5 / (1.0 + it / 40.0);
+        cstart[C] = k;
+        k = 0;
         for (int p = 0; p < P; p++) {
-            double s = 0;
-            for (int c = 0; c < C; c++) s += j2[(size_t)p * (size_t)C + (size_t)c] * b[c] * b[c];
-            /* multiplicative, by the log of the constraint's ratio (bounded: the first
-             * iterations start far off, at the caps) */
-            double g = s > 0 ? log(s / D2) : -5.0;
-            g = g > 5.0 ? 5.0 : g < -5.0 ? -5.0 : g;
-            lam[p] *= exp(step * g);
-            if (lam[p] < 1e-300) lam[p] = 1e-300;
-            if (lam[p] > 1e300) lam[p] = 1e300;
+            pstart[p] = k;
+            for (int c = 0; c < C; c++) {
+                double x = l->j[(size_t)p * (size_t)C + (size_t)c];
+                if (x != 0) pidx[k] = c, pval[k++] = x * x;
+            }
+        }
+        pstart[P] = k;
+        /* the model: minimise the bits subject to sum_c (J[p][c] b_c)^2 <= D^2 for every point */
+        for (int c = 0; c < C; c++) {
+            rate_bins_of(rt->hist + (size_t)c * RATE_BINS, &rb[c]);
+            u[c] = log(cap[c]);
+        }
+        double D2 = D * D;
+        for (int p = 0; p < P; p++) lam[p] = 1.0 / D2;
+        for (int it = 0; it < FK_ITERATIONS; it++) {
+            for (int c = 0; c < C; c++) {
+                double s = 0;
+                for (size_t i = cstart[c]; i < cstart[c + 1]; i++) s += lam[cidx[i]] * cval[i];
+                b[c] = s > 0 ? channel_bound(&rb[c], s, cap[c], u[c]) : cap[c];
+                u[c] = log(b[c]);
+            }
+            double step = 0.5 / (1.0 + it / 40.0);
+            for (int p = 0; p < P; p++) {
+                double s = 0;
+                for (size_t i = pstart[p]; i < pstart[p + 1]; i++) s += pval[i] * b[pidx[i]] * b[pidx[i]];
+                /* multiplicative, by the log of the constraint's ratio (bounded: the first
+                 * iterations start far off, at the caps) */
+                double g = s > 0 ? log(s / D2) : -5.0;
+                g = g > 5.0 ? 5.0 : g < -5.0 ? -5.0 : g;
+                lam[p] *= exp(step * g);
+                if (lam[p] < 1e-300) lam[p] = 1e-300;
+                if (lam[p] > 1e300) lam[p] = 1e300;
+            }
         }
     }
+    free(cstart);
+    free(pstart);
+    free(cidx);
+    free(pidx);
+    free(cval);
+    free(pval);
     free(lam);
-    free(j2);
     free(u);
     free(rb);
-    return SISR_OK;
+    return rc;
 }
 
 int sisri_fk_allocate(const fk_levers *l, const fk_rate *rt, double D, const double *cap, double *b,

@@ -128,7 +128,7 @@ static void test_syntax(void)
         ch[c].role = c == 0 ? 0 : c < 4 ? 2 + (c - 1) : 1;
         ch[c].triple = c >= 1 && c < 4 ? 1 : c;
     }
-    clip_desc clip = {0, 0, 7, ch};
+    clip_desc clip = {.lossless = 0, .eol = 0, .nchannels = 7, .ch = ch};
     sparse_dict d = {15, 32, calloc(15 * 32, sizeof(double))};
     for (int i = 0; i < 15 * 32; i++) d.b[i] = urand() - 0.5;
     size_t n = 500;
@@ -272,7 +272,7 @@ static void test_fit(void)
     clip_channel ch[3];
     memset(ch, 0, sizeof ch);
     for (int c = 0; c < 3; c++) { ch[c].kind = (unsigned char)(3 + c); ch[c].role = (unsigned char)(2 + c); ch[c].triple = 0; }
-    clip_desc clip = {0, 0, 3, ch};
+    clip_desc clip = {.lossless = 0, .eol = 0, .nchannels = 3, .ch = ch};
     model_params p;
     sisri_model_params_default(&p);
     p.rho = 4;

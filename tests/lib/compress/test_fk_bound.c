@@ -233,7 +233,7 @@ static void test_ladder(void)
     clip_channel base[2], out[2];
     sisri_fk_class(&base[0], 4, -16, 8);
     sisri_fk_class(&base[1], 4, -16, -12);
-    clip_desc d = {0, 0, 2, base, 1, 0};
+    clip_desc d = {.lossless = 0, .eol = 0, .nchannels = 2, .ch = base, .block_scale = 1, .scale_q = 0};
     sisri_block_scale_channels(&d, 8, out);
     CHECK(out[0].step == base[0].step * 2 && out[1].step == base[1].max_step,
           "block scale: steps times F(q), up to the class's largest step");
