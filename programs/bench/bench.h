@@ -53,6 +53,9 @@ struct bench_codec {
     const char *name;       /* short id for --codecs and the CSV: "wavelet", "zfp", "arikan" */
     const char *about;      /* one line for the report: what it is, parameters chosen */
     int lossless;           /* 1: decoded values equal the input's (xz, zstd, gzip) */
+    int reference;          /* 1: a limit computed by formula, not a codec (gauss-rd): the
+                             * report shows it in the mean-error columns only, never as the
+                             * best, and without speed */
     /* Settings of the sweep, from the most accurate to the smallest; at most max entries,
      * `points` the number the user asked for (--points; a codec may return fewer or more
      * up to max).  Returns the count. */
@@ -84,6 +87,7 @@ extern const bench_codec bench_codec_wavelet;     /* Beaudoin et al. 2007 style 
 extern const bench_codec bench_codec_zfp;         /* libzfp fixed accuracy */
 extern const bench_codec bench_codec_arikan;      /* Arikan 2006 */
 extern const bench_codec bench_codec_xz, bench_codec_zstd, bench_codec_gzip;
+extern const bench_codec bench_codec_gauss_rd;    /* reference: Gaussian R(D) of the clip */
 /* ACL 2.1 (codec_acl.cpp, C++): linked into sisr-bench only when ../shared/third_party holds
  * ACL and rtm (Makefile); sisr_bench.c refers to them weakly, so they are absent otherwise. */
 extern const bench_codec bench_codec_acl;        /* pre-processed, then compressed */

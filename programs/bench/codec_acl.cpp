@@ -619,7 +619,8 @@ const bench_codec bench_codec_acl = {
     "frame, Euler angles in the file's order chosen by continuity. ACL keeps rotations, not "
     "Euler triples: read its FK columns; its Euler errors include flips to the equivalent "
     "triple",
-    0,
+    0, /* lossless */
+    0, /* reference */
     acl_settings,
     nullptr,
     nullptr,
@@ -632,7 +633,8 @@ const bench_codec bench_codec_acl_nopre = {
     "the same ACL without the pre-processing (compress_track_list on the raw tracks): its "
     "bytes do not fall monotonically with the precision (ACL's constant-track detection cannot "
     "reach values it never sees exactly)",
-    0,
+    0, /* lossless */
+    0, /* reference */
     acl_settings,
     nullptr,
     nullptr,

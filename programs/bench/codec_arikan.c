@@ -1485,14 +1485,14 @@ static int arikan_settings(int points, bench_setting *out, int max)
 }
 
 const bench_codec bench_codec_arikan = {
-    "arikan",
-    "Arikan 2006: 3 markers/joint, cubic Bezier clips (k=16 at 120 Hz at e=0.2, shorter finer), "
-    "k-means + PCA per cluster to the target e (cluster count by size), range coded; Procrustes "
-    "decode; no contact coding",
-    0,
-    arikan_settings,
-    arikan_prepare,
-    arikan_free,
-    arikan_encode,
-    arikan_decode,
+    .name = "arikan",
+    .about = "Arikan 2006: 3 markers/joint, cubic Bezier clips (k=16 at 120 Hz at e=0.2, shorter finer), "
+             "k-means + PCA per cluster to the target e (cluster count by size), range coded; Procrustes "
+             "decode; no contact coding",
+    .lossless = 0,
+    .settings = arikan_settings,
+    .prepare = arikan_prepare,
+    .free_shared = arikan_free,
+    .encode = arikan_encode,
+    .decode = arikan_decode,
 };

@@ -203,7 +203,7 @@ static int write_plot(const char *dir, const char *dataset, int which, const cod
     svgplot *p = svgplot_new(title, KIND_LABEL[which], "compression ratio vs float32", 1, 1);
     if (!p) return -1;
     for (int c = 0; c < nc; c++) {
-        if (cc[c].n == 0 || cc[c].pts[0].lossless) continue;
+        if (cc[c].n == 0 || cc[c].pts[0].lossless || (cc[c].codec->reference && which != 0)) continue;
         double *x = malloc((size_t)cc[c].n * sizeof *x), *y = malloc((size_t)cc[c].n * sizeof *y);
         if (!x || !y) { free(x); free(y); svgplot_free(p); return -1; }
         int m = envelope(cc[c].pts, cc[c].n, which, x, y);
@@ -295,6 +295,7 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
             best[k] = 0;
             for (int c = 0; c < ncodecs; c++) {
                 int bound;
+                if (codecs[c]->reference) continue;
                 double v = ratio_at(cc[c].pts, cc[c].n, COLUMNS[k].which, COLUMNS[k].target, &bound);
                 if (isfinite(v) && !bound && v > best[k]) best[k] = v;
             }
@@ -304,8 +305,13 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
             fprintf(out, "| %s |", codecs[c]->name);
             for (size_t k = 0; k < NCOL; k++) {
                 int bound;
+                if (codecs[c]->reference && COLUMNS[k].which != 0) { /* its errors are Gaussian: no max */
+                    fprintf(out, " n/a |");
+                    continue;
+                }
                 double v = ratio_at(cc[c].pts, cc[c].n, COLUMNS[k].which, COLUMNS[k].target, &bound);
                 if (!isfinite(v)) fprintf(out, " - |");
+                else if (codecs[c]->reference) fprintf(out, bound ? " (>= %.1f) |" : " (%.1f) |", v);
                 else if (bound) fprintf(out, " >= %.1f |", v);
                 else if (v == best[k]) fprintf(out, " **%.1f** |", v);
                 else fprintf(out, " %.1f |", v);
@@ -323,7 +329,7 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
                      "bits per value (finest .. coarsest) | bytes per second of motion (finest .. coarsest) |\n"
                      "|---|---|---|---|---|---|---|---|\n", BENCH_POSE_ROUNDS);
         for (int c = 0; c < ncodecs; c++) {
-            if (cc[c].n == 0) continue;
+            if (cc[c].n == 0 || codecs[c]->reference) continue;
             double *e = malloc((size_t)cc[c].n * sizeof *e), *dd = malloc((size_t)cc[c].n * sizeof *dd);
             double *pn = malloc((size_t)cc[c].n * sizeof *pn);
             double peak = 0;

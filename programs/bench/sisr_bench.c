@@ -36,6 +36,7 @@ static const bench_codec *const ALL[] = {
     &bench_codec_resample,
     &bench_codec_wavelet, &bench_codec_zfp, &bench_codec_arikan, &bench_codec_acl,
     &bench_codec_acl_nopre, &bench_codec_xz, &bench_codec_zstd, &bench_codec_gzip,
+    &bench_codec_gauss_rd,
 };
 #define NALL (sizeof ALL / sizeof ALL[0])
 #define MAX_SETTINGS 256
