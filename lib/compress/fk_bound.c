@@ -232,24 +232,41 @@ double sisri_fk_ladder_below(double v, int *k)
 #define FK_MIN_BOUND 1e-6 /* the finest a channel gets: the text's 9 decimals carry it */
 #define FK_ITERATIONS 200
 
-/* The channel's bound for multiplier sum s: the root of slope(b) = 2 s b^2 (the left side
- * falls, the right grows with b), by bisection on log b near the previous root u0. */
+/* rate_slope and its derivative in u = ln b: d/du of x / (1 + x) is -x / (1 + x)^2. */
+static double rate_slope_du(const rate_bins *rb, double b, double *d)
+{
+    double s = 0, ds = 0, inv = 1.0 / (2 * b);
+    for (int k = 0; k < rb->n; k++) {
+        double x = rb->r[k] * inv, q = 1.0 / (1 + x);
+        s += rb->w[k] * x * q;
+        ds -= rb->w[k] * x * q * q;
+    }
+    *d = ds;
+    return s;
+}
+
+/* The channel's bound for multiplier sum s: the root of g(u) = slope(e^u) - 2 s e^(2u) (it
+ * falls with u = ln b), by Newton's method from the previous root u0 (it moves little between
+ * iterations: 2 to 4 steps), kept inside the bracket that every step narrows (a step that
+ * leaves it bisects instead).  Its precision does not matter for the bound, which the
+ * caller's scaling into the rigorous set guarantees; only for the bits. */
 static double channel_bound(const rate_bins *rb, double s, double cap, double u0)
 {
     double lo = log(FK_MIN_BOUND), hi = log(cap);
     if (rate_slope(rb, cap) >= 2 * s * cap * cap) return cap;
     if (rb->n == 0) return FK_MIN_BOUND; /* a channel that does not move: free at any bound */
-    /* bracket the root around u0 first (it moves little between iterations) */
-    double a = u0 - 0.5 > lo ? u0 - 0.5 : lo, z = u0 + 0.5 < hi ? u0 + 0.5 : hi;
-    double ea = exp(a), ez = exp(z);
-    if (rate_slope(rb, ea) > 2 * s * ea * ea) lo = a;
-    if (rate_slope(rb, ez) <= 2 * s * ez * ez) hi = z;
-    for (int i = 0; i < 24 && hi - lo > 1e-4; i++) {
-        double u = 0.5 * (lo + hi), bb = exp(u);
-        if (rate_slope(rb, bb) > 2 * s * bb * bb) lo = u;
+    double u = u0 < lo ? lo : u0 > hi ? hi : u0;
+    for (int i = 0; i < 60 && hi - lo > 1e-7; i++) {
+        double bb = exp(u), d, g = rate_slope_du(rb, bb, &d) - 2 * s * bb * bb;
+        if (g > 0) lo = u;
         else hi = u;
+        double next = u - g / (d - 4 * s * bb * bb); /* g' < 0 */
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        int done = fabs(next - u) < 1e-7;
+        u = next;
+        if (done) break;
     }
-    return exp(lo);
+    return exp(u);
 }
 
 int sisri_fk_model_bounds(const fk_levers *l, const fk_rate *rt, double D, const double *cap, double *b)
