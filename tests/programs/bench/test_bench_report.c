@@ -1,11 +1,17 @@
 /*
  * test_bench_report.c - the benchmark's matched-error interpolation and aggregation
- * (programs/bench/report.c): the numbers of report.md's tables.
+ * (programs/bench/report.c): the numbers of report.md's tables; and report.md as a user reads
+ * it when a reference row (gauss-rd, bench_codec.reference) stands beside a codec: the
+ * reference in the mean-error columns only, in parentheses, never in bold, not in the speed
+ * table; the codec's row keeps its columns and the bold best.
  */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
+#include "bench.h"
 #include "report.h"
 
 static bench_point pt(double err, double ratio)
@@ -15,6 +21,77 @@ static bench_point pt(double err, double ratio)
     p.rot_mean = err;
     p.ratio_f32 = ratio;
     return p;
+}
+
+/* The line of report.md that starts with start (the first), into line; 0 if none. */
+static int report_line(const char *path, const char *start, char *line, size_t cap, int *count)
+{
+    FILE *f = fopen(path, "r");
+    char buf[4096];
+    int found = 0;
+    *count = 0;
+    if (!f) return 0;
+    while (fgets(buf, sizeof buf, f))
+        if (!strncmp(buf, start, strlen(start))) {
+            if (!found) snprintf(line, cap, "%.*s", (int)strcspn(buf, "\n"), buf);
+            found = 1;
+            ++*count;
+        }
+    fclose(f);
+    return found;
+}
+
+static int count_of(const char *s, const char *what)
+{
+    int n = 0;
+    for (const char *p = strstr(s, what); p; p = strstr(p + 1, what)) n++;
+    return n;
+}
+
+static void test_reference_row(void)
+{
+    const char *dir = getenv("SISR_TMP");
+    if (!dir) dir = "/tmp";
+    /* one clip, three settings each: the wavelet at mean 0.04 .. 3 deg, max 10x, FK 0.05 ..
+     * 2; the reference at more ratio for every mean */
+    enum { NS = 3 };
+    bench_record rec[2 * NS];
+    memset(rec, 0, sizeof rec);
+    const double mean[NS] = {0.04, 0.3, 3.0}, bytes_w[NS] = {400, 100, 20}, bytes_g[NS] = {200, 50, 5};
+    for (int c = 0; c < 2; c++)
+        for (int s = 0; s < NS; s++) {
+            bench_record *r = &rec[c * NS + s];
+            strcpy(r->dataset, "d");
+            strcpy(r->clip, "d/a.bvh");
+            strcpy(r->codec, c ? "gauss-rd" : "wavelet");
+            snprintf(r->setting, sizeof r->setting, "s%d", s);
+            r->setting_index = s;
+            r->frames = 100;
+            r->channels = 10;
+            r->seconds = 1;
+            r->f32_bytes = 4000;
+            r->bvh_bytes = 10000;
+            r->bytes = c ? bytes_g[s] : bytes_w[s];
+            r->enc_s = r->dec_s = 0.01;
+            r->err.rot_values = 1000;
+            r->err.rot_mean = mean[s];
+            r->err.rot_max = 10 * mean[s];
+            r->err.fk_max = 0.05 * (s + 1) * (s + 1);
+        }
+    const bench_codec *codecs[2] = {&bench_codec_wavelet, &bench_codec_gauss_rd};
+    int rc = bench_write_report(dir, rec, 2 * NS, codecs, 2, "test");
+    CHECK(rc == 0, "report: written with a reference row");
+    char path[1024], g[4096] = "", w[4096] = "";
+    snprintf(path, sizeof path, "%s/report.md", dir);
+    int ng = 0, nw = 0;
+    report_line(path, "| gauss-rd |", g, sizeof g, &ng);
+    report_line(path, "| wavelet |", w, sizeof w, &nw);
+    CHECKF(ng == 1 && nw == 2, "report: one gauss-rd row (not in the speed table), two wavelet rows (%d, %d)", ng, nw);
+    CHECKF(count_of(g, "n/a") == 5, "report: the reference's max and FK columns are n/a: %s", g);
+    CHECKF(!strncmp(g, "| gauss-rd | (", 14), "report: its mean columns in parentheses: %s", g);
+    CHECKF(!strstr(g, "**"), "report: the reference is never bold: %s", g);
+    CHECKF(count_of(w, "**") == 2 * (10 - count_of(w, " - |") - count_of(w, ">= ")),
+           "report: the wavelet is still the best of every column it reaches: %s", w);
 }
 
 int main(void)
@@ -65,5 +142,6 @@ int main(void)
     CHECKF(fabs(p.bits_per_value - 8.0 * 600 / 2000) < 1e-12, "aggregate: bits per channel-sample (%.6g)", p.bits_per_value);
     rec[1].failed = 1;
     CHECK(bench_aggregate(rec, 2, "d", "c", 0, &p) == -1, "aggregate: a failed run fails the point");
+    test_reference_row();
     return check_done();
 }
