@@ -246,6 +246,10 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
         double S = sisri_skeleton_size(h);
         ep = (S > 0 ? S : 1.0) * 0.1 * e * (3.14159265358979323846 / 180.0);
         if (ep < 1e-6) ep = 1e-6;
+        /* at most what SISR_P_MAX_POS_ERROR allows: a skeleton with an absurd OFFSET (found by
+         * fuzz_roundtrip: 5e99) would otherwise give a step the format refuses (SPEC 5.1:
+         * step < 1e9), a file its own decoder calls corrupt */
+        if (ep > 1e6) ep = 1e6;
     }
     if (!c->lossless) {
         ci->max_error = e;

@@ -213,5 +213,13 @@ done
 { cat clip.bvh; printf '\0\0 1.0\n'; } > nulmid.bvh
 run "$SISRZ" -c nulmid.bvh
 check "NUL followed by data: still an error at its line" sh -c "[ $rc = 1 ] && grep -qE 'nulmid.bvh:[0-9]+:1: expected a number, found a NUL byte' '$T/err'"
+# a skeleton of absurd size (an End Site 5e99 away, found by fuzz_roundtrip): the automatic
+# position bound stays within what the format allows, so the file decodes
+tiny_bvh tiny.bvh
+sed 's/^\t\t\tOFFSET 0.00 5.00 0.00$/\t\t\tOFFSET 0 5e99 0/' tiny.bvh > huge.bvh
+"$SISRZ" -q -f huge.bvh -o huge.sisr; r1=$?
+"$UNSISRZ" -t huge.sisr 2> "$T/err"; r2=$?
+check "an absurd OFFSET: compressed, and the file tests good (auto position bound capped)" \
+    sh -c "grep -q 5e99 huge.bvh && [ $r1$r2 = 00 ]"
 check "no temporary file left anywhere" no_temp_left
 finish
