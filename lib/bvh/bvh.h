@@ -55,6 +55,9 @@ double sisri_skeleton_size(const bvh_header *h);
 /* The guess of the file's length unit from the rest pose, centimetres per file unit (SPEC.md
  * 10.1; sisr_skeleton_cm_per_unit) (units.c). */
 double sisri_skeleton_cm_per_unit(const bvh_header *h);
+/* r = r * R_ax(degrees): a row-major rotation turned about its own axis ax (0 x, 1 y, 2 z)
+ * after the turns already in it, as a BVH channel line composes them (kinematics.c). */
+void sisri_rotate_about_axis(double r[9], int ax, double degrees);
 /* World positions pos[3 * nnodes] of one frame (values: h->nchannels); rot: scratch of
  * 9 * nnodes doubles, the nodes' world rotations on return (kinematics.c). */
 void sisri_fk_positions(const bvh_header *h, const double *values, double *pos, double *rot);

@@ -9,6 +9,19 @@
 
 #define DEG (3.14159265358979323846 / 180.0)
 
+void sisri_rotate_about_axis(double r[9], int ax, double degrees)
+{
+    double ca = cos(degrees * DEG), sa = sin(degrees * DEG), m[9];
+    int i1 = (ax + 1) % 3, i2 = (ax + 2) % 3;
+    /* r = r * R_ax: columns i1, i2 of r mix */
+    memcpy(m, r, sizeof m);
+    for (int row = 0; row < 3; row++) {
+        m[row * 3 + i1] = r[row * 3 + i1] * ca + r[row * 3 + i2] * sa;
+        m[row * 3 + i2] = -r[row * 3 + i1] * sa + r[row * 3 + i2] * ca;
+    }
+    memcpy(r, m, sizeof m);
+}
+
 void sisri_fk_positions(const bvh_header *h, const double *v, double *pos, double *rot)
 {
     for (int j = 0; j < h->nnodes; j++) {
@@ -22,15 +35,7 @@ void sisri_fk_positions(const bvh_header *h, const double *v, double *pos, doubl
                 off[ax] = x;
                 continue;
             }
-            double ca = cos(x * DEG), sa = sin(x * DEG), m[9];
-            int i1 = (ax + 1) % 3, i2 = (ax + 2) % 3;
-            /* r = r * R_ax(x): columns i1, i2 of r mix */
-            memcpy(m, r, sizeof m);
-            for (int row = 0; row < 3; row++) {
-                m[row * 3 + i1] = r[row * 3 + i1] * ca + r[row * 3 + i2] * sa;
-                m[row * 3 + i2] = -r[row * 3 + i1] * sa + r[row * 3 + i2] * ca;
-            }
-            memcpy(r, m, sizeof m);
+            sisri_rotate_about_axis(r, ax, x);
         }
         double *pj = pos + 3 * j, *rj = rot + 9 * j;
         if (nd->parent < 0) {

@@ -51,14 +51,7 @@ static void positions_axes(const bvh_header *h, const double *v, double *pos, do
             }
             double *a = axis + 3 * (nd->first_channel + k);
             for (int row = 0; row < 3; row++) a[row] = r[row * 3 + ax];
-            double ca = cos(x * DEG), sa = sin(x * DEG), m[9];
-            int i1 = (ax + 1) % 3, i2 = (ax + 2) % 3;
-            memcpy(m, r, sizeof m);
-            for (int row = 0; row < 3; row++) {
-                m[row * 3 + i1] = r[row * 3 + i1] * ca + r[row * 3 + i2] * sa;
-                m[row * 3 + i2] = -r[row * 3 + i1] * sa + r[row * 3 + i2] * ca;
-            }
-            memcpy(r, m, sizeof m);
+            sisri_rotate_about_axis(r, ax, x);
         }
         double *pj = pos + 3 * j;
         if (nd->parent < 0) {
