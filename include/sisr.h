@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 3
+#define SISR_VERSION_MINOR 4
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.3.0"
+#define SISR_VERSION_STRING "0.4.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
@@ -176,8 +176,15 @@ typedef enum {
      * (both hold).  0: none (default). */
     SISR_P_MAX_FK_ERROR = 19,    /* in file units */
     SISR_P_MAX_FK_ERROR_CM = 20, /* in centimetres, through SISR_P_UNITS */
-    SISR_P_UNITS = 21            /* centimetres per file unit; 0 = guessed from the skeleton
+    SISR_P_UNITS = 21,           /* centimetres per file unit; 0 = guessed from the skeleton
                                     (sisr_info.cm_per_unit shows the guess) */
+    /* A mean-error target (SPEC.md 6.10, 10.2): the transform coding, its step chosen per
+     * block so that the mean absolute error over all rotation values, on the decoded text, is
+     * this many degrees or just below (within 5 %).  Every value also stays within a hard
+     * bound: SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR when given, else 40 times the target
+     * (positions by the rule of SPEC.md 10).  Lossy only; not with SISR_P_MAX_FK_ERROR in
+     * this version.  0: none (default); else 1e-4..10. */
+    SISR_P_MEAN_ERROR = 22
 } sisr_param;
 
 typedef enum {
@@ -285,6 +292,8 @@ typedef struct {
     double cm_per_unit;          /* with a world-space bound: centimetres per file unit, as the
                                     encoder took it (0 without one) */
     int units_guessed;           /* ... guessed from the skeleton (else given, SISR_P_UNITS) */
+    double mean_error;           /* the transform coding (SISR_P_MEAN_ERROR): the mean rotation
+                                    error the encoder aimed at, degrees (0: none) */
 } sisr_info;
 
 /* ------------------------------------------------------------------ dictionaries */

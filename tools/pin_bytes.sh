@@ -14,7 +14,8 @@ for f in $(ls "$dir"/*.bvh | LC_ALL=C sort); do
     cp "$f" "$tmp/$base" # the CLIP stores the input's base name, not its folder
     for opts in -1 -2 -3 -4 -5 -6 -7 -8 -9 --lossless "--lossless --block-frames 16" \
                 "--method sisr" "--method predictive" "--block-frames 16" "--max-fk-error 1cm" \
-                "--max-fk-error 0.5 --block-frames 16"; do
+                "--max-fk-error 0.5 --block-frames 16" "--mean-error 0.25" \
+                "--mean-error 0.1 --max-error 0.2 --block-frames 16"; do
         # shellcheck disable=SC2086
         "$sisrz" -q -f $opts "$tmp/$base" -o "$tmp/out.sisr" 2> /dev/null || [ $? = 2 ]
         printf '%s  %s  %s\n' "$(sha256sum < "$tmp/out.sisr" | cut -d' ' -f1)" "$base" "$opts"

@@ -1,6 +1,6 @@
 /*
- * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.3,
- * CLIP flag FK included: 5.1, 5.2).
+ * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.4:
+ * CLIP flags FK, 5.1 and 5.2, and TRANSFORM, 5.1, 5.2 and 6.10, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -13,7 +13,7 @@
  *         refdec -l FILE.sisr                                          list the clip paths
  * Exit status 0 on success, 1 on any error (the message names the error class of 9).
  */
-/* 6.5, 6.8: "All arithmetic is IEEE binary64 in the order written (no fused multiply-add)".
+/* 6.5, 6.8, 6.10: "All arithmetic is IEEE binary64 in the order written (no fused multiply-add)".
  * GCC does not contract in ISO C mode (-std=c11 implies -ffp-contract=off), clang obeys the
  * standard pragma; the build line passes -ffp-contract=off as well. */
 #ifdef __clang__
@@ -445,7 +445,8 @@ static const Dict *find_dict(u32 id)
  * CLIP (5.1).
  * ==================================================================================== */
 
-enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32 };
+enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32,
+       F_TRANSFORM = 64 };
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -588,11 +589,20 @@ static void parse_clip(const Section *s, Clip *c)
     Rd r = {c->payload, c->payload + s->len, "CLIP"};
     c->frames = rd_u64(&r);
     c->flags = rd_u8(&r);
-    if (c->flags & 0xC0) fail(E_UNSUP, "CLIP flags: reserved bits set (0x%02x)", c->flags);
+    if (c->flags & 0x80) fail(E_UNSUP, "CLIP flags: reserved bit 7 set (0x%02x)", c->flags);
     if ((c->flags & F_CRLF) && (c->flags & F_CR)) fail(E_CORRUPT, "CLIP flags CRLF and CR both set");
     if ((c->flags & F_FK) && (c->flags & F_LOSSLESS)) fail(E_CORRUPT, "CLIP flags FK and LOSSLESS both set");
+    /* 5.1: TRANSFORM with LOSSLESS (or a method other than 1, below) is corrupt; TRANSFORM with
+     * FK is not defined in this version: unsupported.  SPEC.md gives no order among these
+     * checks; they are made here in the order of the fields (the method byte comes after). */
+    if ((c->flags & F_TRANSFORM) && (c->flags & F_LOSSLESS))
+        fail(E_CORRUPT, "CLIP flags TRANSFORM and LOSSLESS both set");
+    if ((c->flags & F_TRANSFORM) && (c->flags & F_FK))
+        fail(E_UNSUP, "CLIP flags TRANSFORM and FK both set (not defined in this version)");
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
+    if ((c->flags & F_TRANSFORM) && c->method != 1)
+        fail(E_CORRUPT, "CLIP flag TRANSFORM with method %d (only 1)", c->method);
     u64 bf = rd_varint(&r);
     if (bf < 1 || bf > 65536) fail(E_CORRUPT, "block_frames %llu out of 1..65536", (unsigned long long)bf);
     c->block_frames = (u32)bf;
@@ -610,6 +620,10 @@ static void parse_clip(const Section *s, Clip *c)
     if (c->joints > 16384 || c->end_sites > 16384) fail(E_CORRUPT, "more than 16384 joints or end sites");
     c->max_error = rd_f64(&r);
     c->max_pos_error = rd_f64(&r);
+    if (c->flags & F_TRANSFORM) { /* 5.1: the mean error aimed at (informative) */
+        double me = rd_f64(&r);
+        if (!(isfinite(me) && me > 0)) fail(E_CORRUPT, "mean_error %g is not finite and > 0", me);
+    }
     if (c->flags & F_FK) { /* 5.1: the FK fields */
         c->max_fk_error = rd_f64(&r);
         c->cm_per_unit = rd_f64(&r);
@@ -840,6 +854,9 @@ typedef struct {
     Prob br_changed[2], br_flip[2], style_same[2], sep_same[2];
     IntModel mseg, mcount, mtime, mw, mstr;
     Prob muse, mform, mnb[8], mid[64];
+    /* transform channels (6.10) */
+    Prob w_det[2], w_zero[24], w_corr, w_czero[6];
+    IntModel w_mag[6], w_a0, w_ad, w_cres;
 } Models;
 
 static void models_init(Models *M)
@@ -848,7 +865,9 @@ static void models_init(Models *M)
     for (int c = 0; c < 3; c++)
         for (int l = 0; l < 11; l++) intmodel_init(&M->res[c][l]);
     IntModel *im[] = {&M->konst, &M->brk, &M->xdelta, &M->vlen, &M->seplen,
-                      &M->mseg, &M->mcount, &M->mtime, &M->mw, &M->mstr};
+                      &M->mseg, &M->mcount, &M->mtime, &M->mw, &M->mstr,
+                      &M->w_mag[0], &M->w_mag[1], &M->w_mag[2], &M->w_mag[3], &M->w_mag[4],
+                      &M->w_mag[5], &M->w_a0, &M->w_ad, &M->w_cres};
     for (size_t i = 0; i < sizeof im / sizeof *im; i++) intmodel_init(im[i]);
     prob_init(M->mode, 16);
     prob_init(M->style_tree, 512);
@@ -862,6 +881,10 @@ static void models_init(Models *M)
     prob_init(&M->mform, 1);
     prob_init(M->mnb, 8);
     prob_init(M->mid, 64);
+    prob_init(M->w_det, 2);
+    prob_init(M->w_zero, 24);
+    prob_init(&M->w_corr, 1);
+    prob_init(M->w_czero, 6);
 }
 
 /* 6.2: the bucket of an integer */
@@ -930,7 +953,7 @@ static void decode_branch_state(RC *rc, Models *M, const Clip *c, u32 n, signed 
  * Predictors and coding order (6.5).
  * ==================================================================================== */
 
-enum { MODE_CONST = 0, MODE_ORDER2 = 1, MODE_PREV = 2 };
+enum { MODE_CONST = 0, MODE_ORDER2 = 1, MODE_PREV = 2, MODE_WAVELET = 11 };
 
 /* The samples of a channel in coding order, with their levels. */
 static void coding_order(int mode, u32 n, u32 *ord, int *lev)
@@ -966,10 +989,13 @@ static double predict(int mode, u32 t, int lev, const double *v, u32 n)
     return v[t - h];
 }
 
-static int decode_mode(RC *rc, Models *M, u32 n, int lossless)
+/* 6.5: values above 10 are corrupt, except 11 (WAVELET) in a clip with flag TRANSFORM. */
+static int decode_mode(RC *rc, Models *M, u32 n, int lossless, int transform)
 {
     int mode = decode_tree(rc, M->mode, 4);
-    if (mode > 10) fail(E_CORRUPT, "block: channel mode %d", mode);
+    if (mode == MODE_WAVELET && transform) return mode;
+    if (mode > 10) fail(E_CORRUPT, "block: channel mode %d%s", mode, mode == MODE_WAVELET ?
+                        " (WAVELET) in a clip without flag TRANSFORM" : "");
     if (mode == MODE_CONST && lossless) fail(E_CORRUPT, "block: CONST mode in a lossless channel");
     if (mode >= 3 && !((1u << (mode - 1)) < n)) fail(E_CORRUPT, "block: INTERP %d levels for %u frames",
                                                      mode - 1, n);
@@ -1137,6 +1163,144 @@ static void decode_sparse_model(RC *rc, Models *M, const Clip *c, const Dict *D,
 }
 
 /* ======================================================================================
+ * Transform channels (6.10, flag TRANSFORM): mode WAVELET.
+ * ==================================================================================== */
+
+/* The block's transform (5.2: g, L, rho) and what 6.10 carries from one WAVELET channel of the
+ * block to the next: the det of the previous one, the codes of the last one whose det was 1. */
+typedef struct {
+    double g;
+    int L, rho;
+    int J;       /* the levels applied */
+    u32 mj[17];  /* m_0 = n, ..., m_J: the approximation is q[0..m_J), band j q[m_j .. m_{j-1}) */
+    int prev_det;
+    int have_prev; /* whether qprev holds the codes of a channel whose det was 1 */
+    i64 *q, *qprev, *r;
+    double *w, *y;
+    int nwav, ndet, ncorr; /* for REFDEC_DEBUG: WAVELET channels, with det = 1, with corr = 1 */
+} Transform;
+
+static void transform_start(Transform *tf, u32 n)
+{
+    /* Bands: m_0 = n; while j < L and m_j >= 2: m_{j+1} = ceil(m_j / 2), j = j + 1 */
+    int j = 0;
+    tf->mj[0] = n;
+    while (j < tf->L && tf->mj[j] >= 2) {
+        tf->mj[j + 1] = (tf->mj[j] + 1) / 2;
+        j++;
+    }
+    tf->J = j;
+    tf->prev_det = 1; /* "1 for the first" */
+    tf->have_prev = 0;
+    tf->nwav = tf->ndet = tf->ncorr = 0;
+    tf->q = xmalloc((size_t)n * sizeof *tf->q);
+    tf->qprev = xmalloc((size_t)n * sizeof *tf->qprev);
+    tf->r = xmalloc((size_t)n * sizeof *tf->r);
+    tf->w = xmalloc((size_t)n * sizeof *tf->w);
+    tf->y = xmalloc((size_t)n * sizeof *tf->y);
+}
+
+static void transform_end(Transform *tf)
+{
+    free(tf->q);
+    free(tf->qprev);
+    free(tf->r);
+    free(tf->w);
+    free(tf->y);
+}
+
+/* c(x): |x| capped at 64 */
+static int cap64(i64 x)
+{
+    return x >= 64 || x <= -64 ? 64 : (int)(x < 0 ? -x : x);
+}
+
+/* 6.10, R: an index reflected into [0, m), P = 2 (m - 1), k = i mod P in [0, P) (m >= 2). */
+static u32 reflect(i64 i, u32 m)
+{
+    i64 P = 2 * ((i64)m - 1);
+    i64 k = i % P;
+    if (k < 0) k += P;
+    return (u32)(k < (i64)m ? k : P - k);
+}
+
+/* One channel of mode WAVELET: its codes, coefficients, the inverse (4,4) lifting and the
+ * correction, giving v[0..n).  `step` is the channel's class step (5.1); delta = g * step. */
+static void decode_wavelet_channel(RC *rc, Models *M, Transform *tf, u32 n, double step, double *v)
+{
+    const u32 *mj = tf->mj;
+    const int J = tf->J;
+    i64 *q = tf->q;
+    /* Codes 1: det, in the context of the previous WAVELET channel's */
+    int det = decode_bit(rc, &M->w_det[tf->prev_det]);
+    tf->prev_det = det;
+    tf->nwav++;
+    tf->ndet += det;
+    /* Codes 2: the approximation, q[0] and then differences */
+    q[0] = decode_int(rc, &M->w_a0);
+    for (u32 i = 1; i < mj[J]; i++) q[i] = add_checked(q[i - 1], decode_int(rc, &M->w_ad));
+    for (u32 i = mj[J]; i < n; i++) q[i] = 0;
+    /* Codes 3: the detail bands, j = J down to 1, each in index order */
+    if (det) {
+        for (int j = J; j >= 1; j--) {
+            u32 base = mj[j], len = mj[j - 1] - mj[j];
+            for (u32 i = 0; i < len; i++) {
+                int p1 = i >= 1 ? cap64(q[base + i - 1]) : 0;
+                int p2 = i >= 2 ? cap64(q[base + i - 2]) : 0;
+                int par = 0; /* index floor(i/2) of band j+1, q[m_{j+1} .. m_j) */
+                if (j < J && i / 2 < mj[j] - mj[j + 1]) par = cap64(q[mj[j + 1] + i / 2]);
+                int x = tf->have_prev ? cap64(tf->qprev[base + i]) : 0;
+                int act = 2 * p1 + p2 + par + x;
+                int a = act == 0 ? 0 : act == 1 ? 1 : act <= 3 ? 2 : act <= 6 ? 3 : act <= 12 ? 4 : 5;
+                int z = 6 * (j - 1 < 3 ? j - 1 : 3) + a;
+                int b = 0; /* the bit length of act, at most 5 */
+                while (b < 5 && (act >> b) != 0) b++;
+                q[base + i] = decode_int_with(rc, &M->w_mag[b], &M->w_zero[z]);
+            }
+        }
+        memcpy(tf->qprev, q, (size_t)n * sizeof *q);
+        tf->have_prev = 1;
+    }
+    /* Codes 4: the correction, n integers after the bucket of the previous one */
+    int corr = decode_bit(rc, &M->w_corr);
+    tf->ncorr += corr;
+    if (corr) {
+        int k = 0;
+        for (u32 t = 0; t < n; t++) {
+            tf->r[t] = decode_int_with(rc, &M->w_cres, &M->w_czero[k]);
+            k = bucket_of(tf->r[t]);
+        }
+    }
+    /* Coefficients: approximation q * delta; details 0, or (|q| + rho / 64) * delta with q's sign */
+    double delta = tf->g * step;
+    double off = (double)tf->rho / 64; /* exact */
+    double *w = tf->w, *y = tf->y;
+    for (u32 i = 0; i < mj[J]; i++) w[i] = (double)q[i] * delta;
+    for (u32 i = mj[J]; i < n; i++) {
+        if (q[i] == 0) w[i] = 0;
+        else if (q[i] > 0) w[i] = ((double)q[i] + off) * delta;
+        else w[i] = -(((double)-q[i] + off) * delta);
+    }
+    /* Inverse transform: for j = J down to 1, on m = m_{j-1} values with h = m_j */
+    for (int j = J; j >= 1; j--) {
+        u32 m = mj[j - 1], h = mj[j];
+        for (u32 k = 0; k < h; k++) y[2 * k] = w[k] * 0x1.6a09e667f3bcdp-1;
+        for (u32 k = 0; k < m - h; k++) y[2 * k + 1] = w[h + k] * 0x1.6a09e667f3bcdp+0;
+        for (i64 i = 0; i < (i64)m; i += 2)
+            y[i] = y[i] + ((-0.28125) * (y[reflect(i - 1, m)] + y[reflect(i + 1, m)]) +
+                           0.03125 * (y[reflect(i - 3, m)] + y[reflect(i + 3, m)]));
+        for (i64 i = 1; i < (i64)m; i += 2)
+            y[i] = y[i] + (0.5625 * (y[reflect(i - 1, m)] + y[reflect(i + 1, m)]) +
+                           (-0.0625) * (y[reflect(i - 3, m)] + y[reflect(i + 3, m)]));
+        memcpy(w, y, (size_t)m * sizeof *w);
+    }
+    for (u32 t = 0; t < n; t++) v[t] = w[t];
+    /* Correction: v[t] + r[t] * step, with the class step itself */
+    if (corr)
+        for (u32 t = 0; t < n; t++) v[t] = v[t] + (double)tf->r[t] * step;
+}
+
+/* ======================================================================================
  * Lossy channels (6.6) and their text (7.2).
  * ==================================================================================== */
 
@@ -1162,10 +1326,11 @@ static void put_fixed(Buf *b, double o, int d)
 }
 
 /* `bstep[class]`: the step of each class in this block (the class step, or with FK the scaled
- * one of 5.2); used wherever 6.6 says "step". */
+ * one of 5.2); used wherever 6.6 says "step".  `tf`: the block's transform in a TRANSFORM clip
+ * (channels of mode WAVELET, 6.10), else NULL. */
 static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const double *bstep,
-                                  const signed char *sigma, const i64 *a, double **y, Buf *text,
-                                  const char *eol)
+                                  Transform *tf, const signed char *sigma, const i64 *a, double **y,
+                                  Buf *text, const char *eol)
 {
     u32 C = c->C;
     double *o = xmalloc((size_t)n * C * sizeof *o + 1); /* o[t*C + ch] */
@@ -1175,8 +1340,10 @@ static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const
     for (u32 ch = 0; ch < C; ch++) {
         double step = bstep[c->cls[ch]];
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS; /* the kind class */
-        int mode = decode_mode(rc, M, n, 0);
-        if (mode == MODE_CONST) {
+        int mode = decode_mode(rc, M, n, 0, tf != NULL);
+        if (mode == MODE_WAVELET) {
+            decode_wavelet_channel(rc, M, tf, n, step, v);
+        } else if (mode == MODE_CONST) {
             i64 k = decode_int(rc, &M->konst);
             for (u32 t = 0; t < n; t++) v[t] = (double)k * (0.5 * step);
         } else {
@@ -1324,7 +1491,7 @@ static void decode_lossless_channels(RC *rc, Models *M, const Clip *c, u32 n, co
 
     for (u32 ch = 0; ch < C; ch++) {
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS;
-        int mode = decode_mode(rc, M, n, 1);
+        int mode = decode_mode(rc, M, n, 1, 0);
         /* styles, verbatim bytes and exponents, t = 0..n-1 */
         int style = 0, x_prev = 0;
         for (u32 t = 0; t < n; t++) {
@@ -1454,6 +1621,20 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
             bstep[k] = c->step[k];
         }
     }
+    /* 5.2: with TRANSFORM, f64 g (2^-64 <= g <= 2^64, NaN failing it too), u8 L (0..15) and
+     * u8 rho (0..63) */
+    Transform tfs, *tf = NULL;
+    if (c->flags & F_TRANSFORM) {
+        tf = &tfs;
+        tf->g = rd_f64(&r);
+        tf->L = rd_u8(&r);
+        tf->rho = rd_u8(&r);
+        if (!(tf->g >= 0x1p-64 && tf->g <= 0x1p+64)) fail(E_CORRUPT, "block: transform step factor %g "
+                                                         "outside 2^-64 .. 2^64", tf->g);
+        if (tf->L > 15) fail(E_CORRUPT, "block: %d transform levels (0..15)", tf->L);
+        if (tf->rho > 63) fail(E_CORRUPT, "block: reconstruction offset %d/64 (0..63)", tf->rho);
+        transform_start(tf, (u32)n);
+    }
 
     RC rc;
     rc_init(&rc, r.p, r.end);
@@ -1468,7 +1649,7 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
         decode_sparse_model(&rc, M, c, D, (u32)n, y);
     }
     if (c->flags & F_LOSSLESS) decode_lossless_channels(&rc, M, c, (u32)n, sigma, a, text);
-    else decode_lossy_channels(&rc, M, c, (u32)n, bstep, sigma, a, y, text, eol);
+    else decode_lossy_channels(&rc, M, c, (u32)n, bstep, tf, sigma, a, y, text, eol);
     if (y) {
         for (u32 ch = 0; ch < c->C; ch++) free(y[ch]);
         free(y);
@@ -1477,6 +1658,12 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
         fprintf(stderr, "refdec: block at %llu: %llu frames, step scale q %d (%d of %d classes at their largest "
                 "step), %zu coded bytes left unread\n", (unsigned long long)s->off, (unsigned long long)n, q,
                 capped, c->K, (size_t)(rc.end - rc.p));
+    if (tf) {
+        if (getenv("REFDEC_DEBUG"))
+            fprintf(stderr, "refdec: transform: g %a, L %d (%d applied), rho %d/64; %d WAVELET channels, "
+                    "%d with details, %d corrected\n", tf->g, tf->L, tf->J, tf->rho, tf->nwav, tf->ndet, tf->ncorr);
+        transform_end(tf);
+    }
     free(M);
     free(sigma);
     free(a);

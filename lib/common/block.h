@@ -26,6 +26,7 @@
 #include "intcode.h"
 #include "predict.h"
 #include "token.h"
+#include "wavelet.h"
 
 typedef struct {
     unsigned char kind;    /* BVH_XPOS..BVH_ZROT */
@@ -44,6 +45,8 @@ typedef struct {
     int nchannels;
     clip_channel *ch;
     int block_scale;       /* flag FK: every block payload carries a step scale (SPEC.md 5.2) */
+    int transform;         /* flag TRANSFORM: blocks carry a transform step (SPEC.md 5.2, 6.10) */
+    double mean_target;    /* encoder, TRANSFORM: the mean rotation error aimed at, degrees */
     int scale_q;           /* encoder: the scale its block is written with (-128..127) */
 } clip_desc;
 
@@ -81,6 +84,9 @@ typedef struct {
     /* sparse model (model.h) */
     ic_model mseg, mcount, mtime, mw, mstr;
     rc_prob muse[1], mform[1], mnb[8], mid[64];
+    /* transform channels (wavelet.h, SPEC.md 6.10) */
+    rc_prob w_det[2], w_zero[WL_ZERO_CTX], w_corr[1], w_czero[IC_BUCKETS];
+    ic_model w_mag[WL_MAG_CTX], w_a0, w_ad, w_cres;
 } block_models;
 
 void sisri_block_models_init(block_models *m);

@@ -34,6 +34,14 @@ void sisri_block_models_init(block_models *m)
     rc_probs_init(m->muse, 1);
     rc_probs_init(m->mnb, 8);
     rc_probs_init(m->mid, 64);
+    rc_probs_init(m->w_det, 2);
+    rc_probs_init(m->w_zero, WL_ZERO_CTX);
+    rc_probs_init(m->w_corr, 1);
+    rc_probs_init(m->w_czero, IC_BUCKETS);
+    sisri_ic_model_init(m->w_mag, WL_MAG_CTX);
+    sisri_ic_model_init(&m->w_a0, 1);
+    sisri_ic_model_init(&m->w_ad, 1);
+    sisri_ic_model_init(&m->w_cres, 1);
 }
 
 double sisri_block_scale_factor(int q)

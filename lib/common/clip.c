@@ -142,6 +142,9 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     sisr_rd_init(&r, p, len);
     ci->frames = sisr_rd_le64(&r);
     ci->flags = sisr_rd_u8(&r);
+    /* the flags' own rules come before every field they govern (SPEC.md 5.1) */
+    if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if ((ci->flags & SISR_CLIP_F_TRANSFORM) && (ci->flags & SISR_CLIP_F_FK)) return SISR_E_UNSUPPORTED;
     ci->method = sisr_rd_u8(&r);
     uint64_t bf = sisr_rd_varint(&r);
     ci->dict_id = sisr_rd_le32(&r);
@@ -153,6 +156,10 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     uint64_t nj = sisr_rd_varint(&r), ne = sisr_rd_varint(&r);
     ci->max_error = sisr_rd_f64(&r);
     ci->max_pos_error = sisr_rd_f64(&r);
+    if (ci->flags & SISR_CLIP_F_TRANSFORM) {
+        ci->mean_error = sisr_rd_f64(&r);
+        if (!(ci->mean_error > 0 && isfinite(ci->mean_error))) return SISR_E_CORRUPT;
+    }
     if (ci->flags & SISR_CLIP_F_FK) {
         ci->max_fk_error = sisr_rd_f64(&r);
         ci->cm_per_unit = sisr_rd_f64(&r);
@@ -166,7 +173,6 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     if (r.err) return SISR_E_CORRUPT;
     if (!ci->name || !ci->frame_time_text) return SISR_E_NOMEM;
     if (!sisri_clip_frame_time_ok(ci->frame_time_text)) return SISR_E_CORRUPT;
-    if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
     if (fk && !(ci->max_fk_error > 0 && isfinite(ci->max_fk_error) && ci->cm_per_unit > 0 &&
                 isfinite(ci->cm_per_unit)))
         return SISR_E_CORRUPT;
@@ -183,7 +189,10 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->nend_sites = (unsigned)ne;
     ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
     ci->desc.block_scale = fk;
+    ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
     if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
+    if (ci->desc.transform && ci->desc.lossless) return SISR_E_CORRUPT;
+    if (ci->desc.transform && ci->method != SISR_METHOD_PREDICTIVE) return SISR_E_CORRUPT;
     if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;

@@ -21,6 +21,7 @@ typedef struct {
     char *frame_time_text;
     unsigned njoints, nend_sites;
     double max_error, max_pos_error; /* the user's bounds (lossy) */
+    double mean_error;               /* flag TRANSFORM: the mean rotation error aimed at */
     double max_fk_error;   /* flag FK: the world-space bound, file units (0: none) */
     double cm_per_unit;    /* flag FK: centimetres per file unit the bound was meant in */
     int units_guessed;     /* flag FK: cm_per_unit is the encoder's guess (else the user's) */

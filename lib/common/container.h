@@ -47,7 +47,10 @@ enum {
 #define SISR_CLIP_F_FK 0x20           /* a world-space bound: its fields, up to 255 classes with
                                          a largest step, 2-byte channel records, and a step
                                          scale in every block (SPEC.md 5.1, 5.2) */
-#define SISR_CLIP_F_RESERVED 0xC0
+#define SISR_CLIP_F_TRANSFORM 0x40    /* transform coding: channels of mode WAVELET, a transform
+                                         step in every block (SPEC.md 5.2, 6.10); lossy, not
+                                         with FK */
+#define SISR_CLIP_F_RESERVED 0x80
 #define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */

@@ -27,6 +27,8 @@
 #include "rc_enc.h"
 #include "sisr.h"
 #include "token.h"
+#include "transform_quantise.h"
+#include "wavelet_enc.h"
 
 static void code_values(rc_enc *e, block_models *md, scratch *s, int mode, size_t n,
                         int lossless, double step, int cls, const unsigned *style)
@@ -133,6 +135,8 @@ typedef struct {
     quantised q;       /* step 4, lossy */
     tokens tk;         /* step 4, lossless */
     double *dec;       /* the decoded continuous values (lossy), frame-major */
+    wl_block wl;       /* step 4, TRANSFORM clips */
+    int wavelet;       /* TRANSFORM clips: the channels are coded WAVELET (else predictive) */
     scratch s;
 } block_work;
 
@@ -146,6 +150,7 @@ static void work_free(block_work *w)
     free(w->q.mode); free(w->q.konst); free(w->q.r); free(w->q.lvl);
     free(w->tk.m); free(w->tk.x); free(w->tk.style); free(w->tk.v); free(w->tk.mode);
     free(w->dec);
+    sisri_wl_block_free(&w->wl);
     sisri_scratch_free(&w->s);
 }
 
@@ -172,6 +177,7 @@ static int work_alloc(block_work *w, const clip_desc *clip, size_t n, int model)
         w->q.lvl = malloc(N);
         w->dec = malloc(N * sizeof *w->dec);
         ok = ok && w->q.mode && w->q.konst && w->q.r && w->q.lvl && w->dec;
+        if (clip->transform) ok = ok && sisri_wl_block_alloc(&w->wl, n, clip->nchannels) == SISR_OK;
     }
     return ok ? SISR_OK : SISR_E_NOMEM;
 }
@@ -190,8 +196,23 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
         sisr_buf_varint(payload, first_frame);
         sisr_buf_varint(payload, n);
         if (clip->block_scale) sisr_buf_u8(payload, (unsigned)(clip->scale_q + 128));
+        if (clip->transform) {
+            sisr_buf_f64(payload, w->wl.g);
+            sisr_buf_u8(payload, (unsigned)w->wl.L);
+            sisr_buf_u8(payload, (unsigned)w->wl.rho);
+        }
         sisri_branch_encode(&e, md, clip, &w->br, n);
-        if (clip->lossless) {
+        if (clip->transform && w->wavelet) {
+            const int64_t *xq = NULL;
+            int det = 1;
+            for (int c = 0; c < clip->nchannels; c++) {
+                const int64_t *q = w->wl.q + (size_t)c * n;
+                sisri_rc_enc_tree(&e, md->mode, PRED_MODE_BITS, PRED_WAVELET);
+                sisri_wl_channel_encode(&e, md, &w->wl.lay, &det, q, xq,
+                                        w->wl.has_corr[c] ? w->wl.corr + (size_t)c * n : NULL);
+                if (det) xq = q;
+            }
+        } else if (clip->lossless) {
             rc = code_lossless(&e, md, clip, txt, n, &w->s, &w->tk);
         } else {
             if (mo) {
@@ -217,6 +238,38 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
     return rc;
 }
 
+/* A TRANSFORM block whose hard bound is within about twice the mean target: the predictive
+ * coder under that bound (its errors spread evenly over +-bound, a mean of about half of it)
+ * may meet the target in fewer bytes than the transform with its corrections.  Kept, in place
+ * of what payload holds from start on, when it does. */
+static int try_predictive(const clip_desc *clip, const double *values, const bvh_block_text *txt,
+                          size_t n, uint64_t first_frame, block_work *w, size_t start,
+                          sisr_buf *payload)
+{
+    double E = clip->mean_target, bound = 0;
+    for (int c = 0; c < clip->nchannels; c++)
+        if (BVH_IS_ROT(clip->ch[c].kind)) bound = clip->ch[c].bound;
+    if (!(bound > 0 && bound <= 2.1 * E)) return SISR_OK;
+    size_t N = (n ? n : 1) * (size_t)(clip->nchannels ? clip->nchannels : 1);
+    double *dec = malloc(N * sizeof *dec);
+    sisr_buf alt = {0};
+    if (!dec) return SISR_E_NOMEM;
+    int rc = sisri_quantise_lossy(clip, values, w->cont, &w->br, n, NULL, &w->s, &w->q, dec);
+    if (rc == SISR_OK && sisri_block_mean_rot_error(clip, values, dec, &w->br, n) <= 1.05 * E) {
+        w->wavelet = 0;
+        rc = entropy_code(clip, txt, n, first_frame, NULL, w, &alt);
+        if (rc == SISR_OK && alt.len < payload->len - start) {
+            payload->len = start;
+            sisr_buf_put(payload, alt.data, alt.len);
+            rc = payload->oom ? SISR_E_NOMEM : SISR_OK;
+            memcpy(w->dec, dec, N * sizeof *dec);
+        }
+    }
+    sisr_buf_free(&alt);
+    free(dec);
+    return rc;
+}
+
 int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_block_text *txt,
                        size_t n, uint64_t first_frame, block_model_opt *mo, sisr_buf *payload,
                        block_text *out)
@@ -236,10 +289,14 @@ int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_bl
     }
     /* 4. quantise */
     if (rc == SISR_OK)
-        rc = clip->lossless ? sisri_tokenise(clip, txt, &w.br, n, &w.s, &w.tk)
-                            : sisri_quantise_lossy(clip, values, w.cont, &w.br, n, w.y, &w.s, &w.q, w.dec);
+        rc = clip->lossless    ? sisri_tokenise(clip, txt, &w.br, n, &w.s, &w.tk)
+             : clip->transform ? sisri_transform_quantise(clip, values, w.cont, &w.br, n, &w.wl, w.dec)
+                               : sisri_quantise_lossy(clip, values, w.cont, &w.br, n, w.y, &w.s, &w.q, w.dec);
     /* 5. entropy code */
+    w.wavelet = clip->transform;
+    size_t start = payload->len;
     if (rc == SISR_OK) rc = entropy_code(clip, txt, n, first_frame, mo, &w, payload);
+    if (rc == SISR_OK && clip->transform) rc = try_predictive(clip, values, txt, n, first_frame, &w, start, payload);
     /* and the text the decoder will write, for the checksums */
     if (rc == SISR_OK && clip->lossless) {
         if (sisri_block_text_reserve(out, txt->text_len) != 0) rc = SISR_E_NOMEM;

@@ -64,6 +64,7 @@ int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
     sisr_buf_varint(b, ci->nend_sites);
     sisr_buf_f64(b, ci->max_error);
     sisr_buf_f64(b, ci->max_pos_error);
+    if (ci->flags & SISR_CLIP_F_TRANSFORM) sisr_buf_f64(b, ci->mean_error);
     if (ci->flags & SISR_CLIP_F_FK) {
         sisr_buf_f64(b, ci->max_fk_error);
         sisr_buf_f64(b, ci->cm_per_unit);
@@ -149,5 +150,14 @@ void sisri_clip_channel_set_bound(clip_channel *ch, double e)
     ch->out_dec = (unsigned char)d;
     ch->bound = e;
     ch->step = 2.0 * (e - margin);
+    ch->max_step = ch->step;
+}
+
+void sisri_clip_channel_set_decimals(clip_channel *ch, int d)
+{
+    if (d <= ch->out_dec) return;
+    if (d > 9) d = 9;
+    ch->out_dec = (unsigned char)d;
+    ch->step = 2.0 * (ch->bound - pow(10.0, -d));
     ch->max_step = ch->step;
 }

@@ -12,5 +12,8 @@ int sisri_clip_end_write(const clip_end *ce, sisr_buf *out);
 
 /* out_dec, bound and step of a lossy channel whose max error is e (SPEC.md section 10). */
 void sisri_clip_channel_set_bound(clip_channel *ch, double e);
+/* More decimals than the bound's rule gives (at most 9; fewer than now: unchanged), the step
+ * widened to what the smaller rounding leaves of the bound. */
+void sisri_clip_channel_set_decimals(clip_channel *ch, int d);
 
 #endif

@@ -30,11 +30,15 @@
 /* Presets -1..-9: max rotation error in degrees (SPEC.md "Presets"). */
 static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0};
 #define DEFAULT_LEVEL 5
+/* --mean-error E alone: every rotation value within this many times E (a safety net the
+ * wavelet's own errors, about 1.1 to 1.4 steps at most, rarely reach: SPEC.md 10.2) */
+#define TRANSFORM_HARD_BOUND 40.0
 
 struct sisr_cctx_s {
     int level;
     double max_error, max_pos_error;
     double max_fk_error, max_fk_cm, cm_per_unit; /* SISR_P_MAX_FK_ERROR, _CM, SISR_P_UNITS */
+    double mean_error;    /* SISR_P_MEAN_ERROR: the transform coding's target (0: none) */
     int lossless, method;
     int threads;          /* blocks coded at once (SISR_P_THREADS) */
     uint32_t block_frames;
@@ -130,6 +134,11 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         return SISR_OK;
     case SISR_P_LOSSLESS:
         c->lossless = v != 0;
+        return SISR_OK;
+    case SISR_P_MEAN_ERROR:
+        if (!(v == 0 || (v >= 1e-4 && v <= 10)))
+            return fail(c, SISR_E_PARAM, "the mean error must be 0 (none) or in [1e-4, 10] degrees");
+        c->mean_error = v;
         return SISR_OK;
     case SISR_P_MAX_FK_ERROR:
     case SISR_P_MAX_FK_ERROR_CM:
@@ -238,7 +247,9 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
     ci->flags = (c->lossless ? SISR_CLIP_F_LOSSLESS : 0) | (h->eol == BVH_EOL_CRLF ? SISR_CLIP_F_CRLF : 0) |
                 (h->eol == BVH_EOL_CR && !c->lossless ? SISR_CLIP_F_CR : 0);
 
-    double e = c->max_error > 0 ? c->max_error : LEVEL_MAX_ERROR[c->level];
+    int transform = c->mean_error > 0 && !c->lossless;
+    double e = c->max_error > 0 ? c->max_error : transform ? TRANSFORM_HARD_BOUND * c->mean_error
+                                                         : LEVEL_MAX_ERROR[c->level];
     double ep = c->max_pos_error;
     if (ep == 0) {
         /* An angle error e at a bone a tenth of the skeleton long moves its end by this much:
@@ -259,6 +270,22 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
     if (!c->lossless)
         for (int ch = 0; ch < h->nchannels; ch++)
             sisri_clip_channel_set_bound(&ci->desc.ch[ch], BVH_IS_ROT(ci->desc.ch[ch].kind) ? e : ep);
+    if (transform) {
+        /* the transform coding (SPEC.md 10.2): the hard bounds above, and decimals enough
+         * that the text's rounding is a thousandth of the target (positions: of the target's
+         * position equivalent, the bound's ratio) */
+        ci->flags |= SISR_CLIP_F_TRANSFORM;
+        ci->method = SISR_METHOD_PREDICTIVE;
+        ci->dict_id = 0;
+        ci->desc.transform = 1;
+        ci->desc.mean_target = c->mean_error;
+        ci->mean_error = c->mean_error;
+        for (int ch = 0; ch < h->nchannels; ch++) {
+            clip_channel *cc = &ci->desc.ch[ch];
+            double target = BVH_IS_ROT(cc->kind) ? c->mean_error : ep * (c->mean_error / e);
+            sisri_clip_channel_set_decimals(cc, (int)ceil(-log10(target)) + 3);
+        }
+    }
     return SISR_OK;
 }
 
@@ -522,6 +549,17 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
     uint64_t pos = 0, clip_pos = 0;
     off_t start = ftello(out);
 
+    if (c->mean_error > 0 && c->lossless) {
+        fail(c, SISR_E_PARAM, "a mean-error target is lossy: not with lossless coding");
+        sisri_bvh_reader_free(r);
+        return SISR_E_PARAM;
+    }
+    if (c->mean_error > 0 && (c->max_fk_error > 0 || c->max_fk_cm > 0)) {
+        fail(c, SISR_E_PARAM, "a mean-error target with a world-space bound is not supported yet "
+             "(give --max-error / --max-pos-error as hard bounds instead)");
+        sisri_bvh_reader_free(r);
+        return SISR_E_PARAM;
+    }
     int rc = sisri_bvh_read_header(r, &h);
     if (rc) {
         fail(c, rc, "%s", sisri_bvh_reader_message(r));

@@ -11,6 +11,7 @@
 #include "container.h"
 #include "model.h"
 #include "sisr.h"
+#include "wavelet_dec.h"
 
 /* Decodes the values of one channel in the order of `mode` into m[] and v[]. */
 static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int lossless,
@@ -103,6 +104,16 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         scaled.ch = sch;
         clip = &scaled;
     }
+    /* flag TRANSFORM: the transform step factor, levels and reconstruction offset (5.2) */
+    double tg = 0;
+    int tlev = 0, trho = 0;
+    if (clip->transform) {
+        tg = sisr_rd_f64(&rd);
+        tlev = sisr_rd_u8(&rd);
+        trho = sisr_rd_u8(&rd);
+        if (rd.err || !(tg >= 0x1p-64 && tg <= 0x1p64) || tlev > WL_MAX_LEVELS || trho >= WL_RHO_ONE)
+            return SISR_E_CORRUPT;
+    }
     size_t N = n * (size_t)C;
     int rc = SISR_E_NOMEM;
     block_model model;
@@ -120,6 +131,13 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
     uint8_t *lvl = malloc(n ? n : 1);
     double *fv = clip->lossless ? NULL : malloc((N ? N : 1) * sizeof *fv);
+    /* transform channels: this channel's codes, the last ones with details, scratch */
+    int64_t *wq = clip->transform ? malloc(2 * n * sizeof *wq) : NULL;
+    double *wtmp = clip->transform ? malloc(n * sizeof *wtmp) : NULL;
+    const int64_t *wxq = NULL;
+    int wdet = 1;
+    wl_bands wlay;
+    sisri_wl_layout(n, tlev, &wlay);
     /* lossless: verbatim token bytes and separators, with offsets */
     block_text vb = {0}, sb = {0};
     size_t *voff = NULL, *soff = NULL;
@@ -128,6 +146,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         soff = malloc((N + 1) * 2 * sizeof *soff);
     }
     if (!md || !br.a || !br.sigma || !v || !idx || !lvl || (!clip->lossless && !fv) ||
+        (clip->transform && (!wq || !wtmp)) ||
         (clip->lossless && (!q || !x || !style || !voff || !soff)))
         goto done;
     sisri_block_models_init(md);
@@ -144,10 +163,16 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     for (int c = 0; c < C && !d.over; c++) {
         const clip_channel *ch = &clip->ch[c];
         int mode = (int)rc_dec_tree(&d, md->mode, PRED_MODE_BITS);
-        if (mode >= PRED_MODES) goto done;
+        if (mode >= PRED_MODES && !(mode == PRED_WAVELET && clip->transform)) goto done;
         if (!clip->lossless) {
             double *dv = fv + (size_t)c * n;
-            if (mode == PRED_CONST) {
+            if (mode == PRED_WAVELET) {
+                /* alternate two code buffers: the last channel with details stays readable */
+                int64_t *cq = wxq == wq ? wq + n : wq;
+                sisri_wl_channel_decode(&d, md, &wlay, tg * ch->step, trho, ch->step, &wdet, cq, wxq,
+                                        dv, wtmp);
+                if (wdet) wxq = cq;
+            } else if (mode == PRED_CONST) {
                 int64_t k = ic_decode(&d, &md->konst);
                 for (size_t t = 0; t < n; t++) dv[t] = (double)k * (0.5 * ch->step);
             } else {
@@ -268,7 +293,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     rc = SISR_OK;
 done:
     free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
-    free(idx); free(lvl); free(voff); free(soff); free(fv); free(sch);
+    free(idx); free(lvl); free(voff); free(soff); free(fv); free(sch); free(wq); free(wtmp);
     sisri_block_text_free(&vb);
     sisri_block_text_free(&sb);
     sisri_block_model_free(&model);

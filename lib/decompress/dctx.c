@@ -779,6 +779,7 @@ int sisri_dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsign
     info->max_error = ci->max_error;
     info->max_pos_error = ci->max_pos_error;
     info->max_fk_error = ci->max_fk_error;
+    info->mean_error = ci->mean_error;
     info->cm_per_unit = ci->cm_per_unit;
     info->units_guessed = ci->units_guessed;
     info->blocks = (unsigned)ce->nblocks;

@@ -37,8 +37,23 @@ int bench_sisr_compress(const unsigned char *text, size_t len, int method, doubl
     return bench_sisr_compress_fk(text, len, method, max_error, 0, out, out_len);
 }
 
+static int compress_with(const unsigned char *text, size_t len, int method, double max_error,
+                         double max_fk_cm, double mean_error, unsigned char **out, size_t *out_len);
+
 int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, double max_error,
                            double max_fk_cm, unsigned char **out, size_t *out_len)
+{
+    return compress_with(text, len, method, max_error, max_fk_cm, 0, out, out_len);
+}
+
+int bench_sisr_compress_mean(const unsigned char *text, size_t len, double mean_error,
+                             unsigned char **out, size_t *out_len)
+{
+    return compress_with(text, len, SISR_METHOD_PREDICTIVE, 0, 0, mean_error, out, out_len);
+}
+
+static int compress_with(const unsigned char *text, size_t len, int method, double max_error,
+                         double max_fk_cm, double mean_error, unsigned char **out, size_t *out_len)
 {
     *out = NULL;
     *out_len = 0;
@@ -47,6 +62,7 @@ int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, do
     if (!cc) return SISR_E_NOMEM;
     int rc = sisr_cctx_set_param(cc, SISR_P_METHOD, method);
     if (rc == SISR_OK && max_fk_cm > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_FK_ERROR_CM, max_fk_cm);
+    if (rc == SISR_OK && mean_error > 0) rc = sisr_cctx_set_param(cc, SISR_P_MEAN_ERROR, mean_error);
     if (rc == SISR_OK && max_error > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_ERROR, max_error);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_MAX_POS_ERROR, 0);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_INPUT_SIZE, (double)len);
@@ -140,6 +156,31 @@ static int fk_settings(int points, bench_setting *out, int max)
     return k;
 }
 
+/* sisr-rd: the mean-error target from 0.01 to 5 deg, geometric (one point: 0.25 deg). */
+#define SISR_RD_LO 0.01
+#define SISR_RD_HI 5.0
+
+static int rd_settings(int points, bench_setting *out, int max)
+{
+    int k = points < max ? points : max;
+    if (k <= 0) return 0;
+    for (int i = 0; i < k; i++) {
+        double e = k == 1 ? 0.25 : SISR_RD_LO * pow(SISR_RD_HI / SISR_RD_LO, (double)i / (k - 1));
+        char num[32];
+        snprintf(num, sizeof num, "%.3g", e);
+        out[i].param = strtod(num, NULL);
+        snprintf(out[i].label, sizeof out[i].label, "mean=%s", num);
+    }
+    return k;
+}
+
+static int enc_rd(const bench_clip *c, const bench_setting *s, void *ctx, unsigned char **out,
+                  size_t *out_len)
+{
+    (void)ctx;
+    return bench_sisr_compress_mean(c->text, c->text_len, s->param, out, out_len);
+}
+
 static int enc_fk(const bench_clip *c, const bench_setting *s, void *ctx, unsigned char **out,
                   size_t *out_len)
 {
@@ -226,5 +267,15 @@ const bench_codec bench_codec_predictive = {
     .lossless = 0,
     .settings = sisr_settings,
     .encode = enc_pred,
+    .decode = sisr_decode,
+};
+
+const bench_codec bench_codec_sisr_rd = {
+    .name = "sisr-rd",
+    .about = "sisr --mean-error E (the transform coding, SPEC.md 6.10: the mean absolute "
+             "rotation error E within 5 %, every value within 40 E), E 0.01..5 deg geometric",
+    .lossless = 0,
+    .settings = rd_settings,
+    .encode = enc_rd,
     .decode = sisr_decode,
 };

@@ -68,7 +68,7 @@
 #include <string.h>
 
 #include "bench.h"
-#include "wavelet.h"
+#include "wavelet_baseline.h"
 #include "sisr.h"
 #define SISR_EXPERIMENTAL
 #include "sisr_experimental.h"

@@ -25,6 +25,9 @@ int bench_parse_bvh_values(const bench_clip *c, const unsigned char *text, size_
  * with an angle bound. */
 int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, double max_error,
                            double max_fk_cm, unsigned char **out, size_t *out_len);
+/* The same under a mean-error target (SISR_P_MEAN_ERROR: the transform coding). */
+int bench_sisr_compress_mean(const unsigned char *text, size_t len, double mean_error,
+                             unsigned char **out, size_t *out_len);
 int bench_sisr_compress(const unsigned char *text, size_t len, int method, double max_error,
                         unsigned char **out, size_t *out_len);
 

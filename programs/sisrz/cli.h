@@ -26,6 +26,8 @@ typedef struct {
     int level;                 /* 0 = library default */
     int have_max_error;
     double max_error;
+    int have_mean_error;       /* --mean-error DEG (the transform coding) */
+    double mean_error;
     int have_max_pos_error;
     double max_pos_error;
     int have_max_fk_error;     /* --max-fk-error D[UNIT] */

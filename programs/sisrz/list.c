@@ -69,6 +69,8 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     else if (info->max_fk_error > 0)
         snprintf(mode, sizeof mode, "fk %.4g cm%s", info->max_fk_error * info->cm_per_unit,
                  info->units_guessed ? " (unit guessed)" : "");
+    else if (info->mean_error > 0)
+        snprintf(mode, sizeof mode, "mean %g deg, max %g", info->mean_error, info->max_error);
     else
         snprintf(mode, sizeof mode, "max %g deg, %g units", info->max_error, info->max_pos_error);
 
@@ -101,6 +103,11 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
                    info->units_guessed ? "guessed from the skeleton's size" : "given with --units");
             printf("    bounds:          per channel, at most rotation %g deg, position %g units\n",
                    info->max_error, info->max_pos_error);
+        } else if (info->mean_error > 0) {
+            printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
+                   info->mean_error);
+            printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
+                   info->max_pos_error);
         } else
             printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
                    info->max_pos_error);

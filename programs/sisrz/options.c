@@ -35,7 +35,8 @@ enum {
     OPT_EXPLAIN,
     OPT_APPEND,
     OPT_CLIP,
-    OPT_MAX_OUTPUT
+    OPT_MAX_OUTPUT,
+    OPT_MEAN_ERROR
 };
 
 typedef struct {
@@ -66,6 +67,7 @@ static const long_option long_options[] = {
     { "threads", 1, 'T' },       { "append", 0, OPT_APPEND },
     { "clip", 1, OPT_CLIP },     { "directory", 1, 'C' },
     { "max-output", 1, OPT_MAX_OUTPUT },
+    { "mean-error", 1, OPT_MEAN_ERROR },
 };
 #define N_LONG (sizeof long_options / sizeof long_options[0])
 
@@ -108,6 +110,9 @@ static void help(void)
         "      --fast, --best   same as -1, -9\n"
         "      --max-error=DEG  maximum rotation error in degrees\n"
         "      --max-pos-error=X  maximum position error in file units (0 = automatic)\n"
+        "      --mean-error=DEG the smallest file whose mean rotation error is DEG (within\n"
+        "                       5 %%): the transform coding.  Every value also within\n"
+        "                       --max-error / --max-pos-error when given, else 40 DEG\n"
         "      --max-fk-error=D[cm|mm|m|in]  every joint and End Site of every frame within\n"
         "                       D of where it is in the input (world space, by the file's\n"
         "                       own hierarchy); D in file units, or in the unit given,\n"
@@ -329,6 +334,7 @@ int cli_apply_cparams(sisr_cctx *cctx, const cli_options *o, const char **which)
     SET(o->level > 0, "level", SISR_P_LEVEL, (double)o->level);
     SET(o->have_max_error, "--max-error", SISR_P_MAX_ERROR, o->max_error);
     SET(o->have_max_pos_error, "--max-pos-error", SISR_P_MAX_POS_ERROR, o->max_pos_error);
+    SET(o->have_mean_error, "--mean-error", SISR_P_MEAN_ERROR, o->mean_error);
     SET(o->have_max_fk_error, "--max-fk-error",
         o->max_fk_in_cm ? SISR_P_MAX_FK_ERROR_CM : SISR_P_MAX_FK_ERROR, o->max_fk_error);
     SET(o->units_cm > 0, "--units", SISR_P_UNITS, o->units_cm);
@@ -428,6 +434,10 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
     case OPT_MAX_ERROR:
         o->max_error = parse_number(spelled, arg, 0);
         o->have_max_error = 1;
+        break;
+    case OPT_MEAN_ERROR:
+        o->mean_error = parse_number(spelled, arg, 0);
+        o->have_mean_error = 1;
         break;
     case OPT_MAX_POS_ERROR:
         o->max_pos_error = parse_number(spelled, arg, 1);

@@ -7,8 +7,9 @@
 #     nothing and name the error class of SPEC.md 9;
 #   - files made here with $SISRZ from corpus/bvh (every preset, lossless, blocks of 16,
 #     --method predictive and sisr, a trained dictionary, a world-space bound (CLIP flag FK),
-#     CRLF and CR-only input, archives with and without an embedded dictionary) decode to
-#     what $UNSISRZ -c writes;
+#     a mean-error target (CLIP flag TRANSFORM, with and without corrections), CRLF and
+#     CR-only input, archives with and without an embedded dictionary) decode to what
+#     $UNSISRZ -c writes;
 #   - a few real clips of $SISR_CORPUS_DIR when it is set.
 # The built-in dictionary that every --method auto or sisr file names is SPEC.md's Appendix A:
 # refdec is given it with -D, taken from SPEC.md itself (so SPEC.md alone is enough).
@@ -145,6 +146,12 @@ for f in "$B"/*.bvh; do
     made "$b --max-fk-error 1cm" "$f" --max-fk-error 1cm
     made "$b --max-fk-error 0.5 --block-frames 16" "$f" --max-fk-error 0.5 --block-frames 16
     made "$b --max-fk-error 2 --method sisr --block-frames 16" "$f" --max-fk-error 2 --method sisr --block-frames 16
+    # a mean-error target (SPEC.md 5.1 flag TRANSFORM, 5.2 the block's g, L, rho, 6.10, 10.2);
+    # --max-error 0.5 under --mean-error 0.25 forces corrections (6.10)
+    made "$b --mean-error 0.05" "$f" --mean-error 0.05
+    made "$b --mean-error 1" "$f" --mean-error 1
+    made "$b --mean-error 0.25 --max-error 0.5" "$f" --mean-error 0.25 --max-error 0.5
+    made "$b --mean-error 0.5 --block-frames 16" "$f" --mean-error 0.5 --block-frames 16
 done
 
 # line endings: CRLF and CR-only input (SPEC.md 5.1 flags CRLF, CR)

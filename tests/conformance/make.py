@@ -90,6 +90,9 @@ def clip_fields(b):
     f['ftt'] = p
     n, p = varint(b, p); f['ftt_end'] = p + n; p += n
     _, p = varint(b, p); _, p = varint(b, p); p += 16
+    f['mean'] = p  # flag TRANSFORM: the mean error aimed at (f64)
+    if b[p0 + 8] & 0x40:
+        p += 8
     _, p = varint(b, p)
     k = b[p]; p += 1
     f['classes'] = [p + 17 * i for i in range(k)]
@@ -196,6 +199,8 @@ def main():
     good('cr-only', run_bvh.replace(b'\n', b'\r'))
     fk = good('fk', run_bvh, '--max-fk-error', '1cm')
     good('fk-model-b16', walk_bvh, '--max-fk-error', '2', '--method', 'sisr', '--block-frames', '16')
+    tf = good('transform', run_bvh, '--mean-error', '0.25', '--max-error', '0.8')
+    good('transform-b16', walk_bvh, '--mean-error', '0.1', '--block-frames', '16')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
@@ -258,6 +263,22 @@ def main():
     write('bad/fk-table-length.sisr', with_fk_table(fk, table_short))
     b = bytearray(fk); b[clip_fields(lossy)['flags']] |= 0x01
     write('bad/fk-lossless.sisr', fix_crcs(b))
+
+    # flag TRANSFORM (5.1, 5.2, 6.10): the block's step factor, levels and offset, the CLIP's
+    # mean error, LOSSLESS and FK exclusions
+    blk = section(tf, 2)[0] + 12
+    _, p = varint(tf, blk); _, p = varint(tf, p)
+    for name, at, val in (('transform-g-nan', p, struct.pack('<d', float('nan'))),
+                          ('transform-g-zero', p, struct.pack('<d', 0.0)),
+                          ('transform-levels-16', p + 8, bytes([16])),
+                          ('transform-rho-64', p + 9, bytes([64])),
+                          ('transform-mean-error-negative', clip_fields(tf)['mean'], struct.pack('<d', -0.25))):
+        b = bytearray(tf); b[at:at + len(val)] = val
+        write('bad/' + name + '.sisr', fix_crcs(b))
+    b = bytearray(tf); b[clip_fields(tf)['flags']] |= 0x01
+    write('bad/transform-lossless.sisr', fix_crcs(b))
+    b = bytearray(fk); b[clip_fields(fk)['flags']] |= 0x40
+    write('unsupported/transform-fk.sisr', fix_crcs(b))
 
     # lossless: the coder runs out of data inside a channel's exponents (the decoder once
     # read the exponents it had not decoded): the first block's coded bytes cut short

@@ -32,7 +32,7 @@
 #include "check.h"
 
 #include "bench.h"
-#include "wavelet.h"
+#include "wavelet_baseline.h"
 
 /* ------------------------------------------------------------------ helpers */
 

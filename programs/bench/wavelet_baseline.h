@@ -1,5 +1,5 @@
 /*
- * wavelet.h - the lifting wavelet transforms of the wavelet baseline (wavelet.c), apart from
+ * wavelet_baseline.h - the lifting wavelet transforms of the wavelet baseline (wavelet_baseline.c), apart from
  * its coefficient coding (codec_wavelet.c) so that tests reach them.
  */
 #ifndef SISR_BENCH_WAVELET_H

@@ -1,5 +1,5 @@
-/* wavelet.c - the lifting wavelet transforms of the wavelet baseline (wavelet.h). */
-#include "wavelet.h"
+/* wavelet_baseline.c - the lifting wavelet transforms of the wavelet baseline (wavelet_baseline.h). */
+#include "wavelet_baseline.h"
 
 #include <math.h>
 #include <stdlib.h>
