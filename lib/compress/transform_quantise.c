@@ -10,12 +10,13 @@
 #include "wavelet_enc.h"
 
 /* Encoder choices (a decoder reads L and rho from the block). */
-#define WL_LEVELS 10          /* as many as the block allows, up to 10 */
+#define WL_LEVELS 10          /* as many as the block allows, up to 10 (against 6: 0.2 to 24 %
+                                 fewer bytes at the same mean, most at loose targets) */
 #define WL_DEADZONE (1.0 / 3) /* a detail codes |q| = floor(|c| / step + 1/3): bins of 4/3 step at 0 */
-#define WL_DEADZONE_ALONE 0.0 /* ... + 0 where its context is all zeros (measured: 0.3 to 5 %
+#define WL_DEADZONE_ALONE 0.0 /* ... + 0 where its context is all zeros (measured: 0.2 to 5.6 %
                                  fewer bytes at the same mean error) */
 #define WL_RHO 10             /* details decode at (|q| + 10/64) step: below the bin's middle, the
-                                 coefficients being Laplacian */
+                                 coefficients being Laplacian (16/64: 1 to 2.4 % more bytes) */
 #define WL_BISECTIONS 12      /* of the step factor, after bracketing: g known to 2^(1/4096) */
 
 int sisri_wl_block_alloc(wl_block *b, size_t n, int C)
