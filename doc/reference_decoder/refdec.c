@@ -601,8 +601,6 @@ static void parse_clip(const Section *s, Clip *c)
         fail(E_UNSUP, "CLIP flags TRANSFORM and FK both set (not defined in this version)");
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
-    if ((c->flags & F_TRANSFORM) && c->method != 1)
-        fail(E_CORRUPT, "CLIP flag TRANSFORM with method %d (only 1)", c->method);
     u64 bf = rd_varint(&r);
     if (bf < 1 || bf > 65536) fail(E_CORRUPT, "block_frames %llu out of 1..65536", (unsigned long long)bf);
     c->block_frames = (u32)bf;

@@ -202,6 +202,11 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
             sisr_buf_u8(payload, (unsigned)w->wl.rho);
         }
         sisri_branch_encode(&e, md, clip, &w->br, n);
+        if (mo && !clip->lossless) {
+            size_t before = e.len;
+            sisri_model_encode(&e, md, clip, mo->dict, &w->model);
+            mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
+        }
         if (clip->transform && w->wavelet) {
             const int64_t *xq = NULL;
             int det = 1;
@@ -215,11 +220,6 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
         } else if (clip->lossless) {
             rc = code_lossless(&e, md, clip, txt, n, &w->s, &w->tk);
         } else {
-            if (mo) {
-                size_t before = e.len;
-                sisri_model_encode(&e, md, clip, mo->dict, &w->model);
-                mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
-            }
             for (int c = 0; c < clip->nchannels; c++)
                 code_lossy_channel(&e, md, &clip->ch[c], w->q.mode[c], w->q.konst[c],
                                    w->q.r + (size_t)c * n, w->q.lvl + (size_t)c * n, n);
@@ -243,8 +243,8 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
  * may meet the target in fewer bytes than the transform with its corrections.  Kept, in place
  * of what payload holds from start on, when it does. */
 static int try_predictive(const clip_desc *clip, const double *values, const bvh_block_text *txt,
-                          size_t n, uint64_t first_frame, block_work *w, size_t start,
-                          sisr_buf *payload)
+                          size_t n, uint64_t first_frame, block_model_opt *mo, block_work *w,
+                          size_t start, sisr_buf *payload)
 {
     double E = clip->mean_target, bound = 0;
     for (int c = 0; c < clip->nchannels; c++)
@@ -254,10 +254,12 @@ static int try_predictive(const clip_desc *clip, const double *values, const bvh
     double *dec = malloc(N * sizeof *dec);
     sisr_buf alt = {0};
     if (!dec) return SISR_E_NOMEM;
-    int rc = sisri_quantise_lossy(clip, values, w->cont, &w->br, n, NULL, &w->s, &w->q, dec);
+    int rc = sisri_quantise_lossy(clip, values, w->cont, &w->br, n, w->y, &w->s, &w->q, dec);
     if (rc == SISR_OK && sisri_block_mean_rot_error(clip, values, dec, &w->br, n) <= 1.05 * E) {
         w->wavelet = 0;
-        rc = entropy_code(clip, txt, n, first_frame, NULL, w, &alt);
+        size_t model_bytes = mo ? mo->model_bytes : 0;
+        rc = entropy_code(clip, txt, n, first_frame, mo, w, &alt);
+        if (mo) mo->model_bytes = model_bytes; /* the same model: the same bytes */
         if (rc == SISR_OK && alt.len < payload->len - start) {
             payload->len = start;
             sisr_buf_put(payload, alt.data, alt.len);
@@ -290,13 +292,13 @@ int sisri_block_encode(const clip_desc *clip, const double *values, const bvh_bl
     /* 4. quantise */
     if (rc == SISR_OK)
         rc = clip->lossless    ? sisri_tokenise(clip, txt, &w.br, n, &w.s, &w.tk)
-             : clip->transform ? sisri_transform_quantise(clip, values, w.cont, &w.br, n, &w.wl, w.dec)
+             : clip->transform ? sisri_transform_quantise(clip, values, w.cont, &w.br, n, w.y, &w.wl, w.dec)
                                : sisri_quantise_lossy(clip, values, w.cont, &w.br, n, w.y, &w.s, &w.q, w.dec);
     /* 5. entropy code */
     w.wavelet = clip->transform;
     size_t start = payload->len;
     if (rc == SISR_OK) rc = entropy_code(clip, txt, n, first_frame, mo, &w, payload);
-    if (rc == SISR_OK && clip->transform) rc = try_predictive(clip, values, txt, n, first_frame, &w, start, payload);
+    if (rc == SISR_OK && clip->transform) rc = try_predictive(clip, values, txt, n, first_frame, mo, &w, start, payload);
     /* and the text the decoder will write, for the checksums */
     if (rc == SISR_OK && clip->lossless) {
         if (sisri_block_text_reserve(out, txt->text_len) != 0) rc = SISR_E_NOMEM;

@@ -275,8 +275,6 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
          * that the text's rounding is a thousandth of the target (positions: of the target's
          * position equivalent, the bound's ratio) */
         ci->flags |= SISR_CLIP_F_TRANSFORM;
-        ci->method = SISR_METHOD_PREDICTIVE;
-        ci->dict_id = 0;
         ci->desc.transform = 1;
         ci->desc.mean_target = c->mean_error;
         ci->mean_error = c->mean_error;

@@ -40,6 +40,7 @@ void sisri_wl_block_free(wl_block *b)
 typedef struct {
     const clip_desc *clip;
     const double *orig, *cont, *W; /* W: the forward transform of every channel, channel-major */
+    const double *y;               /* the sparse model's values, channel-major, or NULL */
     const block_branch *br;
     size_t n;
     double *w, *tmp;
@@ -79,14 +80,17 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
         sisri_wl_inverse(&wb->lay, s->w, s->tmp);
         double scale = pow(10.0, ch->out_dec);
         int rot = BVH_IS_ROT(ch->kind), has = 0;
+        const double *yc = s->y ? s->y + (size_t)c * n : NULL;
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
-            double v = s->w[t];
+            /* the decoder's order: the transform, its correction, then the model (6.8) */
+            double v = yc ? yc[t] + s->w[t] : s->w[t];
             double written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
             corr[t] = 0;
             if (!(fabs(written - s->orig[i]) <= ch->bound)) {
                 corr[t] = llround((s->cont[i] - v) / ch->step);
-                v = v + (double)corr[t] * ch->step;
+                double r = s->w[t] + (double)corr[t] * ch->step;
+                v = yc ? yc[t] + r : r;
                 written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
                 if (!(fabs(written - s->orig[i]) <= ch->bound)) return SISR_E_GENERIC;
                 has = 1;
@@ -99,7 +103,8 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
         if (has) /* the decoder adds every correction, zeros too: v + 0.0 */
             for (size_t t = 0; t < n; t++) {
                 size_t i = t * (size_t)C + (size_t)c;
-                dec[i] = s->w[t] + (double)corr[t] * ch->step;
+                double r = s->w[t] + (double)corr[t] * ch->step;
+                dec[i] = yc ? yc[t] + r : r;
             }
     }
     wb->mean_error = nrot ? sum / (double)nrot : 0;
@@ -107,13 +112,14 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
 }
 
 int sisri_transform_quantise(const clip_desc *clip, const double *orig, const double *cont,
-                             const block_branch *br, size_t n, wl_block *wb, double *dec)
+                             const block_branch *br, size_t n, const double *y, wl_block *wb,
+                             double *dec)
 {
     int C = clip->nchannels;
     wb->L = WL_LEVELS;
     wb->rho = WL_RHO;
     sisri_wl_layout(n, wb->L, &wb->lay);
-    search s = {clip, orig, cont, NULL, br, n, malloc((n ? n : 1) * sizeof(double)),
+    search s = {clip, orig, cont, NULL, y, br, n, malloc((n ? n : 1) * sizeof(double)),
                 malloc((n ? n : 1) * sizeof(double))};
     double *W = malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof *W);
     int rc = s.w && s.tmp && W ? SISR_OK : SISR_E_NOMEM;
@@ -128,7 +134,7 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
             if (!(fabs(orig[i]) < 1e9) || !(fabs(cont[i]) < 1e9)) { rc = SISR_E_LIMIT; break; }
-            Wc[t] = cont[i];
+            Wc[t] = y ? cont[i] - y[(size_t)c * n + t] : cont[i];
         }
         sisri_wl_forward(&wb->lay, Wc, s.tmp);
     }

@@ -28,11 +28,14 @@ typedef struct {
 int sisri_wl_block_alloc(wl_block *b, size_t n, int C);
 void sisri_wl_block_free(wl_block *b);
 
-/* orig: the file's values, cont: on the continuous branch (both frame-major n x C); dec: the
- * decoded continuous values (frame-major).  SISR_E_LIMIT for a value out of the coder's
- * range, SISR_E_GENERIC if the bound check fails (a bug), SISR_E_NOMEM. */
+/* orig: the file's values, cont: on the continuous branch (both frame-major n x C); y: the
+ * sparse model's values (channel-major, MODEL_BLOCK) or NULL: the transform then codes
+ * cont - y and the decoder adds y last (SPEC.md 6.8, 6.10); dec: the decoded continuous
+ * values (frame-major).  SISR_E_LIMIT for a value out of the coder's range, SISR_E_GENERIC
+ * if the bound check fails (a bug), SISR_E_NOMEM. */
 int sisri_transform_quantise(const clip_desc *clip, const double *orig, const double *cont,
-                             const block_branch *br, size_t n, wl_block *wb, double *dec);
+                             const block_branch *br, size_t n, const double *y, wl_block *wb,
+                             double *dec);
 
 /* The mean absolute error of the block's rotation values on the decoded text (dec: the
  * decoded continuous values, frame-major); 0 without rotation channels. */

@@ -9,6 +9,7 @@
 #     target; with --max-error 0.5 (twice the target: binding everywhere) both hold and the
 #     mean is at most 5 % above the target (SPEC.md 10.2: the smaller of the transform and the
 #     predictive coder under that bound, which may be more accurate than asked);
+#   - the sparse model in front of the transform (--method sisr): the same;
 #   - edge cases: 1 and 2 frames, constant channels, angles that wrap across +-180 and Euler
 #     triples that flip, blocks of 16 frames;
 #   - determinism (-T 1 and -T 2 give the same bytes), -l names the target, and the options
@@ -112,6 +113,10 @@ for F in 1 2 3 64 333; do
     target "s$F.bvh" "synthetic $F frames (wraps, flips, a still channel)" 0.25 -- --max-rot 10
 done
 target s333.bvh "synthetic 333 frames" 0.25 --block-frames 16 -- --max-rot 10
+# the sparse model in front of the transform (MODEL_BLOCKs: SPEC.md 6.8, 6.10)
+for f in "$TOP"/corpus/bvh/*.bvh; do
+    target "$f" "corpus/bvh/$(basename "$f") with the model" 0.25 --method sisr -- --max-rot 10
+done
 AT_MOST=1 target s333.bvh "synthetic 333 frames" 0.1 --max-error 0.2 -- --max-rot 0.2
 
 # --- determinism, -l

@@ -201,6 +201,7 @@ def main():
     good('fk-model-b16', walk_bvh, '--max-fk-error', '2', '--method', 'sisr', '--block-frames', '16')
     tf = good('transform', run_bvh, '--mean-error', '0.25', '--max-error', '0.8')
     good('transform-b16', walk_bvh, '--mean-error', '0.1', '--block-frames', '16')
+    good('transform-model', walk_bvh, '--mean-error', '0.25', '--method', 'sisr')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
