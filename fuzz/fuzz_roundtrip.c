@@ -1,7 +1,9 @@
 /* fuzz_roundtrip.c - compress then decompress whatever parses as BVH, and check the promise
  * inside the target: lossless gives the very bytes back; lossy gives every value within the
  * bound (checked here on the parsed values, not by the encoder's bookkeeping).  The first
- * byte picks the mode and preset; the method alternates between auto, predictive and sisr. */
+ * byte picks the mode and preset; the method alternates between auto, predictive and sisr;
+ * bit 4 of a lossy one adds a mean-error target of 0.03 times the preset (the transform
+ * coding: every value then within its hard bound, the CLIP's max_error). */
 #include "fuzz.h"
 
 #include <math.h>
@@ -53,6 +55,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sisr_cctx_set_param(c, SISR_P_LOSSLESS, lossless);
     sisr_cctx_set_param(c, SISR_P_METHOD, method);
     sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, 16);
+    if (!lossless && (mode & 0x10)) sisr_cctx_set_param(c, SISR_P_MEAN_ERROR, 0.03 * level);
     int rc = sisr_compress_stream(c, in, "fuzz", z);
     if (rc == SISR_OK) {
         /* the encoder accepted it: the decoder must give it back, within the promise */
