@@ -1,6 +1,6 @@
 /*
  * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.4:
- * CLIP flags FK, 5.1 and 5.2, and TRANSFORM, 5.1, 5.2 and 6.10, included).
+ * CLIP flags FK, 5.1 and 5.2, and TRANSFORM, 5.1, 5.2, 6.10 and 6.11, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -13,7 +13,7 @@
  *         refdec -l FILE.sisr                                          list the clip paths
  * Exit status 0 on success, 1 on any error (the message names the error class of 9).
  */
-/* 6.5, 6.8, 6.10: "All arithmetic is IEEE binary64 in the order written (no fused multiply-add)".
+/* 6.5, 6.8, 6.10, 6.11: "All arithmetic is IEEE binary64 in the order written (no fused multiply-add)".
  * GCC does not contract in ISO C mode (-std=c11 implies -ffp-contract=off), clang obeys the
  * standard pragma; the build line passes -ffp-contract=off as well. */
 #ifdef __clang__
@@ -852,9 +852,9 @@ typedef struct {
     Prob br_changed[2], br_flip[2], style_same[2], sep_same[2];
     IntModel mseg, mcount, mtime, mw, mstr;
     Prob muse, mform, mnb[8], mid[64];
-    /* transform channels (6.10) */
-    Prob w_det[2], w_zero[24], w_corr, w_czero[6];
-    IntModel w_mag[6], w_a0, w_ad, w_cres;
+    /* transform channels (6.10) and mixed joints (6.11) */
+    Prob w_det[2], w_zero[24], w_corr, w_czero[6], w_mix;
+    IntModel w_mag[6], w_a0, w_ad, w_cres, w_quat;
 } Models;
 
 static void models_init(Models *M)
@@ -865,7 +865,7 @@ static void models_init(Models *M)
     IntModel *im[] = {&M->konst, &M->brk, &M->xdelta, &M->vlen, &M->seplen,
                       &M->mseg, &M->mcount, &M->mtime, &M->mw, &M->mstr,
                       &M->w_mag[0], &M->w_mag[1], &M->w_mag[2], &M->w_mag[3], &M->w_mag[4],
-                      &M->w_mag[5], &M->w_a0, &M->w_ad, &M->w_cres};
+                      &M->w_mag[5], &M->w_a0, &M->w_ad, &M->w_cres, &M->w_quat};
     for (size_t i = 0; i < sizeof im / sizeof *im; i++) intmodel_init(im[i]);
     prob_init(M->mode, 16);
     prob_init(M->style_tree, 512);
@@ -883,6 +883,7 @@ static void models_init(Models *M)
     prob_init(M->w_zero, 24);
     prob_init(&M->w_corr, 1);
     prob_init(M->w_czero, 6);
+    prob_init(&M->w_mix, 1);
 }
 
 /* 6.2: the bucket of an integer */
@@ -1161,11 +1162,12 @@ static void decode_sparse_model(RC *rc, Models *M, const Clip *c, const Dict *D,
 }
 
 /* ======================================================================================
- * Transform channels (6.10, flag TRANSFORM): mode WAVELET.
+ * Transform channels (6.10, flag TRANSFORM): mode WAVELET; mixed joints (6.11).
  * ==================================================================================== */
 
-/* The block's transform (5.2: g, L, rho) and what 6.10 carries from one WAVELET channel of the
- * block to the next: the det of the previous one, the codes of the last one whose det was 1. */
+/* The block's transform (5.2: g, L, rho), its mixed joints (6.11), and what 6.10 carries from
+ * one WAVELET channel of the block to the next: the det of the previous one, the codes of the
+ * last one whose det was 1. */
 typedef struct {
     double g;
     int L, rho;
@@ -1175,10 +1177,15 @@ typedef struct {
     int have_prev; /* whether qprev holds the codes of a channel whose det was 1 */
     i64 *q, *qprev, *r;
     double *w, *y;
-    int nwav, ndet, ncorr; /* for REFDEC_DEBUG: WAVELET channels, with det = 1, with corr = 1 */
+    /* 6.11: per unit, whether it is mixed and its matrix R (row-major, R[u][3 i + j] = R_ij);
+     * per channel, whether it belongs to a mixed triple */
+    u8 *mixed, *ch_mixed;
+    double (*R)[9];
+    int nwav, ndet, ncorr, nmix, nmixcorr; /* for REFDEC_DEBUG: WAVELET channels, with det = 1,
+                                            * with corr = 1; mixed joints, their corrected channels */
 } Transform;
 
-static void transform_start(Transform *tf, u32 n)
+static void transform_start(Transform *tf, u32 n, const Clip *c)
 {
     /* Bands: m_0 = n; while j < L and m_j >= 2: m_{j+1} = ceil(m_j / 2), j = j + 1 */
     int j = 0;
@@ -1190,7 +1197,10 @@ static void transform_start(Transform *tf, u32 n)
     tf->J = j;
     tf->prev_det = 1; /* "1 for the first" */
     tf->have_prev = 0;
-    tf->nwav = tf->ndet = tf->ncorr = 0;
+    tf->nwav = tf->ndet = tf->ncorr = tf->nmix = tf->nmixcorr = 0;
+    tf->mixed = xcalloc((size_t)c->nunits + 1, 1);
+    tf->ch_mixed = xcalloc((size_t)c->C + 1, 1);
+    tf->R = xcalloc((size_t)c->nunits + 1, sizeof *tf->R);
     tf->q = xmalloc((size_t)n * sizeof *tf->q);
     tf->qprev = xmalloc((size_t)n * sizeof *tf->qprev);
     tf->r = xmalloc((size_t)n * sizeof *tf->r);
@@ -1205,6 +1215,59 @@ static void transform_end(Transform *tf)
     free(tf->r);
     free(tf->w);
     free(tf->y);
+    free(tf->mixed);
+    free(tf->ch_mixed);
+    free(tf->R);
+}
+
+/* 6.11: after the branch state and the model, before the channels: for each triple unit in
+ * unit order (6.4) the mix bit and, if set, the quaternion (w, x, y, z), each of magnitude at
+ * most 2^20, not all 0.  R is the quaternion's rotation, each entry its exact integer numerator
+ * (|.| <= 2^42: exact in int64 and in binary64) divided once by n = w^2 + x^2 + y^2 + z^2. */
+static void decode_mixed_joints(RC *rc, Models *M, const Clip *c, Transform *tf)
+{
+    const i64 lim = (i64)1 << 20;
+    for (int u = 0; u < c->nunits; u++) {
+        const Unit *un = &c->units[u];
+        if (!un->is_triple) continue;
+        if (!decode_bit(rc, &M->w_mix)) continue;
+        i64 w = decode_in(rc, &M->w_quat, -lim, lim, "quaternion w");
+        i64 x = decode_in(rc, &M->w_quat, -lim, lim, "quaternion x");
+        i64 y = decode_in(rc, &M->w_quat, -lim, lim, "quaternion y");
+        i64 z = decode_in(rc, &M->w_quat, -lim, lim, "quaternion z");
+        if (w == 0 && x == 0 && y == 0 && z == 0) fail(E_CORRUPT, "block: mixed joint with quaternion 0");
+        i64 num[9] = {
+            w * w + x * x - y * y - z * z, 2 * (x * y - w * z),           2 * (x * z + w * y),
+            2 * (x * y + w * z),           w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+            2 * (x * z - w * y),           2 * (y * z + w * x),           w * w - x * x - y * y + z * z};
+        double nn = (double)(w * w + x * x + y * y + z * z);
+        for (int i = 0; i < 9; i++) tf->R[u][i] = (double)num[i] / nn;
+        tf->mixed[u] = 1;
+        for (int j = 0; j < 3; j++) tf->ch_mixed[un->ch[j]] = 1;
+        tf->nmix++;
+        if (getenv("REFDEC_DEBUG"))
+            fprintf(stderr, "refdec: mixed joint: channels %d %d %d, quaternion (%lld, %lld, %lld, %lld)\n",
+                    un->ch[0], un->ch[1], un->ch[2], (long long)w, (long long)x, (long long)y, (long long)z);
+    }
+}
+
+/* 6.11: mix back the three component channels of every mixed triple, for every t (the values
+ * val[ch * n + t] of the block, before any correction): first, middle, last = the rows of R
+ * times (z0, z1, z2), each sum in the order SPEC.md writes it. */
+static void mix_back(const Clip *c, const Transform *tf, u32 n, double *val)
+{
+    for (int u = 0; u < c->nunits; u++) {
+        if (!tf->mixed[u]) continue;
+        const double *R = tf->R[u];
+        double *v0 = val + (size_t)c->units[u].ch[0] * n, *v1 = val + (size_t)c->units[u].ch[1] * n,
+               *v2 = val + (size_t)c->units[u].ch[2] * n;
+        for (u32 t = 0; t < n; t++) {
+            double z0 = v0[t], z1 = v1[t], z2 = v2[t];
+            v0[t] = (R[0] * z0 + R[1] * z1) + R[2] * z2;
+            v1[t] = (R[3] * z0 + R[4] * z1) + R[5] * z2;
+            v2[t] = (R[6] * z0 + R[7] * z1) + R[8] * z2;
+        }
+    }
 }
 
 /* c(x): |x| capped at 64 */
@@ -1222,9 +1285,11 @@ static u32 reflect(i64 i, u32 m)
     return (u32)(k < (i64)m ? k : P - k);
 }
 
-/* One channel of mode WAVELET: its codes, coefficients, the inverse (4,4) lifting and the
- * correction, giving v[0..n).  `step` is the channel's class step (5.1); delta = g * step. */
-static void decode_wavelet_channel(RC *rc, Models *M, Transform *tf, u32 n, double step, double *v)
+/* One channel of mode WAVELET: its codes, coefficients and the inverse (4,4) lifting, giving
+ * v[0..n).  `step` is the channel's class step (5.1); delta = g * step.  Returns corr; its n
+ * correction integers are left in tf->r, for the caller to add once every channel of the
+ * block is decoded and the mixed joints are mixed back (6.10, 6.11). */
+static int decode_wavelet_channel(RC *rc, Models *M, Transform *tf, u32 n, double step, double *v)
 {
     const u32 *mj = tf->mj;
     const int J = tf->J;
@@ -1293,9 +1358,7 @@ static void decode_wavelet_channel(RC *rc, Models *M, Transform *tf, u32 n, doub
         memcpy(w, y, (size_t)m * sizeof *w);
     }
     for (u32 t = 0; t < n; t++) v[t] = w[t];
-    /* Correction: v[t] + r[t] * step, with the class step itself */
-    if (corr)
-        for (u32 t = 0; t < n; t++) v[t] = v[t] + (double)tf->r[t] * step;
+    return corr;
 }
 
 /* ======================================================================================
@@ -1331,16 +1394,23 @@ static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const
                                   Buf *text, const char *eol)
 {
     u32 C = c->C;
-    double *o = xmalloc((size_t)n * C * sizeof *o + 1); /* o[t*C + ch] */
-    double *v = xmalloc((size_t)n * sizeof *v);
+    double *val = xmalloc((size_t)n * C * sizeof *val + 1); /* v of every channel: val[ch*n + t] */
+    i64 **corr = xcalloc((size_t)C + 1, sizeof *corr);     /* 6.10: r[t] of a channel with corr = 1 */
     u32 *ord = xmalloc((size_t)n * sizeof *ord);
     int *lev = xmalloc((size_t)n * sizeof *lev);
     for (u32 ch = 0; ch < C; ch++) {
         double step = bstep[c->cls[ch]];
+        double *v = val + (size_t)ch * n;
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS; /* the kind class */
         int mode = decode_mode(rc, M, n, 0, tf != NULL);
+        if (tf && tf->ch_mixed[ch] && mode != MODE_WAVELET)
+            fail(E_CORRUPT, "block: channel %u of a mixed joint has mode %d, not WAVELET (6.11)", ch, mode);
         if (mode == MODE_WAVELET) {
-            decode_wavelet_channel(rc, M, tf, n, step, v);
+            if (decode_wavelet_channel(rc, M, tf, n, step, v)) {
+                corr[ch] = xmalloc((size_t)n * sizeof **corr);
+                memcpy(corr[ch], tf->r, (size_t)n * sizeof **corr);
+                tf->nmixcorr += tf->ch_mixed[ch];
+            }
         } else if (mode == MODE_CONST) {
             i64 k = decode_int(rc, &M->konst);
             for (u32 t = 0; t < n; t++) v[t] = (double)k * (0.5 * step);
@@ -1354,21 +1424,30 @@ static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const
                 v[t] = p + (double)r * step;
             }
         }
-        for (u32 t = 0; t < n; t++) {
-            size_t at = (size_t)t * C + ch;
-            double cv = y && y[ch] ? y[ch][t] + v[t] : v[t]; /* 6.8: y + v */
-            o[at] = sigma[at] * cv + 180.0 * (double)a[at];
-        }
     }
+    /* 6.11: every channel decoded, the mixed joints are mixed back (before any correction) */
+    if (tf) mix_back(c, tf, n, val);
+    /* 6.10 Correction: v[t] + r[t] * step, with the class step itself, for r[t] = 0 too */
+    for (u32 ch = 0; ch < C; ch++) {
+        if (!corr[ch]) continue;
+        double step = bstep[c->cls[ch]], *v = val + (size_t)ch * n;
+        for (u32 t = 0; t < n; t++) v[t] = v[t] + (double)corr[ch][t] * step;
+    }
+    /* 6.8: y + v (after the correction); 6.4: o = sigma * c + 180 a; 7.2: the text */
     for (u32 t = 0; t < n; t++) {
         for (u32 ch = 0; ch < C; ch++) {
+            size_t at = (size_t)t * C + ch;
+            double v = val[(size_t)ch * n + t];
+            double cv = y && y[ch] ? y[ch][t] + v : v;
+            double o = sigma[at] * cv + 180.0 * (double)a[at];
             if (ch) buf_putc(text, ' ');
-            put_fixed(text, o[(size_t)t * C + ch], c->out_decimals[c->cls[ch]]);
+            put_fixed(text, o, c->out_decimals[c->cls[ch]]);
         }
         buf_puts(text, eol);
     }
-    free(o);
-    free(v);
+    for (u32 ch = 0; ch < C; ch++) free(corr[ch]);
+    free(corr);
+    free(val);
     free(ord);
     free(lev);
 }
@@ -1631,7 +1710,7 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
                                                          "outside 2^-64 .. 2^64", tf->g);
         if (tf->L > 15) fail(E_CORRUPT, "block: %d transform levels (0..15)", tf->L);
         if (tf->rho > 63) fail(E_CORRUPT, "block: reconstruction offset %d/64 (0..63)", tf->rho);
-        transform_start(tf, (u32)n);
+        transform_start(tf, (u32)n, c);
     }
 
     RC rc;
@@ -1646,6 +1725,7 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
         y = xcalloc((size_t)c->C + 1, sizeof *y);
         decode_sparse_model(&rc, M, c, D, (u32)n, y);
     }
+    if (tf) decode_mixed_joints(&rc, M, c, tf); /* 6.11: after the model, before the channels */
     if (c->flags & F_LOSSLESS) decode_lossless_channels(&rc, M, c, (u32)n, sigma, a, text);
     else decode_lossy_channels(&rc, M, c, (u32)n, bstep, tf, sigma, a, y, text, eol);
     if (y) {
@@ -1659,7 +1739,8 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
     if (tf) {
         if (getenv("REFDEC_DEBUG"))
             fprintf(stderr, "refdec: transform: g %a, L %d (%d applied), rho %d/64; %d WAVELET channels, "
-                    "%d with details, %d corrected\n", tf->g, tf->L, tf->J, tf->rho, tf->nwav, tf->ndet, tf->ncorr);
+                    "%d with details, %d corrected; %d mixed joints (%d of their channels corrected)\n", tf->g, tf->L,
+                    tf->J, tf->rho, tf->nwav, tf->ndet, tf->ncorr, tf->nmix, tf->nmixcorr);
         transform_end(tf);
     }
     free(M);

@@ -85,8 +85,8 @@ typedef struct {
     ic_model mseg, mcount, mtime, mw, mstr;
     rc_prob muse[1], mform[1], mnb[8], mid[64];
     /* transform channels (wavelet.h, SPEC.md 6.10) */
-    rc_prob w_det[2], w_zero[WL_ZERO_CTX], w_corr[1], w_czero[IC_BUCKETS];
-    ic_model w_mag[WL_MAG_CTX], w_a0, w_ad, w_cres;
+    rc_prob w_det[2], w_zero[WL_ZERO_CTX], w_corr[1], w_czero[IC_BUCKETS], w_mix[1];
+    ic_model w_mag[WL_MAG_CTX], w_a0, w_ad, w_cres, w_quat;
 } block_models;
 
 void sisri_block_models_init(block_models *m);

@@ -38,6 +38,8 @@ void sisri_block_models_init(block_models *m)
     rc_probs_init(m->w_zero, WL_ZERO_CTX);
     rc_probs_init(m->w_corr, 1);
     rc_probs_init(m->w_czero, IC_BUCKETS);
+    rc_probs_init(m->w_mix, 1);
+    sisri_ic_model_init(&m->w_quat, 1);
     sisri_ic_model_init(m->w_mag, WL_MAG_CTX);
     sisri_ic_model_init(&m->w_a0, 1);
     sisri_ic_model_init(&m->w_ad, 1);

@@ -3,6 +3,8 @@
 
 #include <string.h>
 
+#include "sisr.h"
+
 void sisri_wl_layout(size_t n, int L, wl_bands *lay)
 {
     lay->m[0] = n;
@@ -61,5 +63,29 @@ void sisri_wl_inverse(const wl_bands *lay, double *w, double *tmp)
         sisri_wl_lift(tmp, m, 0, -WL_UPDATE_W1, -WL_UPDATE_W3);
         sisri_wl_lift(tmp, m, 1, -WL_PREDICT_W1, -WL_PREDICT_W3);
         memcpy(w, tmp, m * sizeof *w);
+    }
+}
+
+int sisri_wl_quat_matrix(const int64_t q[4], double R[9])
+{
+    for (int k = 0; k < 4; k++)
+        if (q[k] > WL_QUAT_MAX || q[k] < -WL_QUAT_MAX) return SISR_E_CORRUPT;
+    int64_t w = q[0], x = q[1], y = q[2], z = q[3];
+    int64_t n = w * w + x * x + y * y + z * z; /* below 2^43: every product exact */
+    if (n == 0) return SISR_E_CORRUPT;
+    int64_t num[9] = {w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
+                      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+                      2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z};
+    for (int k = 0; k < 9; k++) R[k] = (double)num[k] / (double)n;
+    return SISR_OK;
+}
+
+void sisri_wl_mix(const double R[9], double *a, double *b, double *c, size_t n)
+{
+    for (size_t t = 0; t < n; t++) {
+        double z0 = a[t], z1 = b[t], z2 = c[t];
+        a[t] = (R[0] * z0 + R[1] * z1) + R[2] * z2;
+        b[t] = (R[3] * z0 + R[4] * z1) + R[5] * z2;
+        c[t] = (R[6] * z0 + R[7] * z1) + R[8] * z2;
     }
 }

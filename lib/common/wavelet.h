@@ -47,6 +47,15 @@ void sisri_wl_lift(double *y, size_t m, int par, double w1, double w3);
 #define WL_INV_SQRT2 0x1.6a09e667f3bcdp-1
 #define WL_SQRT2 0x1.6a09e667f3bcdp+0
 
+/* A joint's mixing (SPEC.md 6.11): the rotation of its three channels from an integer
+ * quaternion q = (w, x, y, z), each |component| <= WL_QUAT_MAX, not all 0: every entry an
+ * exact integer numerator divided once by w^2 + x^2 + y^2 + z^2.  R row-major: channel i of
+ * the triple is sum_j R[3 i + j] z_j.  SISR_OK or SISR_E_CORRUPT. */
+#define WL_QUAT_MAX (1 << 20)
+int sisri_wl_quat_matrix(const int64_t q[4], double R[9]);
+/* In place, t = 0..n-1: (a, b, c)[t] = R (a, b, c)[t], each row ((R0 a + R1 b) + R2 c). */
+void sisri_wl_mix(const double R[9], double *a, double *b, double *c, size_t n);
+
 /* Context of the detail code at index i of band j (codes q of this channel, xq the codes of
  * the last channel of the block that had details, or NULL): the activity of its neighbours,
  * the zero-flag context and the magnitude model (SPEC.md 6.10). */

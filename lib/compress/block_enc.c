@@ -207,6 +207,14 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
             sisri_model_encode(&e, md, clip, mo->dict, &w->model);
             mo->model_bytes = e.len - before; /* to a few bytes: the coder's pending carry */
         }
+        if (clip->transform)
+            /* the joints' mixing (SPEC.md 6.11); none when the block is coded predictively */
+            for (int u = 0; u < w->wl.nunits; u++) {
+                if (w->wl.unit_size[u] != 3) continue;
+                int mixed = w->wavelet && w->wl.mixed[u];
+                sisri_rc_enc_bit(&e, md->w_mix, (unsigned)mixed);
+                for (int k = 0; mixed && k < 4; k++) sisri_ic_encode(&e, &md->w_quat, w->wl.quat[4 * u + k]);
+            }
         if (clip->transform && w->wavelet) {
             const int64_t *xq = NULL;
             int det = 1;

@@ -17,6 +17,10 @@
                                  fewer bytes at the same mean error) */
 #define WL_RHO 10             /* details decode at (|q| + 10/64) step: below the bin's middle, the
                                  coefficients being Laplacian (16/64: 1 to 2.4 % more bytes) */
+#define WL_MIX_MIN_FRAMES 32  /* shorter blocks never mix their joints */
+#define WL_MIX_FLOOR 2.0      /* variances below (2 E)^2 do not count towards the gain */
+#define WL_MIX_GAIN 1.2       /* a joint is mixed when its axes' coding gain exceeds this */
+#define WL_QUAT_SCALE 64.0    /* the quaternion's largest component: axes to about 1 degree */
 #define WL_BISECTIONS 12      /* of the step factor, after bracketing: g known to 2^(1/4096) */
 
 int sisri_wl_block_alloc(wl_block *b, size_t n, int C)
@@ -26,7 +30,14 @@ int sisri_wl_block_alloc(wl_block *b, size_t n, int C)
     b->q = malloc(N * sizeof *b->q);
     b->corr = malloc(N * sizeof *b->corr);
     b->has_corr = malloc((size_t)(C ? C : 1));
-    return b->q && b->corr && b->has_corr ? SISR_OK : SISR_E_NOMEM;
+    size_t U = (size_t)(C ? C : 1);
+    b->unit_ch = malloc(3 * U * sizeof *b->unit_ch);
+    b->unit_size = malloc(U * sizeof *b->unit_size);
+    b->mixed = calloc(U, 1);
+    b->quat = malloc(4 * U * sizeof *b->quat);
+    b->R = malloc(9 * U * sizeof *b->R);
+    return b->q && b->corr && b->has_corr && b->unit_ch && b->unit_size && b->mixed && b->quat && b->R
+               ? SISR_OK : SISR_E_NOMEM;
 }
 
 void sisri_wl_block_free(wl_block *b)
@@ -34,6 +45,11 @@ void sisri_wl_block_free(wl_block *b)
     free(b->q);
     free(b->corr);
     free(b->has_corr);
+    free(b->unit_ch);
+    free(b->unit_size);
+    free(b->mixed);
+    free(b->quat);
+    free(b->R);
     memset(b, 0, sizeof *b);
 }
 
@@ -43,7 +59,7 @@ typedef struct {
     const double *y;               /* the sparse model's values, channel-major, or NULL */
     const block_branch *br;
     size_t n;
-    double *w, *tmp;
+    double *rec, *tmp;             /* rec: every channel's reconstruction, channel-major */
 } search;
 
 /* The block quantised with factor g into wb and dec; the mean rotation error in
@@ -56,11 +72,12 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
     double sum = 0;
     size_t nrot = 0;
     const int64_t *xq = NULL; /* the codes of the last channel with details (wavelet.h) */
+    /* 1. every channel's codes and its inverse transform, into rec */
     for (int c = 0; c < C; c++) {
         const clip_channel *ch = &clip->ch[c];
         double step = g * ch->step;
         const double *Wc = s->W + (size_t)c * n;
-        int64_t *q = wb->q + (size_t)c * n, *corr = wb->corr + (size_t)c * n;
+        int64_t *q = wb->q + (size_t)c * n;
         for (size_t i = 0; i < na; i++) q[i] = llround(Wc[i] / step);
         /* details in coding order, so that each sees its context as the coder will: a
          * coefficient whose neighbours are all zero costs the most bits to code as non-zero,
@@ -76,20 +93,34 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
             }
         }
         if (sisri_wl_has_details(&wb->lay, q)) xq = q;
-        sisri_wl_dequantise(&wb->lay, q, step, wb->rho, s->w);
-        sisri_wl_inverse(&wb->lay, s->w, s->tmp);
+        double *rc_ = s->rec + (size_t)c * n;
+        sisri_wl_dequantise(&wb->lay, q, step, wb->rho, rc_);
+        sisri_wl_inverse(&wb->lay, rc_, s->tmp);
+    }
+    /* 2. the mixed joints back to their channels (SPEC.md 6.11) */
+    for (int u = 0; u < wb->nunits; u++) {
+        if (!wb->mixed[u]) continue;
+        const int *uc = wb->unit_ch + 3 * u;
+        sisri_wl_mix(wb->R + 9 * (size_t)u, s->rec + (size_t)uc[0] * n, s->rec + (size_t)uc[1] * n,
+                     s->rec + (size_t)uc[2] * n, n);
+    }
+    /* 3. corrections where the text would leave the bound, and the error */
+    for (int c = 0; c < C; c++) {
+        const clip_channel *ch = &clip->ch[c];
+        const double *w = s->rec + (size_t)c * n;
+        int64_t *corr = wb->corr + (size_t)c * n;
         double scale = pow(10.0, ch->out_dec);
         int rot = BVH_IS_ROT(ch->kind), has = 0;
         const double *yc = s->y ? s->y + (size_t)c * n : NULL;
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
             /* the decoder's order: the transform, its correction, then the model (6.8) */
-            double v = yc ? yc[t] + s->w[t] : s->w[t];
+            double v = yc ? yc[t] + w[t] : w[t];
             double written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
             corr[t] = 0;
             if (!(fabs(written - s->orig[i]) <= ch->bound)) {
                 corr[t] = llround((s->cont[i] - v) / ch->step);
-                double r = s->w[t] + (double)corr[t] * ch->step;
+                double r = w[t] + (double)corr[t] * ch->step;
                 v = yc ? yc[t] + r : r;
                 written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
                 if (!(fabs(written - s->orig[i]) <= ch->bound)) return SISR_E_GENERIC;
@@ -103,12 +134,119 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
         if (has) /* the decoder adds every correction, zeros too: v + 0.0 */
             for (size_t t = 0; t < n; t++) {
                 size_t i = t * (size_t)C + (size_t)c;
-                double r = s->w[t] + (double)corr[t] * ch->step;
+                double r = w[t] + (double)corr[t] * ch->step;
                 dec[i] = yc ? yc[t] + r : r;
             }
     }
     wb->mean_error = nrot ? sum / (double)nrot : 0;
     return SISR_OK;
+}
+
+/* The eigenvectors of a symmetric 3x3 matrix A (destroyed) by Jacobi rotations: V's columns,
+ * eigenvalues on A's diagonal. */
+static void jacobi3(double A[9], double V[9])
+{
+    for (int i = 0; i < 9; i++) V[i] = i % 4 == 0;
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
+        if (off <= 1e-30 * (A[0] * A[0] + A[4] * A[4] + A[8] * A[8]) || off == 0) return;
+        for (int p = 0; p < 2; p++)
+            for (int q = p + 1; q < 3; q++) {
+                double apq = A[3 * p + q];
+                if (apq == 0) continue;
+                double th = (A[3 * q + q] - A[3 * p + p]) / (2 * apq);
+                double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+                double c = 1 / sqrt(t * t + 1), sn = t * c;
+                for (int k = 0; k < 3; k++) {
+                    double akp = A[3 * k + p], akq = A[3 * k + q];
+                    A[3 * k + p] = c * akp - sn * akq;
+                    A[3 * k + q] = sn * akp + c * akq;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double apk = A[3 * p + k], aqk = A[3 * q + k];
+                    A[3 * p + k] = c * apk - sn * aqk;
+                    A[3 * q + k] = sn * apk + c * aqk;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double vkp = V[3 * k + p], vkq = V[3 * k + q];
+                    V[3 * k + p] = c * vkp - sn * vkq;
+                    V[3 * k + q] = sn * vkp + c * vkq;
+                }
+            }
+    }
+}
+
+/* A proper rotation M (row-major) as an integer quaternion, its largest component +-2^12. */
+static void rotation_quat(const double M[9], int64_t q[4])
+{
+    double w, x, y, z, tr = M[0] + M[4] + M[8];
+    if (tr > 0) {
+        double S = sqrt(tr + 1) * 2;
+        w = 0.25 * S; x = (M[7] - M[5]) / S; y = (M[2] - M[6]) / S; z = (M[3] - M[1]) / S;
+    } else if (M[0] > M[4] && M[0] > M[8]) {
+        double S = sqrt(1 + M[0] - M[4] - M[8]) * 2;
+        w = (M[7] - M[5]) / S; x = 0.25 * S; y = (M[1] + M[3]) / S; z = (M[2] + M[6]) / S;
+    } else if (M[4] > M[8]) {
+        double S = sqrt(1 + M[4] - M[0] - M[8]) * 2;
+        w = (M[2] - M[6]) / S; x = (M[1] + M[3]) / S; y = 0.25 * S; z = (M[5] + M[7]) / S;
+    } else {
+        double S = sqrt(1 + M[8] - M[0] - M[4]) * 2;
+        w = (M[3] - M[1]) / S; x = (M[2] + M[6]) / S; y = (M[5] + M[7]) / S; z = 0.25 * S;
+    }
+    double m = fmax(fmax(fabs(w), fabs(x)), fmax(fabs(y), fabs(z)));
+    double f = WL_QUAT_SCALE / m;
+    q[0] = llround(w * f); q[1] = llround(x * f); q[2] = llround(y * f); q[3] = llround(z * f);
+}
+
+/* Per triple unit: the principal axes of its three channels' motion in this block (centred
+ * covariance); the joint is mixed (its channels coded as components along those axes,
+ * SPEC.md 6.11) when that packs the energy enough to pay for the quaternion.  The signals of
+ * mixed joints in W are replaced by their components z = R^T x, R the decoder's matrix. */
+static void choose_mixing(const clip_desc *clip, double *W, size_t n, wl_block *wb)
+{
+    wb->nunits = sisri_branch_units(clip, wb->unit_ch, wb->unit_size);
+    for (int u = 0; u < wb->nunits; u++) {
+        wb->mixed[u] = 0;
+        if (wb->unit_size[u] != 3 || n < WL_MIX_MIN_FRAMES) continue;
+        const int *uc = wb->unit_ch + 3 * u;
+        double *x[3] = {W + (size_t)uc[0] * n, W + (size_t)uc[1] * n, W + (size_t)uc[2] * n};
+        double mu[3] = {0, 0, 0}, A[9] = {0}, V[9];
+        for (int i = 0; i < 3; i++) {
+            for (size_t t = 0; t < n; t++) mu[i] += x[i][t];
+            mu[i] /= (double)n;
+        }
+        for (int i = 0; i < 3; i++)
+            for (int j = i; j < 3; j++) {
+                double acc = 0;
+                for (size_t t = 0; t < n; t++) acc += (x[i][t] - mu[i]) * (x[j][t] - mu[j]);
+                A[3 * i + j] = A[3 * j + i] = acc / (double)n;
+            }
+        /* variances below theta, what the target lets go, do not count: mixing a still
+         * channel with a moving one only makes it move */
+        double th = clip->mean_target * WL_MIX_FLOOR, th2 = th * th;
+        double var = fmax(A[0], th2) * fmax(A[4], th2) * fmax(A[8], th2);
+        jacobi3(A, V);
+        double lam = fmax(A[0], th2) * fmax(A[4], th2) * fmax(A[8], th2);
+        /* the coding gain of the axes (geometric mean of the variances over that of the
+         * eigenvalues); also nothing to gain when a channel is still */
+        if (!(var > 0) || !(lam > 0) || var < WL_MIX_GAIN * WL_MIX_GAIN * WL_MIX_GAIN * lam) continue;
+        double det = V[0] * (V[4] * V[8] - V[5] * V[7]) - V[1] * (V[3] * V[8] - V[5] * V[6]) +
+                     V[2] * (V[3] * V[7] - V[4] * V[6]);
+        if (det < 0)
+            for (int i = 0; i < 3; i++) V[3 * i + 2] = -V[3 * i + 2];
+        int64_t *q = wb->quat + 4 * (size_t)u;
+        rotation_quat(V, q);
+        double *R = wb->R + 9 * (size_t)u;
+        if (sisri_wl_quat_matrix(q, R) != SISR_OK) continue;
+        for (size_t t = 0; t < n; t++) {
+            double a = x[0][t], b = x[1][t], c = x[2][t];
+            for (int j = 0; j < 3; j++) {
+                double z = R[j] * a + R[3 + j] * b + R[6 + j] * c;
+                if (j == 0) x[0][t] = z; else if (j == 1) x[1][t] = z; else x[2][t] = z;
+            }
+        }
+        wb->mixed[u] = 1;
+    }
 }
 
 int sisri_transform_quantise(const clip_desc *clip, const double *orig, const double *cont,
@@ -119,10 +257,10 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
     wb->L = WL_LEVELS;
     wb->rho = WL_RHO;
     sisri_wl_layout(n, wb->L, &wb->lay);
-    search s = {clip, orig, cont, NULL, y, br, n, malloc((n ? n : 1) * sizeof(double)),
-                malloc((n ? n : 1) * sizeof(double))};
+    search s = {clip, orig, cont, NULL, y, br, n,
+                malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof(double)), malloc((n ? n : 1) * sizeof(double))};
     double *W = malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof *W);
-    int rc = s.w && s.tmp && W ? SISR_OK : SISR_E_NOMEM;
+    int rc = s.rec && s.tmp && W ? SISR_OK : SISR_E_NOMEM;
     /* the coarsest step factor that keeps the codes within int64 (values below 1e9, a
      * coefficient at most 2^(J/2) times larger), and the rotation step the factor scales */
     double min_step = INFINITY, rot_step = 0;
@@ -136,8 +274,9 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
             if (!(fabs(orig[i]) < 1e9) || !(fabs(cont[i]) < 1e9)) { rc = SISR_E_LIMIT; break; }
             Wc[t] = y ? cont[i] - y[(size_t)c * n + t] : cont[i];
         }
-        sisri_wl_forward(&wb->lay, Wc, s.tmp);
     }
+    if (rc == SISR_OK) choose_mixing(clip, W, n, wb);
+    for (int c = 0; rc == SISR_OK && c < C; c++) sisri_wl_forward(&wb->lay, W + (size_t)c * n, s.tmp);
     s.W = W;
     double gmin = C ? fmax(1e-6, 1e-8 / min_step) : 1, gmax = 4;
     double E = clip->mean_target;
@@ -172,7 +311,7 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
         wb->g = 0.1;
     }
     if (rc == SISR_OK) rc = trial(&s, wb->g, wb, dec);
-    free(s.w);
+    free(s.rec);
     free(s.tmp);
     free(W);
     return rc;

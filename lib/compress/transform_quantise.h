@@ -22,6 +22,11 @@ typedef struct {
     int64_t *q;              /* codes, channel-major n x C */
     int64_t *corr;           /* corrections, channel-major */
     unsigned char *has_corr; /* per channel: any correction */
+    int nunits;              /* branch units (block.h) and, per unit, its joint mixing (6.11) */
+    int *unit_ch, *unit_size;
+    unsigned char *mixed;
+    int64_t *quat;           /* 4 per unit */
+    double *R;               /* 9 per unit: the decoder's matrix */
     double mean_error;       /* out: the block's mean absolute rotation error (text) */
 } wl_block;
 

@@ -131,9 +131,18 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
     uint8_t *lvl = malloc(n ? n : 1);
     double *fv = clip->lossless ? NULL : malloc((N ? N : 1) * sizeof *fv);
-    /* transform channels: this channel's codes, the last ones with details, scratch */
-    int64_t *wq = clip->transform ? malloc(2 * n * sizeof *wq) : NULL;
-    double *wtmp = clip->transform ? malloc(n * sizeof *wtmp) : NULL;
+    /* transform channels: this channel's codes, the last ones with details, scratch; the
+     * corrections (added after the joints' mixing) and the mixing of each triple unit */
+    int T = clip->transform;
+    int64_t *wq = T ? malloc(2 * n * sizeof *wq) : NULL;
+    double *wtmp = T ? malloc(n * sizeof *wtmp) : NULL;
+    int64_t *wcorr = T ? malloc((N ? N : 1) * sizeof *wcorr) : NULL;
+    unsigned char *wkind = T ? calloc((size_t)(C ? C : 1), 1) : NULL; /* 1 WAVELET, 2 + corrected */
+    int *unit_ch = T ? malloc(3 * (size_t)(C ? C : 1) * sizeof *unit_ch) : NULL;
+    int *unit_size = T ? malloc((size_t)(C ? C : 1) * sizeof *unit_size) : NULL;
+    double *mixR = T ? malloc(9 * (size_t)(C ? C : 1) * sizeof *mixR) : NULL;
+    unsigned char *mixed = T ? calloc((size_t)(C ? C : 1), 1) : NULL;
+    int nunits = 0;
     const int64_t *wxq = NULL;
     int wdet = 1;
     wl_bands wlay;
@@ -146,7 +155,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         soff = malloc((N + 1) * 2 * sizeof *soff);
     }
     if (!md || !br.a || !br.sigma || !v || !idx || !lvl || (!clip->lossless && !fv) ||
-        (clip->transform && (!wq || !wtmp)) ||
+        (T && (!wq || !wtmp || !wcorr || !wkind || !unit_ch || !unit_size || !mixR || !mixed)) ||
         (clip->lossless && (!q || !x || !style || !voff || !soff)))
         goto done;
     sisri_block_models_init(md);
@@ -159,6 +168,18 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         if (rc) goto done;
         has_model = 1;
     }
+    if (T) {
+        /* the joints' mixing (6.11): per triple unit a flag, and a quaternion if mixed */
+        rc = SISR_E_CORRUPT;
+        nunits = sisri_branch_units(clip, unit_ch, unit_size);
+        for (int u = 0; u < nunits && !d.over; u++) {
+            if (unit_size[u] != 3 || !rc_dec_bit(&d, md->w_mix)) continue;
+            int64_t qt[4];
+            for (int k = 0; k < 4; k++) qt[k] = ic_decode(&d, &md->w_quat);
+            if (sisri_wl_quat_matrix(qt, mixR + 9 * (size_t)u) != SISR_OK) goto done;
+            mixed[u] = 1;
+        }
+    }
     rc = SISR_E_CORRUPT;
     for (int c = 0; c < C && !d.over; c++) {
         const clip_channel *ch = &clip->ch[c];
@@ -169,8 +190,8 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
             if (mode == PRED_WAVELET) {
                 /* alternate two code buffers: the last channel with details stays readable */
                 int64_t *cq = wxq == wq ? wq + n : wq;
-                sisri_wl_channel_decode(&d, md, &wlay, tg * ch->step, trho, ch->step, &wdet, cq, wxq,
-                                        dv, wtmp);
+                wkind[c] = (unsigned char)(1 + sisri_wl_channel_decode(&d, md, &wlay, tg * ch->step, trho, &wdet, cq,
+                                                                       wxq, dv, wtmp, wcorr + (size_t)c * n));
                 if (wdet) wxq = cq;
             } else if (mode == PRED_CONST) {
                 int64_t k = ic_decode(&d, &md->konst);
@@ -218,6 +239,22 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         decode_values(&d, md, mode, n, 1, 1.0, kind_class(ch), xc, sc, m, v, idx, lvl);
     }
     if (d.over) goto done;
+    if (T) {
+        /* mixed joints, then the corrections (6.10, 6.11) */
+        for (int u = 0; u < nunits; u++) {
+            if (!mixed[u]) continue;
+            const int *uc = unit_ch + 3 * u;
+            if (!wkind[uc[0]] || !wkind[uc[1]] || !wkind[uc[2]]) { rc = SISR_E_CORRUPT; goto done; }
+            sisri_wl_mix(mixR + 9 * (size_t)u, fv + (size_t)uc[0] * n, fv + (size_t)uc[1] * n,
+                         fv + (size_t)uc[2] * n, n);
+        }
+        for (int c = 0; c < C; c++) {
+            if (wkind[c] != 2) continue;
+            double *dv = fv + (size_t)c * n, cs = clip->ch[c].step;
+            const int64_t *r = wcorr + (size_t)c * n;
+            for (size_t t = 0; t < n; t++) dv[t] = dv[t] + (double)r[t] * cs;
+        }
+    }
     if (has_model) {
         double *work = malloc(sisri_model_work_size(&model, n) * sizeof *work);
         double *y = malloc((n ? n : 1) * sizeof *y);
@@ -293,7 +330,8 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
     rc = SISR_OK;
 done:
     free(md); free(br.a); free(br.sigma); free(q); free(v); free(x); free(style);
-    free(idx); free(lvl); free(voff); free(soff); free(fv); free(sch); free(wq); free(wtmp);
+    free(idx); free(lvl); free(voff); free(soff); free(fv); free(sch); free(wq); free(wtmp); free(wcorr); free(wkind);
+    free(unit_ch); free(unit_size); free(mixR); free(mixed);
     sisri_block_text_free(&vb);
     sisri_block_text_free(&sb);
     sisri_block_model_free(&model);

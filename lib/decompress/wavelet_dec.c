@@ -3,9 +3,9 @@
 
 #include <string.h>
 
-void sisri_wl_channel_decode(rc_dec *d, block_models *md, const wl_bands *lay, double step, int rho,
-                             double cstep, int *det, int64_t *q, const int64_t *xq, double *v,
-                             double *tmp)
+int sisri_wl_channel_decode(rc_dec *d, block_models *md, const wl_bands *lay, double step, int rho,
+                            int *det, int64_t *q, const int64_t *xq, double *v, double *tmp,
+                            int64_t *corr)
 {
     size_t n = lay->m[0], na = lay->m[lay->J];
     int has = (int)rc_dec_bit(d, &md->w_det[*det]);
@@ -25,12 +25,11 @@ void sisri_wl_channel_decode(rc_dec *d, block_models *md, const wl_bands *lay, d
         }
     sisri_wl_dequantise(lay, q, step, rho, v);
     sisri_wl_inverse(lay, v, tmp);
-    if (rc_dec_bit(d, md->w_corr)) {
-        int bucket = 0;
-        for (size_t t = 0; t < n; t++) {
-            int64_t r = ic_decode2(d, &md->w_czero[bucket], &md->w_cres);
-            bucket = ic_bucket(r);
-            v[t] = v[t] + (double)r * cstep;
-        }
+    if (!rc_dec_bit(d, md->w_corr)) return 0;
+    int bucket = 0;
+    for (size_t t = 0; t < n; t++) {
+        corr[t] = ic_decode2(d, &md->w_czero[bucket], &md->w_cres);
+        bucket = ic_bucket(corr[t]);
     }
+    return 1;
 }

@@ -56,7 +56,7 @@ BVH
     "$SISRZ" --block-frames 16 --method sisr -c clip.bvh > model.sisr 2>> "$T/err" &&
     "$SISRZ" --block-frames 16 --lossless -c clip.bvh > lossless.sisr 2>> "$T/err" &&
     cat clip.bvh | "$SISRZ" --block-frames 16 2>> "$T/err" | cat > pipe.sisr &&
-    "$SISRZ" --block-frames 16 --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err"
+    "$SISRZ" --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err"
 rc=$?
 check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }

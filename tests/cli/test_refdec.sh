@@ -148,10 +148,12 @@ for f in "$B"/*.bvh; do
     made "$b --max-fk-error 0.5 --block-frames 16" "$f" --max-fk-error 0.5 --block-frames 16
     made "$b --max-fk-error 2 --method sisr --block-frames 16" "$f" --max-fk-error 2 --method sisr --block-frames 16
     # a mean-error target (SPEC.md 5.1 flag TRANSFORM, 5.2 the block's g, L, rho, 6.10, 10.2);
-    # --max-error 0.5 under --mean-error 0.25 forces corrections (6.10)
+    # --max-error 0.5 under --mean-error 0.25 makes the predictive coder win in a TRANSFORM
+    # clip (10.2); --max-error 0.6 leaves the transform with corrections (6.10) in mixed joints
     made "$b --mean-error 0.05" "$f" --mean-error 0.05
     made "$b --mean-error 1" "$f" --mean-error 1
     made "$b --mean-error 0.25 --max-error 0.5" "$f" --mean-error 0.25 --max-error 0.5
+    made "$b --mean-error 0.25 --max-error 0.6" "$f" --mean-error 0.25 --max-error 0.6
     made "$b --mean-error 0.5 --block-frames 16" "$f" --mean-error 0.5 --block-frames 16
     # ... with the sparse model in front of the transform (MODEL_BLOCKs of a TRANSFORM clip)
     made "$b --mean-error 0.25 --method sisr" "$f" --mean-error 0.25 --method sisr

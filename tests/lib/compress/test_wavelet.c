@@ -8,7 +8,10 @@
  *   - the codes of several channels in one range coder (detail flags, cross-channel contexts,
  *     corrections, huge and zero codes, n = 1 and 2) decode to exactly what was coded, and the
  *     decoded values equal the reconstruction computed directly;
- *   - a coder cut short is reported (d.over), never read past.
+ *   - a coder cut short is reported (d.over), never read past;
+ *   - the mixing of a joint (6.11): the matrix of an integer quaternion is a rotation (to
+ *     rounding), its entries exactly the quotients SPEC.md gives, components out of range or
+ *     all zero refused; mixing with R after R^T gives the channels back.
  */
 #define _GNU_SOURCE /* MAP_ANONYMOUS, fopencookie */
 
@@ -154,7 +157,15 @@ static int roundtrip(size_t n, int L, int nch, int kind, char *why, size_t whyle
     double step = 0.37, cstep = 1.9;
     for (int c = 0; c < nch && ok; c++) {
         int64_t *dc = dq + (size_t)c * n;
-        sisri_wl_channel_decode(&d, md, &b, step, 10, cstep, &det, dc, dxq, v, tmp);
+        int64_t *dcorr = xmalloc(n * sizeof *dcorr);
+        int hc = sisri_wl_channel_decode(&d, md, &b, step, 10, &det, dc, dxq, v, tmp, dcorr);
+        if (hc != has_corr[c] || (hc && memcmp(dcorr, corr + (size_t)c * n, n * sizeof *dcorr) != 0)) {
+            snprintf(why, whylen, "channel %d: corrections differ", c);
+            ok = 0;
+        }
+        if (hc)
+            for (size_t t = 0; t < n; t++) v[t] = v[t] + (double)dcorr[t] * cstep;
+        free(dcorr);
         if (det) dxq = dc;
         if (d.over) { snprintf(why, whylen, "channel %d: coder ran out", c); ok = 0; break; }
         if (memcmp(dc, q + (size_t)c * n, n * sizeof *dc) != 0) {
@@ -180,7 +191,9 @@ static int roundtrip(size_t n, int L, int nch, int kind, char *why, size_t whyle
         det = 1;
         for (int c = 0; c < nch && !d.over; c++) {
             int64_t *dc = dq + (size_t)c * n;
-            sisri_wl_channel_decode(&d, md, &b, step, 10, cstep, &det, dc, dxq, v, tmp);
+            int64_t *dcorr = xmalloc(n * sizeof *dcorr);
+            sisri_wl_channel_decode(&d, md, &b, step, 10, &det, dc, dxq, v, tmp, dcorr);
+            free(dcorr);
             if (det) dxq = dc;
         }
         if (!d.over) { snprintf(why, whylen, "half the data decoded without running out"); ok = 0; }
@@ -204,11 +217,57 @@ static void test_coding(void)
     CHECKF(roundtrip(300, 0, 3, 0, why, sizeof why), "L = 0 (no level: the approximation is the channel) %s", why);
 }
 
+static void test_mixing(void)
+{
+    int ok = 1, exact = 1;
+    double worst = 0;
+    for (int k = 0; k < 2000; k++) {
+        int64_t q[4];
+        for (int i = 0; i < 4; i++) q[i] = (int64_t)(rnd() % 129) - 64;
+        if (k == 0) q[0] = 64, q[1] = q[2] = q[3] = 0; /* the identity */
+        if (!q[0] && !q[1] && !q[2] && !q[3]) q[0] = 1;
+        double R[9];
+        if (sisri_wl_quat_matrix(q, R) != SISR_OK) { ok = 0; break; }
+        int64_t w = q[0], x = q[1], y = q[2], z = q[3], n = w * w + x * x + y * y + z * z;
+        if (R[1] != (double)(2 * (x * y - w * z)) / (double)n || R[8] != (double)(w * w - x * x - y * y + z * z) / (double)n)
+            exact = 0;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double dot = R[3 * i] * R[3 * j] + R[3 * i + 1] * R[3 * j + 1] + R[3 * i + 2] * R[3 * j + 2];
+                if (fabs(dot - (i == j)) > worst) worst = fabs(dot - (i == j));
+            }
+        double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                     R[2] * (R[3] * R[7] - R[4] * R[6]);
+        if (fabs(det - 1) > 1e-12) ok = 0;
+        if (k == 0 && !(R[0] == 1 && R[4] == 1 && R[8] == 1 && R[1] == 0)) ok = 0;
+        /* z = R^T x, then mixed back */
+        double a[5], b[5], c[5], x0[5], x1[5], x2[5];
+        for (int t = 0; t < 5; t++) {
+            x0[t] = 360 * rnd_unit() - 180; x1[t] = 360 * rnd_unit() - 180; x2[t] = 360 * rnd_unit() - 180;
+            a[t] = R[0] * x0[t] + R[3] * x1[t] + R[6] * x2[t];
+            b[t] = R[1] * x0[t] + R[4] * x1[t] + R[7] * x2[t];
+            c[t] = R[2] * x0[t] + R[5] * x1[t] + R[8] * x2[t];
+        }
+        sisri_wl_mix(R, a, b, c, 5);
+        for (int t = 0; t < 5; t++)
+            if (fabs(a[t] - x0[t]) > 1e-11 || fabs(b[t] - x1[t]) > 1e-11 || fabs(c[t] - x2[t]) > 1e-11) ok = 0;
+    }
+    CHECKF(ok && worst < 1e-14, "a quaternion's matrix is a rotation (orthonormal to %.2g, det 1) and mixing undoes R^T", worst);
+    CHECK(exact, "its entries are the exact integer numerators over n, one division each (SPEC.md 6.11)");
+    double R[9];
+    int64_t zero[4] = {0, 0, 0, 0}, big[4] = {WL_QUAT_MAX + 1, 0, 0, 0}, neg[4] = {0, -WL_QUAT_MAX - 1, 0, 0},
+            top[4] = {WL_QUAT_MAX, WL_QUAT_MAX, -WL_QUAT_MAX, WL_QUAT_MAX};
+    CHECK(sisri_wl_quat_matrix(zero, R) == SISR_E_CORRUPT && sisri_wl_quat_matrix(big, R) == SISR_E_CORRUPT &&
+              sisri_wl_quat_matrix(neg, R) == SISR_E_CORRUPT && sisri_wl_quat_matrix(top, R) == SISR_OK,
+          "quaternions all zero or beyond 2^20 are corrupt; 2^20 itself is not");
+}
+
 int main(void)
 {
     test_layout();
     test_perfect_reconstruction();
     test_vanishing();
     test_coding();
+    test_mixing();
     return check_done();
 }
