@@ -54,8 +54,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sisr_cctx_set_param(c, SISR_P_LEVEL, level);
     sisr_cctx_set_param(c, SISR_P_LOSSLESS, lossless);
     sisr_cctx_set_param(c, SISR_P_METHOD, method);
-    sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, 16);
-    if (!lossless && (mode & 0x10)) sisr_cctx_set_param(c, SISR_P_MEAN_ERROR, 0.03 * level);
+    int mean = !lossless && (mode & 0x10);
+    /* blocks of 32 under a mean target: the joints' mixing needs 32 frames (SPEC.md 10.2) */
+    sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, mean ? 32 : 16);
+    if (mean) sisr_cctx_set_param(c, SISR_P_MEAN_ERROR, 0.03 * level);
     int rc = sisr_compress_stream(c, in, "fuzz", z);
     if (rc == SISR_OK) {
         /* the encoder accepted it: the decoder must give it back, within the promise */

@@ -180,9 +180,10 @@ typedef enum {
                                     (sisr_info.cm_per_unit shows the guess) */
     /* A mean-error target (SPEC.md 6.10, 10.2): the transform coding, its step chosen per
      * block so that the mean absolute error over all rotation values, on the decoded text, is
-     * this many degrees or just below (within 5 %).  Every value also stays within a hard
-     * bound: SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR when given, else 40 times the target
-     * (positions by the rule of SPEC.md 10).  Lossy only; not with SISR_P_MAX_FK_ERROR in
+     * this many degrees or just below (within 5 % on real clips; a handful of values, or data
+     * already quantised, may land lower).  Every value also stays within a hard bound:
+     * SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR when given, else 40 times the target, at most
+     * 90 degrees (positions by the rule of SPEC.md 10); the presets do not apply.  Lossy only; not with SISR_P_MAX_FK_ERROR in
      * this version.  0: none (default); else 1e-4..10. */
     SISR_P_MEAN_ERROR = 22
 } sisr_param;

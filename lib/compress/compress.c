@@ -33,6 +33,7 @@ static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2,
 /* --mean-error E alone: every rotation value within this many times E (a safety net the
  * wavelet's own errors, about 1.1 to 1.4 steps at most, rarely reach: SPEC.md 10.2) */
 #define TRANSFORM_HARD_BOUND 40.0
+#define TRANSFORM_HARD_BOUND_MAX 90.0 /* ... and at most what SISR_P_MAX_ERROR may be */
 
 struct sisr_cctx_s {
     int level;
@@ -248,8 +249,9 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
                 (h->eol == BVH_EOL_CR && !c->lossless ? SISR_CLIP_F_CR : 0);
 
     int transform = c->mean_error > 0 && !c->lossless;
-    double e = c->max_error > 0 ? c->max_error : transform ? TRANSFORM_HARD_BOUND * c->mean_error
-                                                         : LEVEL_MAX_ERROR[c->level];
+    double e = c->max_error > 0 ? c->max_error
+               : transform  ? fmin(TRANSFORM_HARD_BOUND * c->mean_error, TRANSFORM_HARD_BOUND_MAX)
+                            : LEVEL_MAX_ERROR[c->level];
     double ep = c->max_pos_error;
     if (ep == 0) {
         /* An angle error e at a bone a tenth of the skeleton long moves its end by this much:

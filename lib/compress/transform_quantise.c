@@ -21,6 +21,8 @@
 #define WL_MIX_FLOOR 2.0      /* variances below (2 E)^2 do not count towards the gain */
 #define WL_MIX_GAIN 1.2       /* a joint is mixed when its axes' coding gain exceeds this */
 #define WL_QUAT_SCALE 64.0    /* the quaternion's largest component: axes to about 1 degree */
+#define WL_COEF_GAIN 300.0    /* a coefficient over the largest value: at most 268 measured
+                                 (15 levels, 65536 frames; 52.5 at 10 levels) */
 #define WL_BISECTIONS 12      /* of the step factor, after bracketing: g known to 2^(1/4096) */
 
 int sisri_wl_block_alloc(wl_block *b, size_t n, int C)
@@ -176,7 +178,8 @@ static void jacobi3(double A[9], double V[9])
     }
 }
 
-/* A proper rotation M (row-major) as an integer quaternion, its largest component +-2^12. */
+/* A proper rotation M (row-major) as an integer quaternion, its largest component
+ * +-WL_QUAT_SCALE. */
 static void rotation_quat(const double M[9], int64_t q[4])
 {
     double w, x, y, z, tr = M[0] + M[4] + M[8];
@@ -261,8 +264,9 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
                 malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof(double)), malloc((n ? n : 1) * sizeof(double))};
     double *W = malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof *W);
     int rc = s.rec && s.tmp && W ? SISR_OK : SISR_E_NOMEM;
-    /* the coarsest step factor that keeps the codes within int64 (values below 1e9, a
-     * coefficient at most 2^(J/2) times larger), and the rotation step the factor scales */
+    /* the finest step factor that keeps the codes below 2^61, so that the coder's differences
+     * of approximation codes stay within int64 (values below 1e9; a coefficient at most
+     * WL_COEF_GAIN times larger), and the rotation step the factor scales */
     double min_step = INFINITY, rot_step = 0;
     for (int c = 0; rc == SISR_OK && c < C; c++) {
         const clip_channel *ch = &clip->ch[c];
@@ -278,7 +282,7 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
     if (rc == SISR_OK) choose_mixing(clip, W, n, wb);
     for (int c = 0; rc == SISR_OK && c < C; c++) sisri_wl_forward(&wb->lay, W + (size_t)c * n, s.tmp);
     s.W = W;
-    double gmin = C ? fmax(1e-6, 1e-8 / min_step) : 1, gmax = 4;
+    double gmin = C ? fmax(1e-6, 1e9 * WL_COEF_GAIN / 0x1p61 / min_step) : 1, gmax = 4;
     double E = clip->mean_target;
     if (rc == SISR_OK && rot_step > 0 && E > 0) {
         /* bracket: lo keeps the mean at or below E, hi does not */

@@ -111,8 +111,10 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         tg = sisr_rd_f64(&rd);
         tlev = sisr_rd_u8(&rd);
         trho = sisr_rd_u8(&rd);
-        if (rd.err || !(tg >= 0x1p-64 && tg <= 0x1p64) || tlev > WL_MAX_LEVELS || trho >= WL_RHO_ONE)
+        if (rd.err || !(tg >= 0x1p-64 && tg <= 0x1p64) || tlev > WL_MAX_LEVELS || trho >= WL_RHO_ONE) {
+            free(sch); /* (the clip reader refuses FK with TRANSFORM: NULL today) */
             return SISR_E_CORRUPT;
+        }
     }
     size_t N = n * (size_t)C;
     int rc = SISR_E_NOMEM;
