@@ -18,6 +18,7 @@
 #ifndef SISR_BLOCK_H
 #define SISR_BLOCK_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -63,6 +64,13 @@ double sisri_block_scale_factor(int q);
 #define SISR_FK_LADDER_MAX 320
 int sisri_fk_class(clip_channel *ch, unsigned d, int k, int m);
 void sisri_block_scale_channels(const clip_desc *clip, int q, clip_channel *out);
+
+/* The value a lossy sample's text holds (SPEC.md 6.6, 7.2): the continuous value v back on
+ * its branch (sigma, a), rounded to the decimals of scale = 10^d, as strtod reads it back. */
+static inline double sisri_written_value(int sigma, int32_t a, double v, double scale)
+{
+    return (double)llround((sigma * v + 180.0 * a) * scale) / scale;
+}
 
 /* Residual context classes. */
 enum { CLS_ROT = 0, CLS_POS = 1, CLS_SCI = 2, CLS_N = 3 };

@@ -207,8 +207,7 @@ int sisri_quantise_lossy(const clip_desc *clip, const double *orig, const double
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
             dec[i] = yc ? yc[t] + s->v[t] : s->v[t];
-            double o = br->sigma[i] * dec[i] + 180.0 * br->a[i];
-            double written = (double)llround(o * scale) / scale;
+            double written = sisri_written_value(br->sigma[i], br->a[i], dec[i], scale);
             if (!(fabs(written - orig[i]) <= ch->bound)) { rc = SISR_E_GENERIC; break; }
         }
     }

@@ -118,13 +118,13 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
             size_t i = t * (size_t)C + (size_t)c;
             /* the decoder's order: the transform, its correction, then the model (6.8) */
             double v = yc ? yc[t] + w[t] : w[t];
-            double written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
+            double written = sisri_written_value(s->br->sigma[i], s->br->a[i], v, scale);
             corr[t] = 0;
             if (!(fabs(written - s->orig[i]) <= ch->bound)) {
                 corr[t] = llround((s->cont[i] - v) / ch->step);
                 double r = w[t] + (double)corr[t] * ch->step;
                 v = yc ? yc[t] + r : r;
-                written = (double)llround((s->br->sigma[i] * v + 180.0 * s->br->a[i]) * scale) / scale;
+                written = sisri_written_value(s->br->sigma[i], s->br->a[i], v, scale);
                 if (!(fabs(written - s->orig[i]) <= ch->bound)) return SISR_E_GENERIC;
                 has = 1;
             }
@@ -241,12 +241,11 @@ static void choose_mixing(const clip_desc *clip, double *W, size_t n, wl_block *
         rotation_quat(V, q);
         double *R = wb->R + 9 * (size_t)u;
         if (sisri_wl_quat_matrix(q, R) != SISR_OK) continue;
-        for (size_t t = 0; t < n; t++) {
+        for (size_t t = 0; t < n; t++) { /* z = R^T x */
             double a = x[0][t], b = x[1][t], c = x[2][t];
-            for (int j = 0; j < 3; j++) {
-                double z = R[j] * a + R[3 + j] * b + R[6 + j] * c;
-                if (j == 0) x[0][t] = z; else if (j == 1) x[1][t] = z; else x[2][t] = z;
-            }
+            x[0][t] = R[0] * a + R[3] * b + R[6] * c;
+            x[1][t] = R[1] * a + R[4] * b + R[7] * c;
+            x[2][t] = R[2] * a + R[5] * b + R[8] * c;
         }
         wb->mixed[u] = 1;
     }
@@ -333,8 +332,7 @@ double sisri_block_mean_rot_error(const clip_desc *clip, const double *orig, con
         double scale = pow(10.0, ch->out_dec);
         for (size_t t = 0; t < n; t++) {
             size_t i = t * (size_t)C + (size_t)c;
-            double written = (double)llround((br->sigma[i] * dec[i] + 180.0 * br->a[i]) * scale) / scale;
-            sum += fabs(written - orig[i]);
+            sum += fabs(sisri_written_value(br->sigma[i], br->a[i], dec[i], scale) - orig[i]);
         }
         nrot += n;
     }

@@ -123,19 +123,27 @@ int bench_sisr_decompress(const unsigned char *in, size_t len, unsigned char **t
     return SISR_OK;
 }
 
-/* e from SISR_E_LO to SISR_E_HI, geometric; one point: sisr's default 0.1. */
-static int sisr_settings(int points, bench_setting *out, int max)
+/* k = min(points, max) settings from lo to hi, geometric (one point: `one`), each rounded to
+ * 3 significant digits and labelled prefix + number + suffix. */
+static int geometric_settings(int points, bench_setting *out, int max, double lo, double hi,
+                              double one, const char *prefix, const char *suffix)
 {
     int k = points < max ? points : max;
     if (k <= 0) return 0;
     for (int i = 0; i < k; i++) {
-        double e = k == 1 ? 0.1 : SISR_E_LO * pow(SISR_E_HI / SISR_E_LO, (double)i / (k - 1));
+        double v = k == 1 ? one : lo * pow(hi / lo, (double)i / (k - 1));
         char num[32];
-        snprintf(num, sizeof num, "%.3g", e);
+        snprintf(num, sizeof num, "%.3g", v);
         out[i].param = strtod(num, NULL);
-        snprintf(out[i].label, sizeof out[i].label, "e=%s", num);
+        snprintf(out[i].label, sizeof out[i].label, "%s%s%s", prefix, num, suffix);
     }
     return k;
+}
+
+/* e from SISR_E_LO to SISR_E_HI, geometric; one point: sisr's default 0.1. */
+static int sisr_settings(int points, bench_setting *out, int max)
+{
+    return geometric_settings(points, out, max, SISR_E_LO, SISR_E_HI, 0.1, "e=", "");
 }
 
 /* sisr-fk: the world-space bound D from 0.01 to 10 cm, geometric (one point: 1 cm). */
@@ -144,16 +152,7 @@ static int sisr_settings(int points, bench_setting *out, int max)
 
 static int fk_settings(int points, bench_setting *out, int max)
 {
-    int k = points < max ? points : max;
-    if (k <= 0) return 0;
-    for (int i = 0; i < k; i++) {
-        double d = k == 1 ? 1.0 : SISR_FK_LO * pow(SISR_FK_HI / SISR_FK_LO, (double)i / (k - 1));
-        char num[32];
-        snprintf(num, sizeof num, "%.3g", d);
-        out[i].param = strtod(num, NULL);
-        snprintf(out[i].label, sizeof out[i].label, "fk=%scm", num);
-    }
-    return k;
+    return geometric_settings(points, out, max, SISR_FK_LO, SISR_FK_HI, 1.0, "fk=", "cm");
 }
 
 /* sisr-rd: the mean-error target from 0.01 to 5 deg, geometric (one point: 0.25 deg). */
@@ -162,16 +161,7 @@ static int fk_settings(int points, bench_setting *out, int max)
 
 static int rd_settings(int points, bench_setting *out, int max)
 {
-    int k = points < max ? points : max;
-    if (k <= 0) return 0;
-    for (int i = 0; i < k; i++) {
-        double e = k == 1 ? 0.25 : SISR_RD_LO * pow(SISR_RD_HI / SISR_RD_LO, (double)i / (k - 1));
-        char num[32];
-        snprintf(num, sizeof num, "%.3g", e);
-        out[i].param = strtod(num, NULL);
-        snprintf(out[i].label, sizeof out[i].label, "mean=%s", num);
-    }
-    return k;
+    return geometric_settings(points, out, max, SISR_RD_LO, SISR_RD_HI, 0.25, "mean=", "");
 }
 
 static int enc_rd(const bench_clip *c, const bench_setting *s, void *ctx, unsigned char **out,
