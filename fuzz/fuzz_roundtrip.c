@@ -3,7 +3,9 @@
  * bound (checked here on the parsed values, not by the encoder's bookkeeping).  The first
  * byte picks the mode and preset; the method alternates between auto, predictive and sisr;
  * bit 4 of a lossy one adds a mean-error target of 0.03 times the preset (the transform
- * coding: every value then within its hard bound, the CLIP's max_error). */
+ * coding: every value then within its hard bound, the CLIP's max_error), and with bit 3 also a
+ * world-space bound of half the preset in file units (flags TRANSFORM and FK: the CLIP's
+ * max_error is then the largest any class's step allows, which every value keeps too). */
 #include "fuzz.h"
 
 #include <math.h>
@@ -58,6 +60,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* blocks of 32 under a mean target: the joints' mixing needs 32 frames (SPEC.md 10.2) */
     sisr_cctx_set_param(c, SISR_P_BLOCK_FRAMES, mean ? 32 : 16);
     if (mean) sisr_cctx_set_param(c, SISR_P_MEAN_ERROR, 0.03 * level);
+    if (mean && (mode & 0x08)) sisr_cctx_set_param(c, SISR_P_MAX_FK_ERROR, 0.5 * level);
     int rc = sisr_compress_stream(c, in, "fuzz", z);
     if (rc == SISR_OK) {
         /* the encoder accepted it: the decoder must give it back, within the promise */

@@ -41,6 +41,7 @@ $Z -q -c --lossless "$T/allpos4.bvh" > "$S/allpos-lossless.sisr"
 $Z -q -c --max-fk-error 1 "$T/walk12.bvh" > "$S/fk.sisr"
 $Z -q -c --mean-error 0.2 --max-error 1 --block-frames 16 "$T/walk40.bvh" > "$S/transform-b16.sisr"
 $Z -q -c --mean-error 0.1 "$T/walk40.bvh" > "$S/transform-mixed.sisr"
+$Z -q -c --mean-error 0.2 --max-fk-error 1 --block-frames 16 "$T/walk40.bvh" > "$S/transform-fk-b16.sisr"
 $Z -q -c --max-fk-error 2 --method sisr --block-frames 16 "$T/walk40.bvh" > "$S/fk-model-b16.sisr"
 (cd "$T/a" && $Z -q -o ../seeds/archive3.sisr walk.bvh run.bvh jump.bvh)
 # with the dictionary learnt from its clips embedded, and used by every block (relative

@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 4
+#define SISR_VERSION_MINOR 5
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.4.0"
+#define SISR_VERSION_STRING "0.5.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
@@ -183,8 +183,10 @@ typedef enum {
      * this many degrees or just below (within 5 % on real clips; a handful of values, or data
      * already quantised, may land lower).  Every value also stays within a hard bound:
      * SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR when given, else 40 times the target, at most
-     * 90 degrees (positions by the rule of SPEC.md 10); the presets do not apply.  Lossy only; not with SISR_P_MAX_FK_ERROR in
-     * this version.  0: none (default); else 1e-4..10. */
+     * 90 degrees (positions by the rule of SPEC.md 10); the presets do not apply.  With
+     * SISR_P_MAX_FK_ERROR (or _CM) every point also within that world-space bound (since sisr
+     * 0.5), the mean then at most 5 % above the target, below it where the world-space bound
+     * is the tighter.  Lossy only.  0: none (default); else 1e-4..10. */
     SISR_P_MEAN_ERROR = 22
 } sisr_param;
 

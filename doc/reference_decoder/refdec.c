@@ -1,5 +1,5 @@
 /*
- * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.4:
+ * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.5:
  * CLIP flags FK, 5.1 and 5.2, and TRANSFORM, 5.1, 5.2, 6.10 and 6.11, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
@@ -592,13 +592,10 @@ static void parse_clip(const Section *s, Clip *c)
     if (c->flags & 0x80) fail(E_UNSUP, "CLIP flags: reserved bit 7 set (0x%02x)", c->flags);
     if ((c->flags & F_CRLF) && (c->flags & F_CR)) fail(E_CORRUPT, "CLIP flags CRLF and CR both set");
     if ((c->flags & F_FK) && (c->flags & F_LOSSLESS)) fail(E_CORRUPT, "CLIP flags FK and LOSSLESS both set");
-    /* 5.1: TRANSFORM with LOSSLESS (or a method other than 1, below) is corrupt; TRANSFORM with
-     * FK is not defined in this version: unsupported.  SPEC.md gives no order among these
-     * checks; they are made here in the order of the fields (the method byte comes after). */
+    /* 5.1: TRANSFORM with LOSSLESS is corrupt (TRANSFORM with FK is allowed since sisr 0.5:
+     * its blocks' steps are the scaled ones, 5.2) */
     if ((c->flags & F_TRANSFORM) && (c->flags & F_LOSSLESS))
         fail(E_CORRUPT, "CLIP flags TRANSFORM and LOSSLESS both set");
-    if ((c->flags & F_TRANSFORM) && (c->flags & F_FK))
-        fail(E_UNSUP, "CLIP flags TRANSFORM and FK both set (not defined in this version)");
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
     u64 bf = rd_varint(&r);

@@ -1145,9 +1145,10 @@ long sisri_bvh_read_frames(bvh_reader *r, double *values, size_t max_frames, bvh
             char ex[64];
             excerpt(ex, sizeof ex, p, n);
             return fail_at(r, SISR_E_LIMIT, r->line, cur_col(r),
-                           "%s is too large for lossy coding with this channel's bound of %g: "
-                           "the values must stay below %g (a binary64 number holds about 15 "
-                           "digits); use a coarser bound or lossless coding",
+                           "%s is too large for lossy coding at this channel's precision (its "
+                           "bound %g, or the mean-error target, sets the decimals written): the "
+                           "values must stay below %g (a binary64 number holds about 15 "
+                           "digits); use a coarser bound or target, or lossless coding",
                            ex, r->bound[k % C], r->max_abs[k % C]);
         }
         values[k] = v;

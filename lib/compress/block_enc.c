@@ -246,7 +246,8 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
     return rc;
 }
 
-/* A TRANSFORM block whose hard bound is within about twice the mean target: the predictive
+/* A TRANSFORM block whose hard bound is within about twice the mean target, or under a
+ * world-space bound: the predictive
  * coder under that bound (its errors spread evenly over +-bound, a mean of about half of it)
  * may meet the target in fewer bytes than the transform with its corrections.  Kept, in place
  * of what payload holds from start on, when it does. */
@@ -256,8 +257,10 @@ static int try_predictive(const clip_desc *clip, const double *values, const bvh
 {
     double E = clip->mean_target, bound = 0;
     for (int c = 0; c < clip->nchannels; c++)
-        if (BVH_IS_ROT(clip->ch[c].kind)) bound = clip->ch[c].bound;
-    if (!(bound > 0 && bound <= 2.1 * E)) return SISR_OK;
+        if (BVH_IS_ROT(clip->ch[c].kind) && clip->ch[c].bound > bound) bound = clip->ch[c].bound;
+    /* under a world-space bound (flag FK) the channels' bounds are the allocation's, often far
+     * below E: the predictive coder is always tried */
+    if (!(bound > 0 && (bound <= 2.1 * E || clip->block_scale))) return SISR_OK;
     size_t N = (n ? n : 1) * (size_t)(clip->nchannels ? clip->nchannels : 1);
     double *dec = malloc(N * sizeof *dec);
     sisr_buf alt = {0};

@@ -341,6 +341,12 @@ static int fk_bounds(const sisr_cctx *c, const bvh_header *h, const double *valu
                                                  : (c->max_pos_error > 0 ? c->max_pos_error : D);
     rc = sisri_fk_rate(h, values, n, &rt);
     if (rc == SISR_OK) rc = sisri_fk_allocate(&lv, &rt, D, cap, b, ladder);
+    /* under a mean-error target too (TRANSFORM, SPEC.md 10.2): decimals enough for it, the
+     * position channels' target in proportion to their bounds (the largest rotation bound's
+     * to E) */
+    double rot_bound = 0;
+    for (int k = 0; rc == SISR_OK && k < C; k++)
+        if (BVH_IS_ROT(ci->desc.ch[k].kind) && b[k] > rot_bound) rot_bound = b[k];
     if (rc == SISR_OK) {
         ci->max_error = ci->max_pos_error = 0;
         for (int k = 0; k < C && rc == SISR_OK; k++) {
@@ -350,6 +356,12 @@ static int fk_bounds(const sisr_cctx *c, const bvh_header *h, const double *valu
             if (top < ladder[k]) top = ladder[k];
             /* decimals as for any bound (SPEC.md 10), from the bound at scale 0 */
             int d = (int)ceil(-log10(b[k])) + 2;
+            if (ci->desc.transform) {
+                int rot = BVH_IS_ROT(ci->desc.ch[k].kind);
+                double t = rot ? c->mean_error : rot_bound > 0 ? c->mean_error * b[k] / rot_bound : 0;
+                int dt = t > 0 ? (int)ceil(-log10(t)) + 3 : 0;
+                if (dt > d) d = dt;
+            }
             d = d < 1 ? 1 : d > 9 ? 9 : d;
             rc = sisri_fk_class(ch, (unsigned)d, ladder[k], top);
             /* the fields tell the largest error of a channel any block's scale allows */
@@ -551,12 +563,6 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
 
     if (c->mean_error > 0 && c->lossless) {
         fail(c, SISR_E_PARAM, "a mean-error target is lossy: not with lossless coding");
-        sisri_bvh_reader_free(r);
-        return SISR_E_PARAM;
-    }
-    if (c->mean_error > 0 && (c->max_fk_error > 0 || c->max_fk_cm > 0)) {
-        fail(c, SISR_E_PARAM, "a mean-error target with a world-space bound is not supported yet "
-             "(give --max-error / --max-pos-error as hard bounds instead)");
         sisri_bvh_reader_free(r);
         return SISR_E_PARAM;
     }

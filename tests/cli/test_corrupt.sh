@@ -56,11 +56,12 @@ BVH
     "$SISRZ" --block-frames 16 --method sisr -c clip.bvh > model.sisr 2>> "$T/err" &&
     "$SISRZ" --block-frames 16 --lossless -c clip.bvh > lossless.sisr 2>> "$T/err" &&
     cat clip.bvh | "$SISRZ" --block-frames 16 2>> "$T/err" | cat > pipe.sisr &&
-    "$SISRZ" --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err"
+    "$SISRZ" --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err" &&
+    "$SISRZ" --mean-error 0.2 --max-fk-error 0.5 --block-frames 16 -c clip.bvh > transform-fk.sisr 2>> "$T/err"
 rc=$?
-check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr" rc_is 0
+check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr, transform-fk.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }
-for f in lossy model lossless pipe transform; do
+for f in lossy model lossless pipe transform transform-fk; do
     run "$UNSISRZ" -c $f.sisr
     check "$f.sisr undamaged decodes (exit 0, 40 frames)" decodes_40
 done
@@ -111,7 +112,7 @@ sweep() {
 
 "$SISRZ" -lv model.sisr > "$T/l" 2>&1
 check "model.sisr is coded with the sparse model" grep -q '(3 with the sparse model)' "$T/l"
-for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr; do
+for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr transform-fk.sisr; do
     sweep flip "$f" "byte flips"
     sweep trunc "$f" "truncations"
 done

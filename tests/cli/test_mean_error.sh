@@ -10,10 +10,15 @@
 #     mean is at most 5 % above the target (SPEC.md 10.2: the smaller of the transform and the
 #     predictive coder under that bound, which may be more accurate than asked);
 #   - the sparse model in front of the transform (--method sisr): the same;
+#   - with a world-space bound (--max-fk-error, flags TRANSFORM and FK, SPEC.md 10.2): every
+#     joint and End Site of every frame within the bound the file promises (sisrz -lv, checked
+#     by $BVHCMP's own forward kinematics) and the mean at most 5 % above the target, on
+#     every clip at 1cm with 0.25 deg (the world-space bound binds on most clips: the mean
+#     lands below) and at 5cm with 0.05 deg (the mean binds: within 5 %);
 #   - edge cases: 1 and 2 frames, constant channels, angles that wrap across +-180 and Euler
 #     triples that flip, blocks of 16 frames;
 #   - determinism (-T 1 and -T 2 give the same bytes), -l names the target, and the options
-#     that cannot combine with it (--lossless, --max-fk-error) or bad values are refused
+#     that cannot combine with it (--lossless) or bad values are refused
 #     (exit 1, nothing written).
 . "$(dirname "$0")/lib/common.sh"
 
@@ -58,11 +63,34 @@ target() {
     fi
 }
 
+# fk_target FILE LABEL E D: --mean-error E --max-fk-error D; every point within the bound in
+# file units the file promises (sisrz -lv), the mean within 5 % of E (AT_MOST=1: at most 5 %
+# above it)
+fk_target() {
+    f=$1 name=$2 e=$3 D=$4
+    "$SISRZ" --mean-error "$e" --max-fk-error "$D" -c "$f" > m.sisr 2> err1
+    rc1=$?
+    d=$("$SISRZ" -lv m.sisr 2> /dev/null | sed -n 's/.*world space: .* within \([^ ]*\) units.*/\1/p')
+    "$UNSISRZ" -c m.sisr > m.bvh 2> err2
+    rc2=$?
+    "$BVHCMP" --max-fk "${d:-missing}" "$f" m.bvh > cmp.out 2>&1
+    rc3=$?
+    mean=$(field mean_rot cmp.out)
+    what="$name: --mean-error $e --max-fk-error $D: every point within $d units, mean $([ "${AT_MOST:-0}" = 1 ] && echo 'at most 5 % above' || echo 'within 5 % of') $e"
+    if [ $rc1 = 0 ] && [ $rc2 = 0 ] && [ $rc3 = 0 ] && [ -n "$d" ] && within "$e" "$mean"; then
+        pass "$what (mean $mean, $(field max_fk cmp.out | sed 's/^/max_fk /'), $(wc -c < m.sisr) bytes)"
+    else
+        fail "$what" "sisrz rc=$rc1 unsisrz rc=$rc2 bvhcmp rc=$rc3 bound '$d' mean=$mean: $(head -c 300 cmp.out | tr '\n' '|') $(cat err1 err2 | tr '\n' '|' | cut -c1-200)"
+    fi
+}
+
 clip() {
     for e in 0.05 0.25 1; do
         target "$1" "$2" $e -- --max-rot "$(awk -v e=$e 'BEGIN { print 40 * e }')"
     done
     target "$1" "$2" 0.25 --max-error 2 --max-pos-error 0.05 -- --max-rot 2 --max-pos 0.05
+    AT_MOST=1 fk_target "$1" "$2" 0.25 1cm
+    fk_target "$1" "$2" 0.05 5cm
     # a hard bound of twice the target binds everywhere: the smallest file that keeps it (the
     # predictive coder's, SPEC.md 10.2) may be more accurate than asked, never less
     AT_MOST=1 target "$1" "$2" 0.25 --max-error 0.5 --max-pos-error 0.05 -- --max-rot 0.5 --max-pos 0.05
@@ -137,7 +165,7 @@ check "sisrz -t accepts a transform file" rc_is 0
 
 # --- refused
 cp "$f" in.bvh
-for bad in "--mean-error 0.2 --lossless" "--mean-error 0.2 --max-fk-error 1cm" "--mean-error 0" \
+for bad in "--mean-error 0.2 --lossless" "--mean-error 0" \
     "--mean-error -1" "--mean-error 11" "--mean-error abc"; do
     rm -f in.bvh.sisr
     # shellcheck disable=SC2086

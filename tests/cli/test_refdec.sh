@@ -8,7 +8,7 @@
 #   - files made here with $SISRZ from corpus/bvh (every preset, lossless, blocks of 16,
 #     --method predictive and sisr, a trained dictionary, a world-space bound (CLIP flag FK),
 #     a mean-error target (CLIP flag TRANSFORM, with and without corrections, with the sparse
-#     model in front), CRLF and
+#     model in front, under a world-space bound: flags TRANSFORM and FK), CRLF and
 #     CR-only input, archives with and without an embedded dictionary) decode to what
 #     $UNSISRZ -c writes;
 #   - a few real clips of $SISR_CORPUS_DIR when it is set.
@@ -154,6 +154,9 @@ for f in "$B"/*.bvh; do
     made "$b --mean-error 1" "$f" --mean-error 1
     made "$b --mean-error 0.25 --max-error 0.5" "$f" --mean-error 0.25 --max-error 0.5
     made "$b --mean-error 0.25 --max-error 0.6" "$f" --mean-error 0.25 --max-error 0.6
+    # with a world-space bound too (flags TRANSFORM and FK, sisr 0.5)
+    made "$b --mean-error 0.1 --max-fk-error 1cm" "$f" --mean-error 0.1 --max-fk-error 1cm
+    made "$b --mean-error 0.25 --max-fk-error 0.5 --block-frames 16" "$f" --mean-error 0.25 --max-fk-error 0.5 --block-frames 16
     made "$b --mean-error 0.5 --block-frames 16" "$f" --mean-error 0.5 --block-frames 16
     # ... with the sparse model in front of the transform (MODEL_BLOCKs of a TRANSFORM clip)
     made "$b --mean-error 0.25 --method sisr" "$f" --mean-error 0.25 --method sisr

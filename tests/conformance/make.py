@@ -202,6 +202,11 @@ def main():
     tf = good('transform', run_bvh, '--mean-error', '0.25', '--max-error', '0.8')
     good('transform-b16', walk_bvh, '--mean-error', '0.1', '--block-frames', '16')
     good('transform-model', walk_bvh, '--mean-error', '0.25', '--method', 'sisr')
+    # flags TRANSFORM and FK (sisr 0.5): a mean target under a world-space bound, blocks coded
+    # by the transform and by the predictive coder, with the model in some
+    tfk = good('transform-fk', run_bvh, '--mean-error', '0.1', '--max-fk-error', '1cm')
+    good('transform-fk-model-b16', walk_bvh, '--mean-error', '0.25', '--max-fk-error', '1',
+         '--method', 'sisr', '--block-frames', '16')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
@@ -278,8 +283,11 @@ def main():
         write('bad/' + name + '.sisr', fix_crcs(b))
     b = bytearray(tf); b[clip_fields(tf)['flags']] |= 0x01
     write('bad/transform-lossless.sisr', fix_crcs(b))
-    b = bytearray(fk); b[clip_fields(fk)['flags']] |= 0x40
-    write('unsupported/transform-fk.sisr', fix_crcs(b))
+    # with FK too: the step factor follows the step scale byte (5.2)
+    blk = section(tfk, 2)[0] + 12
+    _, p = varint(tfk, blk); _, p = varint(tfk, p)
+    b = bytearray(tfk); b[p + 1:p + 9] = struct.pack('<d', float('nan'))
+    write('bad/transform-fk-g-nan.sisr', fix_crcs(b))
 
     # lossless: the coder runs out of data inside a channel's exponents (the decoder once
     # read the exponents it had not decoded): the first block's coded bytes cut short
