@@ -6,15 +6,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rc_cost.h"
 #include "sisr.h"
 #include "wavelet_enc.h"
 
 /* Encoder choices (a decoder reads L and rho from the block). */
 #define WL_LEVELS 10          /* as many as the block allows, up to 10 (against 6: 0.2 to 24 %
                                  fewer bytes at the same mean, most at loose targets) */
-#define WL_DEADZONE (1.0 / 3) /* a detail codes |q| = floor(|c| / step + 1/3): bins of 4/3 step at 0 */
+#define WL_ROUND 0.5          /* a detail's magnitude a = floor(|c| / step + 1/2), or a - 1 where
+                                 that costs less (WL_RDO_LAMBDA) */
 #define WL_DEADZONE_ALONE 0.0 /* ... + 0 where its context is all zeros (measured: 0.2 to 5.6 %
                                  fewer bytes at the same mean error) */
+#define WL_RDO_LAMBDA 0.08    /* a bit is worth this many squared steps: a detail takes a - 1
+                                 when its squared error plus WL_RDO_LAMBDA times its bits in the
+                                 coder's present state is smaller (greedy rate-distortion
+                                 quantisation; against a fixed dead zone of 1/3 step: 0.2 to 0.8 %
+                                 smaller files at the same mean, 0.2 to 0.6 % on other clips;
+                                 0.16 was no better, 0.3 and an absolute-error cost worse) */
 #define WL_RHO 10             /* details decode at (|q| + 10/64) step: below the bin's middle, the
                                  coefficients being Laplacian (16/64: 1 to 2.4 % more bytes) */
 #define WL_MIX_MIN_FRAMES 32  /* shorter blocks never mix their joints */
@@ -62,6 +70,7 @@ typedef struct {
     const block_branch *br;
     size_t n;
     double *rec, *tmp;             /* rec: every channel's reconstruction, channel-major */
+    rc_cost cost;                  /* the rate estimate of a code */
 } search;
 
 /* The block quantised with factor g into wb and dec; the mean rotation error in
@@ -74,6 +83,12 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
     double sum = 0;
     size_t nrot = 0;
     const int64_t *xq = NULL; /* the codes of the last channel with details (wavelet.h) */
+    /* the detail models as the coder will have them, for the rate of each choice */
+    rc_prob zero[WL_ZERO_CTX];
+    ic_model mag[WL_MAG_CTX];
+    rc_probs_init(zero, WL_ZERO_CTX);
+    sisri_ic_model_init(mag, WL_MAG_CTX);
+    double off_r = wb->rho / (double)WL_RHO_ONE; /* a detail's reconstruction above |q| */
     /* 1. every channel's codes and its inverse transform, into rec */
     for (int c = 0; c < C; c++) {
         const clip_channel *ch = &clip->ch[c];
@@ -90,8 +105,17 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
             for (size_t i = 0; i < len; i++) {
                 int z, mc;
                 sisri_wl_ctx(&wb->lay, q, xq, j, i, &z, &mc);
-                double a = floor(fabs(Wc[off + i]) / step + (z % 6 == 0 ? WL_DEADZONE_ALONE : WL_DEADZONE));
-                q[off + i] = Wc[off + i] < 0 ? -(int64_t)a : (int64_t)a;
+                double u = fabs(Wc[off + i]) / step;
+                double a = floor(u + (z % 6 == 0 ? WL_DEADZONE_ALONE : WL_ROUND));
+                int64_t sg = Wc[off + i] < 0 ? -1 : 1;
+                if (a >= 1) {
+                    double r1 = a + off_r, r0 = a > 1 ? a - 1 + off_r : 0;
+                    double j1 = (u - r1) * (u - r1) + WL_RDO_LAMBDA * ic_cost2(&s->cost, &zero[z], &mag[mc], sg * (int64_t)a);
+                    double j0 = (u - r0) * (u - r0) + WL_RDO_LAMBDA * ic_cost2(&s->cost, &zero[z], &mag[mc], sg * (int64_t)(a - 1));
+                    if (j0 < j1) a -= 1;
+                }
+                q[off + i] = sg * (int64_t)a;
+                ic_update2(&zero[z], &mag[mc], q[off + i]); /* the models move as the coder's will */
             }
         }
         if (sisri_wl_has_details(&wb->lay, q)) xq = q;
@@ -260,9 +284,10 @@ int sisri_transform_quantise(const clip_desc *clip, const double *orig, const do
     wb->rho = WL_RHO;
     sisri_wl_layout(n, wb->L, &wb->lay);
     search s = {clip, orig, cont, NULL, y, br, n,
-                malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof(double)), malloc((n ? n : 1) * sizeof(double))};
+                malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof(double)), malloc((n ? n : 1) * sizeof(double)), {{0}}};
     double *W = malloc((n ? n : 1) * (size_t)(C ? C : 1) * sizeof *W);
     int rc = s.rec && s.tmp && W ? SISR_OK : SISR_E_NOMEM;
+    rc_cost_init(&s.cost);
     /* the finest step factor that keeps the codes below 2^61, so that the coder's differences
      * of approximation codes stay within int64 (values below 1e9; a coefficient at most
      * WL_COEF_GAIN times larger), and the rotation step the factor scales */
