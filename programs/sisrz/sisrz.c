@@ -81,6 +81,9 @@ int main(int argc, char **argv)
         o.mode = MODE_TRAIN;
     }
     if (o.append && !archive) die("--append needs -o ARCHIVE.sisr and files to add");
+    /* once, before any file (the library would refuse it per file) */
+    if (o.mode == MODE_COMPRESS && o.have_mean_error && o.lossless)
+        die("--mean-error cannot be combined with --lossless (a mean-error target is lossy)");
     if (o.clip && o.mode != MODE_DECOMPRESS && o.mode != MODE_TEST)
         die("--clip is for decompressing or testing one clip of an archive");
     if (o.dir && o.mode != MODE_DECOMPRESS) die("-C can only be used when decompressing an archive");

@@ -177,4 +177,14 @@ for bad in "--mean-error 0.2 --lossless" "--mean-error 0" \
     fi
 done
 
+# the conflict is found once, before any file is read: neither of two files gets an output
+cp in.bvh in2.bvh
+rm -f in.bvh.sisr in2.bvh.sisr
+run "$SISRZ" --mean-error 0.2 --lossless in.bvh in2.bvh
+if rc_is 1 && [ ! -e in.bvh.sisr ] && [ ! -e in2.bvh.sisr ] && [ "$(grep -c 'lossless' "$T/err")" = 1 ]; then
+    pass "refused once for two files: sisrz --mean-error 0.2 --lossless a b ($(head -n 1 "$T/err" | cut -c1-100))"
+else
+    fail "refused once for two files: sisrz --mean-error 0.2 --lossless a b" "$(detail)"
+fi
+
 finish
