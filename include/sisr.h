@@ -186,7 +186,9 @@ typedef enum {
      * 90 degrees (positions by the rule of SPEC.md 10); the presets do not apply.  With
      * SISR_P_MAX_FK_ERROR (or _CM) every point also within that world-space bound (since sisr
      * 0.5), the mean then at most 5 % above the target, below it where the world-space bound
-     * is the tighter.  Lossy only.  0: none (default); else 1e-4..10. */
+     * is the tighter; the hard bounds are then that bound's per channel (capped by
+     * SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR, else at 10 degrees and the bound itself), not
+     * 40 times the target.  Lossy only.  0: none (default); else 1e-4..10. */
     SISR_P_MEAN_ERROR = 22
 } sisr_param;
 

@@ -144,6 +144,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->flags = sisr_rd_u8(&r);
     /* the flags' own rules come before every field they govern (SPEC.md 5.1) */
     if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if ((ci->flags & SISR_CLIP_F_TRANSFORM) && (ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_CORRUPT;
     ci->method = sisr_rd_u8(&r);
     uint64_t bf = sisr_rd_varint(&r);
     ci->dict_id = sisr_rd_le32(&r);

@@ -73,15 +73,18 @@ static int pose_levers(const bvh_header *h, const double *values, size_t n, doub
     int P = h->nnodes, C = h->nchannels;
     double *pos = malloc(3 * (size_t)(P ? P : 1) * sizeof *pos), *rot = malloc(9 * (size_t)(P ? P : 1) * sizeof *rot);
     double *axis = malloc(3 * (size_t)(C ? C : 1) * sizeof *axis);
-    if (!pos || !rot || !axis) {
+    /* a clip of no frames: the levers of the rest pose, every channel 0 (found by
+     * fuzz_roundtrip: one static zero was read as all C channels) */
+    double *rest = n ? NULL : calloc((size_t)(C ? C : 1), sizeof *rest);
+    if (!pos || !rot || !axis || (!n && !rest)) {
         free(pos);
         free(rot);
         free(axis);
+        free(rest);
         return SISR_E_NOMEM;
     }
     for (size_t t = 0; t < (n ? n : 1); t += 4) {
-        static const double zero[1] = {0};
-        positions_axes(h, n ? values + t * (size_t)C : zero, pos, rot, axis);
+        positions_axes(h, n ? values + t * (size_t)C : rest, pos, rot, axis);
         for (int p = 0; p < P; p++) {
             const double *pp = pos + 3 * p;
             for (int j = p; j >= 0; j = h->nodes[j].parent) {
@@ -106,6 +109,7 @@ static int pose_levers(const bvh_header *h, const double *values, size_t n, doub
     free(pos);
     free(rot);
     free(axis);
+    free(rest);
     return SISR_OK;
 }
 

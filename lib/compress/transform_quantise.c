@@ -115,7 +115,10 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
                     if (j0 < j1) a -= 1;
                 }
                 q[off + i] = sg * (int64_t)a;
-                ic_update2(&zero[z], &mag[mc], q[off + i]); /* the models move as the coder's will */
+                /* the models move as the coder's will (also in a channel whose details all end
+                 * up zero, which the coder skips: keeping the models then changed nothing but
+                 * noise, -0.7 to +0.6 %) */
+                ic_update2(&zero[z], &mag[mc], q[off + i]);
             }
         }
         if (sisri_wl_has_details(&wb->lay, q)) xq = q;

@@ -112,7 +112,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         tlev = sisr_rd_u8(&rd);
         trho = sisr_rd_u8(&rd);
         if (rd.err || !(tg >= 0x1p-64 && tg <= 0x1p64) || tlev > WL_MAX_LEVELS || trho >= WL_RHO_ONE) {
-            free(sch); /* (the clip reader refuses FK with TRANSFORM: NULL today) */
+            free(sch); /* the FK channel copy, when the clip has both flags */
             return SISR_E_CORRUPT;
         }
     }

@@ -66,6 +66,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     ratio_text(ratio, sizeof ratio, info->original_size, info->compressed_size);
     if (info->lossless)
         snprintf(mode, sizeof mode, "lossless");
+    else if (info->max_fk_error > 0 && info->mean_error > 0)
+        snprintf(mode, sizeof mode, "fk %.4g cm%s, mean %g deg", info->max_fk_error * info->cm_per_unit,
+                 info->units_guessed ? " (unit guessed)" : "", info->mean_error);
     else if (info->max_fk_error > 0)
         snprintf(mode, sizeof mode, "fk %.4g cm%s", info->max_fk_error * info->cm_per_unit,
                  info->units_guessed ? " (unit guessed)" : "");
@@ -101,6 +104,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
                    info->max_fk_error, info->max_fk_error * info->cm_per_unit);
             printf("    length unit:     %g cm (%s)\n", info->cm_per_unit,
                    info->units_guessed ? "guessed from the skeleton's size" : "given with --units");
+            if (info->mean_error > 0)
+                printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
+                       info->mean_error);
             printf("    bounds:          per channel, at most rotation %g deg, position %g units\n",
                    info->max_error, info->max_pos_error);
         } else if (info->mean_error > 0) {

@@ -7,7 +7,7 @@
 #   - --max-fk-error 0.2 in file units;
 #   every joint and End Site of every frame within the bound.  Then, on a few clips: both a
 #   world-space and an angle bound (both hold), --units, the same bytes for any thread count,
-#   sisrz -l, and bad values (exit 1, no output).
+#   sisrz -l, a clip of no frames, and bad values (exit 1, no output).
 . "$(dirname "$0")/lib/common.sh"
 
 fresh fk
@@ -118,6 +118,21 @@ if "$SISRZ" -l t1.sisr | grep -q 'fk 1 cm (unit guessed)'; then
 else
     fail "sisrz -l shows the world-space bound" "$("$SISRZ" -l t1.sisr | tr '\n' '|')"
 fi
+
+# a clip of no frames (found by fuzz_roundtrip: the rest pose's levers read one static zero
+# as every channel; under make asan that overflow is fatal): a round trip to the same text,
+# also under a mean-error target
+awk '/^MOTION/ { print; print "Frames: 0"; getline; getline; print; exit } { print }' "$f" > empty.bvh
+for o in "--max-fk-error 1cm" "--max-fk-error 0.5 --mean-error 0.1"; do
+    # shellcheck disable=SC2086
+    "$SISRZ" $o -c empty.bvh > e.sisr 2> err && "$UNSISRZ" -c e.sisr > e.bvh 2>> err
+    rc=$?
+    if [ $rc = 0 ] && cmp -s empty.bvh e.bvh; then
+        pass "a clip of 0 frames with $o: the same text back"
+    else
+        fail "a clip of 0 frames with $o: the same text back" "rc=$rc $(oneline err)"
+    fi
+done
 
 cp "$f" bad.bvh
 for v in 0 -1 nan inf 1km 1e999 '' abc 1cmx; do

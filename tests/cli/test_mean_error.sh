@@ -162,6 +162,9 @@ run "$UNSISRZ" -l t1.sisr
 if rc_is 0 && out_has "mean 0.2 deg"; then pass "-l names the target (mean 0.2 deg)"; else fail "-l names the target" "$(head -c 300 "$T/out")"; fi
 run "$SISRZ" -t t1.sisr
 check "sisrz -t accepts a transform file" rc_is 0
+"$SISRZ" --mean-error 0.25 --max-fk-error 1cm -c "$f" > tfk.sisr 2> "$T/err"
+run "$UNSISRZ" -l tfk.sisr
+if rc_is 0 && out_has "fk 1 cm" && out_has "mean 0.25 deg"; then pass "-l names both promises of --mean-error 0.25 --max-fk-error 1cm"; else fail "-l names both promises" "$(head -c 300 "$T/out")"; fi
 
 # --- refused
 cp "$f" in.bvh

@@ -283,6 +283,9 @@ def main():
         write('bad/' + name + '.sisr', fix_crcs(b))
     b = bytearray(tf); b[clip_fields(tf)['flags']] |= 0x01
     write('bad/transform-lossless.sisr', fix_crcs(b))
+    # ... checked at the flags byte, before the method (3: unsupported) that follows it
+    b[clip_fields(tf)['flags'] + 1] = 3
+    write('bad/transform-lossless-method-3.sisr', fix_crcs(b))
     # with FK too: the step factor follows the step scale byte (5.2)
     blk = section(tfk, 2)[0] + 12
     _, p = varint(tfk, blk); _, p = varint(tfk, p)
