@@ -191,7 +191,6 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->desc.block_scale = fk;
     ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
     if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
-    if (ci->desc.transform && ci->desc.lossless) return SISR_E_CORRUPT;
     if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;

@@ -91,6 +91,10 @@ int sisr_cctx_load_dictionary(sisr_cctx *c, const void *data, size_t len)
     return rc;
 }
 
+/* Under a mean-error target (SPEC.md 10.2): decimals enough that the text's rounding is a
+ * thousandth of the target t. */
+static int target_decimals(double t) { return (int)ceil(-log10(t)) + 3; }
+
 /* The dictionary the model uses: -D, else the built-in one. */
 static const sisr_dict *cctx_dict(const sisr_cctx *c)
 {
@@ -283,7 +287,7 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
         for (int ch = 0; ch < h->nchannels; ch++) {
             clip_channel *cc = &ci->desc.ch[ch];
             double target = BVH_IS_ROT(cc->kind) ? c->mean_error : ep * (c->mean_error / e);
-            sisri_clip_channel_set_decimals(cc, (int)ceil(-log10(target)) + 3);
+            sisri_clip_channel_set_decimals(cc, target_decimals(target));
         }
     }
     return SISR_OK;
@@ -359,7 +363,7 @@ static int fk_bounds(const sisr_cctx *c, const bvh_header *h, const double *valu
             if (ci->desc.transform) {
                 int rot = BVH_IS_ROT(ci->desc.ch[k].kind);
                 double t = rot ? c->mean_error : rot_bound > 0 ? c->mean_error * b[k] / rot_bound : 0;
-                int dt = t > 0 ? (int)ceil(-log10(t)) + 3 : 0;
+                int dt = t > 0 ? target_decimals(t) : 0;
                 if (dt > d) d = dt;
             }
             d = d < 1 ? 1 : d > 9 ? 9 : d;

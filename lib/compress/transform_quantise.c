@@ -73,6 +73,15 @@ typedef struct {
     rc_cost cost;                  /* the rate estimate of a code */
 } search;
 
+/* The rate-distortion cost of coding a detail u steps large (|c| / step) as magnitude k with
+ * sign sg: its squared error in steps, plus WL_RDO_LAMBDA times its bits in the models now. */
+static double rd_cost(const search *s, rc_prob *zero, ic_model *mag, double u, double k, int64_t sg,
+                      double off_r)
+{
+    double r = k > 0 ? k + off_r : 0;
+    return (u - r) * (u - r) + WL_RDO_LAMBDA * ic_cost2(&s->cost, zero, mag, sg * (int64_t)k);
+}
+
 /* The block quantised with factor g into wb and dec; the mean rotation error in
  * wb->mean_error.  SISR_OK or SISR_E_GENERIC (a value outside its bound after correction). */
 static int trial(const search *s, double g, wl_block *wb, double *dec)
@@ -108,12 +117,9 @@ static int trial(const search *s, double g, wl_block *wb, double *dec)
                 double u = fabs(Wc[off + i]) / step;
                 double a = floor(u + (z % 6 == 0 ? WL_DEADZONE_ALONE : WL_ROUND));
                 int64_t sg = Wc[off + i] < 0 ? -1 : 1;
-                if (a >= 1) {
-                    double r1 = a + off_r, r0 = a > 1 ? a - 1 + off_r : 0;
-                    double j1 = (u - r1) * (u - r1) + WL_RDO_LAMBDA * ic_cost2(&s->cost, &zero[z], &mag[mc], sg * (int64_t)a);
-                    double j0 = (u - r0) * (u - r0) + WL_RDO_LAMBDA * ic_cost2(&s->cost, &zero[z], &mag[mc], sg * (int64_t)(a - 1));
-                    if (j0 < j1) a -= 1;
-                }
+                if (a >= 1 && rd_cost(s, &zero[z], &mag[mc], u, a - 1, sg, off_r) <
+                                  rd_cost(s, &zero[z], &mag[mc], u, a, sg, off_r))
+                    a -= 1;
                 q[off + i] = sg * (int64_t)a;
                 /* the models move as the coder's will (also in a channel whose details all end
                  * up zero, which the coder skips: keeping the models then changed nothing but

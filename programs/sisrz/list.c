@@ -66,13 +66,12 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
     ratio_text(ratio, sizeof ratio, info->original_size, info->compressed_size);
     if (info->lossless)
         snprintf(mode, sizeof mode, "lossless");
-    else if (info->max_fk_error > 0 && info->mean_error > 0)
-        snprintf(mode, sizeof mode, "fk %.4g cm%s, mean %g deg", info->max_fk_error * info->cm_per_unit,
-                 info->units_guessed ? " (unit guessed)" : "", info->mean_error);
-    else if (info->max_fk_error > 0)
-        snprintf(mode, sizeof mode, "fk %.4g cm%s", info->max_fk_error * info->cm_per_unit,
-                 info->units_guessed ? " (unit guessed)" : "");
-    else if (info->mean_error > 0)
+    else if (info->max_fk_error > 0) {
+        int k = snprintf(mode, sizeof mode, "fk %.4g cm%s", info->max_fk_error * info->cm_per_unit,
+                         info->units_guessed ? " (unit guessed)" : "");
+        if (info->mean_error > 0 && k > 0 && (size_t)k < sizeof mode)
+            snprintf(mode + k, sizeof mode - (size_t)k, ", mean %g deg", info->mean_error);
+    } else if (info->mean_error > 0)
         snprintf(mode, sizeof mode, "mean %g deg, max %g", info->mean_error, info->max_error);
     else
         snprintf(mode, sizeof mode, "max %g deg, %g units", info->max_error, info->max_pos_error);
@@ -97,6 +96,9 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
         else
             printf("    dictionary:      none\n");
         printf("    checksum:        %08lx (CRC-32 of the decoded BVH)\n", (unsigned long)info->checksum);
+        if (!info->lossless && info->mean_error > 0)
+            printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
+                   info->mean_error);
         if (info->lossless)
             printf("    bounds:          none (lossless)\n");
         else if (info->max_fk_error > 0) {
@@ -104,16 +106,8 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
                    info->max_fk_error, info->max_fk_error * info->cm_per_unit);
             printf("    length unit:     %g cm (%s)\n", info->cm_per_unit,
                    info->units_guessed ? "guessed from the skeleton's size" : "given with --units");
-            if (info->mean_error > 0)
-                printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
-                       info->mean_error);
             printf("    bounds:          per channel, at most rotation %g deg, position %g units\n",
                    info->max_error, info->max_pos_error);
-        } else if (info->mean_error > 0) {
-            printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
-                   info->mean_error);
-            printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
-                   info->max_pos_error);
         } else
             printf("    bounds:          rotation %g deg, position %g units\n", info->max_error,
                    info->max_pos_error);
