@@ -37,6 +37,10 @@ $Z -q -c --method sisr "$T/walk40.bvh" > "$S/model.sisr"
 $Z -q -c --block-frames 16 "$T/jump48.bvh" > "$S/blocks-b16.sisr"
 $Z -q -c "$T/crlf12.bvh" > "$S/crlf.sisr"
 $Z -q -c --lossless "$T/allpos4.bvh" > "$S/allpos-lossless.sisr"
+# values padded past their decimals (CLIP flag ZEROS), an integer in the first frame
+awk 'm { for (i = 1; i <= NF; i++) $i = (NR == f + 1 && i == 3) ? "17" : $i "00" } { print }
+     /^Frame Time/ { m = 1; f = NR }' "$T/run20.bvh" > "$T/run20-padded.bvh"
+$Z -q -c --lossless --block-frames 16 "$T/run20-padded.bvh" > "$S/lossless-zeros-b16.sisr"
 # the world-space bound (CLIP flag FK: its channel table, a step scale per block)
 $Z -q -c --max-fk-error 1 "$T/walk12.bvh" > "$S/fk.sisr"
 $Z -q -c --mean-error 0.2 --max-error 1 --block-frames 16 "$T/walk40.bvh" > "$S/transform-b16.sisr"

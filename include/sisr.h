@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 5
+#define SISR_VERSION_MINOR 6
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.5.0"
+#define SISR_VERSION_STRING "0.6.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
@@ -299,6 +299,8 @@ typedef struct {
     int units_guessed;           /* ... guessed from the skeleton (else given, SISR_P_UNITS) */
     double mean_error;           /* the transform coding (SISR_P_MEAN_ERROR): the mean rotation
                                     error the encoder aimed at, degrees (0: none) */
+    int lossless_zeros;          /* lossless: values padded with zeros past the decimals they
+                                    hold are coded as what they hold (flag ZEROS, SPEC.md 6.7) */
 } sisr_info;
 
 /* ------------------------------------------------------------------ dictionaries */

@@ -1,6 +1,6 @@
 /*
- * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.5:
- * CLIP flags FK, 5.1 and 5.2, and TRANSFORM, 5.1, 5.2, 6.10 and 6.11, included).
+ * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.6:
+ * CLIP flags FK, 5.1 and 5.2, TRANSFORM, 5.1, 5.2, 6.10 and 6.11, and ZEROS, 5.1 and 6.7, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -446,7 +446,7 @@ static const Dict *find_dict(u32 id)
  * ==================================================================================== */
 
 enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32,
-       F_TRANSFORM = 64 };
+       F_TRANSFORM = 64, F_ZEROS = 128 };
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -589,7 +589,9 @@ static void parse_clip(const Section *s, Clip *c)
     Rd r = {c->payload, c->payload + s->len, "CLIP"};
     c->frames = rd_u64(&r);
     c->flags = rd_u8(&r);
-    if (c->flags & 0x80) fail(E_UNSUP, "CLIP flags: reserved bit 7 set (0x%02x)", c->flags);
+    /* bit 7: ZEROS in a lossless clip (sisr 0.6, 6.7), reserved in a lossy one */
+    if ((c->flags & F_ZEROS) && !(c->flags & F_LOSSLESS))
+        fail(E_UNSUP, "CLIP flags: reserved bit 7 set in a lossy clip (0x%02x)", c->flags);
     if ((c->flags & F_CRLF) && (c->flags & F_CR)) fail(E_CORRUPT, "CLIP flags CRLF and CR both set");
     if ((c->flags & F_FK) && (c->flags & F_LOSSLESS)) fail(E_CORRUPT, "CLIP flags FK and LOSSLESS both set");
     /* 5.1: TRANSFORM with LOSSLESS is corrupt (TRANSFORM with FK is allowed since sisr 0.5:
@@ -845,7 +847,7 @@ typedef struct {
     Prob res_zero[3][11][6];
     IntModel res[3][11];
     IntModel konst, brk, xdelta, vlen, seplen;
-    Prob mode[16], style_tree[512], vbyte[256], sepbyte[256];
+    Prob mode[16], style_tree[512], vbyte[256], sepbyte[256], zeros[32];
     Prob br_changed[2], br_flip[2], style_same[2], sep_same[2];
     IntModel mseg, mcount, mtime, mw, mstr;
     Prob muse, mform, mnb[8], mid[64];
@@ -866,6 +868,7 @@ static void models_init(Models *M)
     for (size_t i = 0; i < sizeof im / sizeof *im; i++) intmodel_init(im[i]);
     prob_init(M->mode, 16);
     prob_init(M->style_tree, 512);
+    prob_init(M->zeros, 32);
     prob_init(M->vbyte, 256);
     prob_init(M->sepbyte, 256);
     prob_init(M->br_changed, 2);
@@ -1566,6 +1569,9 @@ static void decode_lossless_channels(RC *rc, Models *M, const Clip *c, u32 n, co
     for (u32 ch = 0; ch < C; ch++) {
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS;
         int mode = decode_mode(rc, M, n, 1, 0);
+        /* flag ZEROS: the channel's trailing zeros, its tokens coded as m_c / 10^z at x + z */
+        int z = (c->flags & F_ZEROS) ? decode_tree(rc, M->zeros, 5) : 0;
+        if (z > 18) fail(E_CORRUPT, "block: %d trailing zeros", z);
         /* styles, verbatim bytes and exponents, t = 0..n-1 */
         int style = 0, x_prev = 0;
         for (u32 t = 0; t < n; t++) {
@@ -1601,11 +1607,13 @@ static void decode_lossless_channels(RC *rc, Models *M, const Clip *c, u32 n, co
             Token *tk = &tok[at];
             if (tk->style == ST_VERBATIM) continue;
             double p = predict(mode, t, lev[i], v, n);
-            int x = tk->x;
-            double scaled = x < 0 ? p * g_p10[-x] : p / g_p10[x]; /* p * 10^-x; x > 0: assumed */
+            int x = tk->x, xc = z && x + z <= 0 ? x + z : x; /* the coded exponent (6.7) */
+            double scaled = xc < 0 ? p * g_p10[-xc] : p / g_p10[xc]; /* p * 10^-x' */
             i64 r = decode_residual(rc, M, (tk->style & ST_SCI) ? CLS_SCI : kc, lev[i], &bucket);
             i64 mc = add_checked(round_clamped(scaled), r);
-            v[t] = x < 0 ? (double)mc / g_p10[-x] : (double)mc * g_p10[x]; /* m_c * 10^x */
+            v[t] = xc < 0 ? (double)mc / g_p10[-xc] : (double)mc * g_p10[xc]; /* m'_c * 10^x' */
+            if (xc != x) /* m_c = m'_c * 10^z */
+                for (int j = 0; j < z; j++) mc = mul_checked(mc, 10);
             /* the token's mantissa: m = sigma * m_c + 180 * a * 10^-x, exactly */
             i64 turn; /* 180 * a * 10^-x */
             if (a[at] == 0) turn = 0;

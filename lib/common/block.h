@@ -47,6 +47,7 @@ typedef struct {
     clip_channel *ch;
     int block_scale;       /* flag FK: every block payload carries a step scale (SPEC.md 5.2) */
     int transform;         /* flag TRANSFORM: blocks carry a transform step (SPEC.md 5.2, 6.10) */
+    int zeros;             /* flag ZEROS: lossless channels carry trailing zeros (SPEC.md 6.7) */
     double mean_target;    /* encoder, TRANSFORM: the mean rotation error aimed at, degrees */
     int scale_q;           /* encoder: the scale its block is written with (-128..127) */
 } clip_desc;
@@ -87,6 +88,7 @@ typedef struct {
     rc_prob mode[1 << PRED_MODE_BITS];
     rc_prob br_changed[2], br_flip[2];
     rc_prob style_same[2], style_tree[1 << TOKEN_STYLE_BITS];
+    rc_prob zeros[1 << TOKEN_ZEROS_BITS];
     rc_prob vbyte[256], sepbyte[256];
     rc_prob sep_same[2];
     /* sparse model (model.h) */

@@ -22,6 +22,7 @@ void sisri_block_models_init(block_models *m)
     rc_probs_init(m->br_flip, 2);
     rc_probs_init(m->style_same, 2);
     rc_probs_init(m->style_tree, 1 << TOKEN_STYLE_BITS);
+    rc_probs_init(m->zeros, 1 << TOKEN_ZEROS_BITS);
     rc_probs_init(m->vbyte, 256);
     rc_probs_init(m->sepbyte, 256);
     rc_probs_init(m->sep_same, 2);

@@ -143,7 +143,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->frames = sisr_rd_le64(&r);
     ci->flags = sisr_rd_u8(&r);
     /* the flags' own rules come before every field they govern (SPEC.md 5.1) */
-    if (ci->flags & SISR_CLIP_F_RESERVED) return SISR_E_UNSUPPORTED;
+    if ((ci->flags & SISR_CLIP_F_ZEROS) && !(ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_UNSUPPORTED;
     if ((ci->flags & SISR_CLIP_F_TRANSFORM) && (ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_CORRUPT;
     ci->method = sisr_rd_u8(&r);
     uint64_t bf = sisr_rd_varint(&r);
@@ -190,6 +190,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
     ci->desc.block_scale = fk;
     ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
+    ci->desc.zeros = !!(ci->flags & SISR_CLIP_F_ZEROS);
     if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
     if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;

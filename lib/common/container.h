@@ -48,9 +48,11 @@ enum {
                                          a largest step, 2-byte channel records, and a step
                                          scale in every block (SPEC.md 5.1, 5.2) */
 #define SISR_CLIP_F_TRANSFORM 0x40    /* transform coding: channels of mode WAVELET, a transform
-                                         step in every block (SPEC.md 5.2, 6.10); lossy, not
-                                         with FK */
-#define SISR_CLIP_F_RESERVED 0x80
+                                         step in every block (SPEC.md 5.2, 6.10); lossy (since
+                                         sisr 0.5 also with FK) */
+#define SISR_CLIP_F_ZEROS 0x80        /* lossless only: a count of trailing decimal zeros per
+                                         channel and block (SPEC.md 6.7); reserved in a lossy
+                                         clip */
 #define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */

@@ -24,6 +24,10 @@
 #define TOKEN_STYLE_BITS 9
 
 #define TOKEN_MAX_X 40 /* |X| above this: verbatim */
+/* Flag ZEROS (SPEC.md 6.7): a channel's mantissas in a block are multiples of 10^z, z <= 18,
+ * coded as mantissa / 10^z at exponent x + z (the count in a 5-level bit tree). */
+#define TOKEN_ZEROS_BITS 5
+#define TOKEN_ZEROS_MAX 18
 #define TOKEN_MAX_LEN 64
 
 /* Writes the token into dst (room for TOKEN_MAX_LEN bytes); returns its length, 0 if the

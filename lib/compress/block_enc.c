@@ -80,6 +80,7 @@ static int code_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
         memcpy(s->style, tk->style + o, n * sizeof *s->style);
         memcpy(s->v, tk->v + o, n * sizeof *s->v);
         sisri_rc_enc_tree(e, md->mode, PRED_MODE_BITS, (unsigned)mode);
+        if (clip->zeros) sisri_rc_enc_tree(e, md->zeros, TOKEN_ZEROS_BITS, (unsigned)tk->zeros[c]);
         int xref = 0;
         for (size_t t = 0; t < n; t++) {
             if (t > 0) {
@@ -95,8 +96,9 @@ static int code_lossless(rc_enc *e, block_models *md, const clip_desc *clip,
                 sisri_ic_encode(e, &md->vlen, txt->tok_len[i]);
                 for (size_t b = 0; b < txt->tok_len[i]; b++) sisri_rc_enc_tree(e, md->vbyte, 8, tok[b]);
             } else {
-                sisri_ic_encode(e, &md->xdelta, s->x[t] - xref);
-                xref = s->x[t];
+                int xw = tk->xw[o + t]; /* the token's own exponent */
+                sisri_ic_encode(e, &md->xdelta, xw - xref);
+                xref = xw;
             }
         }
         code_values(e, md, s, mode, n, 1, 1.0, kind_class(&clip->ch[c]), s->style);
@@ -148,7 +150,7 @@ static void work_free(block_work *w)
     free(w->y);
     sisri_block_model_free(&w->model);
     free(w->q.mode); free(w->q.konst); free(w->q.r); free(w->q.lvl);
-    free(w->tk.m); free(w->tk.x); free(w->tk.style); free(w->tk.v); free(w->tk.mode);
+    free(w->tk.m); free(w->tk.x); free(w->tk.xw); free(w->tk.style); free(w->tk.v); free(w->tk.mode); free(w->tk.zeros);
     free(w->dec);
     sisri_wl_block_free(&w->wl);
     sisri_scratch_free(&w->s);
@@ -166,10 +168,12 @@ static int work_alloc(block_work *w, const clip_desc *clip, size_t n, int model)
     if (clip->lossless) {
         w->tk.m = malloc(N * sizeof *w->tk.m);
         w->tk.x = malloc(N * sizeof *w->tk.x);
+        w->tk.xw = malloc(N * sizeof *w->tk.xw);
         w->tk.style = malloc(N * sizeof *w->tk.style);
         w->tk.v = malloc(N * sizeof *w->tk.v);
         w->tk.mode = malloc(C * sizeof *w->tk.mode);
-        ok = ok && w->tk.m && w->tk.x && w->tk.style && w->tk.v && w->tk.mode;
+        w->tk.zeros = malloc(C * sizeof *w->tk.zeros);
+        ok = ok && w->tk.m && w->tk.x && w->tk.xw && w->tk.style && w->tk.v && w->tk.mode && w->tk.zeros;
     } else {
         w->q.mode = malloc(C * sizeof *w->q.mode);
         w->q.konst = malloc(C * sizeof *w->q.konst);

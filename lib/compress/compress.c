@@ -26,6 +26,7 @@
 #include "model_enc.h"
 #include "segment.h"
 #include "sisr.h"
+#include "token_enc.h"
 
 /* Presets -1..-9: max rotation error in degrees (SPEC.md "Presets"). */
 static const double LEVEL_MAX_ERROR[10] = {0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0};
@@ -636,6 +637,12 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
                 rc = set_value_limits(r, &ci, &limits);
                 if (rc) goto oom;
                 free(old);
+            }
+            /* flag ZEROS where the first block shows values padded with zeros */
+            if (c->lossless && nb && sisri_tokens_padded(jobs[0].txt.text, jobs[0].txt.tok_off,
+                                                         jobs[0].txt.tok_len, jobs[0].n, h.nchannels)) {
+                ci.flags |= SISR_CLIP_F_ZEROS;
+                ci.desc.zeros = 1;
             }
             rc = sisri_write_file_header(out);
             if (rc) goto io;

@@ -215,6 +215,31 @@ int sisri_quantise_lossy(const clip_desc *clip, const double *orig, const double
     return rc;
 }
 
+/* Flag ZEROS: the count z of trailing zeros the channel's tokens in the block are coded
+ * without (SPEC.md 6.7): every token with x + z <= 0 (fixed notation: z decimals or more)
+ * must have a mantissa that 10^z divides, and among the z that allow it the one that takes
+ * the most digits away (z times the nonzero mantissas it applies to) wins; 0 if none does. */
+static int channel_zeros(const scratch *s, size_t n)
+{
+    int best = 0;
+    size_t best_digits = 0;
+    for (int z = 1; z <= TOKEN_ZEROS_MAX; z++) {
+        int64_t f = sisri_token_pow10i(z);
+        size_t count = 0;
+        int ok = 1;
+        for (size_t t = 0; t < n && ok; t++) {
+            if (s->style[t] == TOKEN_VERBATIM || s->x[t] + z > 0 || s->m[t] == 0) continue;
+            ok = s->m[t] % f == 0;
+            count++;
+        }
+        if (ok && (size_t)z * count > best_digits) {
+            best = z;
+            best_digits = (size_t)z * count;
+        }
+    }
+    return best;
+}
+
 /* Lossless: every token as (m, x, style) on the continuous branch, or verbatim. */
 int sisri_tokenise(const clip_desc *clip, const bvh_block_text *txt, const block_branch *br,
                    size_t n, scratch *s, tokens *tk)
@@ -253,8 +278,20 @@ int sisri_tokenise(const clip_desc *clip, const bvh_block_text *txt, const block
                 s->v[t] = br->sigma[i] * (sisri_token_verbatim_value(tok, len) - 180.0 * a);
             }
         }
-        tk->mode[c] = sisri_choose_mode(s, n, 1, 1.0, s->style);
         size_t o = (size_t)c * n;
+        memcpy(tk->xw + o, s->x, n * sizeof *s->x); /* the exponents as written */
+        int z = clip->zeros ? channel_zeros(s, n) : 0;
+        if (z) {
+            int64_t f = sisri_token_pow10i(z);
+            for (size_t t = 0; t < n; t++) {
+                if (s->style[t] == TOKEN_VERBATIM || s->x[t] + z > 0) continue;
+                s->m[t] /= f;
+                s->x[t] += z;
+                s->v[t] = sisri_token_value(s->m[t], s->x[t]);
+            }
+        }
+        tk->zeros[c] = z;
+        tk->mode[c] = sisri_choose_mode(s, n, 1, 1.0, s->style);
         memcpy(tk->m + o, s->m, n * sizeof *s->m);
         memcpy(tk->x + o, s->x, n * sizeof *s->x);
         memcpy(tk->style + o, s->style, n * sizeof *s->style);

@@ -74,13 +74,16 @@ int sisri_quantise_lossy(const clip_desc *clip, const double *orig, const double
                          quantised *q, double *dec);
 
 /* The tokens of a lossless block: channel-major (m, x, style, value) of every value, the
- * predictor of each channel in mode[].  SISR_E_LIMIT for a verbatim token too long. */
+ * predictor of each channel in mode[].  m and x are the coded ones: with flag ZEROS
+ * m_c / 10^z at x + z where x + z <= 0, z in zeros[] (SPEC.md 6.7); xw the exponents as
+ * written.  SISR_E_LIMIT for a verbatim token too long. */
 typedef struct {
     int64_t *m;
-    int *x;
+    int *x, *xw;
     unsigned *style;
     double *v;
     int *mode;
+    int *zeros;
 } tokens;
 int sisri_tokenise(const clip_desc *clip, const bvh_block_text *txt, const block_branch *br,
                    size_t n, scratch *s, tokens *tk);

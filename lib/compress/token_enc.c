@@ -66,3 +66,26 @@ int sisri_token_parse(const char *s, size_t len, int64_t *m, int *x, unsigned *s
     *style = st;
     return 1;
 }
+
+int sisri_tokens_padded(const char *text, const uint32_t *tok_off, const uint16_t *tok_len,
+                        size_t n, int C)
+{
+    double saved = 0;
+    for (int c = 0; c < C; c++) {
+        int padded = 1, varies = 0;
+        int64_t first = 0;
+        size_t count = 0;
+        for (size_t t = 0; t < n && padded; t++) {
+            size_t i = t * (size_t)C + (size_t)c;
+            int64_t m;
+            int x;
+            unsigned st;
+            if (!sisri_token_parse(text + tok_off[i], tok_len[i], &m, &x, &st) || m == 0) continue;
+            if (count++ == 0) first = m;
+            varies |= m != first;
+            padded = m % 10 == 0;
+        }
+        if (padded && varies) saved += 3.3 * (double)count;
+    }
+    return saved > (double)C;
+}

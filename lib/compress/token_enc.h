@@ -9,4 +9,11 @@
  * (the caller then stores it verbatim). */
 int sisri_token_parse(const char *text, size_t len, int64_t *m, int *x, unsigned *style);
 
+/* Whether flag ZEROS pays on a block's tokens (n frames of C values, frame-major): its
+ * channels that vary and have every mantissa a multiple of 10 (values padded past the
+ * decimals they hold, "0.292900", which ZEROS codes as what they hold, SPEC.md 6.7) save at
+ * least log2(10) bits a value, more than the count costs every channel (about a bit). */
+int sisri_tokens_padded(const char *text, const uint32_t *tok_off, const uint16_t *tok_len,
+                        size_t n, int C);
+
 #endif

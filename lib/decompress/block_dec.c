@@ -13,26 +13,28 @@
 #include "sisr.h"
 #include "wavelet_dec.h"
 
-/* Decodes the values of one channel in the order of `mode` into m[] and v[]. */
-static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int lossless,
-                          double step, int cls, const int *x, const unsigned *style, int64_t *m,
-                          double *v, uint32_t *idx, uint8_t *lvl)
+/* Lossless values (SPEC.md 6.7): the mantissas m on their exponents x, in coding order; with
+ * flag ZEROS a token with x + z <= 0 is coded as m / 10^z at x + z.  A mantissa out of range
+ * sets d->over (corrupt). */
+static void decode_values(rc_dec *d, block_models *md, int mode, size_t n, int cls, const int *x,
+                          int z, const unsigned *style, int64_t *m, double *v, uint32_t *idx,
+                          uint8_t *lvl)
 {
     sisri_pred_order(mode, n, idx, lvl);
+    int64_t f = sisri_token_pow10i(z);
     int bucket = 0;
     for (size_t k = 0; k < n; k++) {
         size_t t = idx[k];
-        int c = cls;
-        if (style) {
-            if (style[t] == TOKEN_VERBATIM) continue;
-            if (style[t] & TOK_SCI) c = CLS_SCI;
-        }
+        if (style[t] == TOKEN_VERBATIM) continue;
+        int c = style[t] & TOK_SCI ? CLS_SCI : cls;
+        int xc = z && x[t] + z <= 0 ? x[t] + z : x[t]; /* the coded exponent */
         double p = sisri_pred_value(mode, v, n, t, lvl[k]);
-        int64_t pr = sisri_pred_round(lossless ? sisri_token_scale(p, x[t]) : p / step);
+        int64_t pr = sisri_pred_round(sisri_token_scale(p, xc));
         int64_t r = ic_decode2(d, &md->res_zero[c][lvl[k]][bucket], &md->res[c][lvl[k]]);
         bucket = ic_bucket(r);
         if (__builtin_add_overflow(pr, r, &m[t])) { d->over = 1; m[t] = 0; }
-        v[t] = lossless ? sisri_token_value(m[t], x[t]) : (double)m[t] * step;
+        v[t] = sisri_token_value(m[t], xc);
+        if (xc != x[t] && __builtin_mul_overflow(m[t], f, &m[t])) { d->over = 1; m[t] = 0; }
     }
 }
 
@@ -205,6 +207,8 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
             continue;
         }
         if (mode == PRED_CONST || !pred_mode_fits(mode, n)) goto done;
+        int z = clip->zeros ? (int)rc_dec_tree(&d, md->zeros, TOKEN_ZEROS_BITS) : 0;
+        if (z > TOKEN_ZEROS_MAX) goto done;
         int64_t *m = q + (size_t)c * n; /* channel-major scratch, transposed at render */
         int *xc = x + (size_t)c * n;
         unsigned *sc = style + (size_t)c * n;
@@ -238,7 +242,7 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
          * after it were never decoded, so nothing may read them */
         if (d.over) goto done;
         voff[(size_t)c * n + n] = vb.len; /* end of the last verbatim token of the channel */
-        decode_values(&d, md, mode, n, 1, 1.0, kind_class(ch), xc, sc, m, v, idx, lvl);
+        decode_values(&d, md, mode, n, kind_class(ch), xc, z, sc, m, v, idx, lvl);
     }
     if (d.over) goto done;
     if (T) {

@@ -3,7 +3,8 @@
 #
 # Four small files of one inline clip (40 frames, 9 channels, --block-frames 16, so 3 blocks
 # and a block index): lossy, lossy with the sparse model in every block (MODEL_BLOCK
-# sections), lossless, and lossy through pipes (stdin and stdout: the
+# sections), lossless (also with its values padded by two zeros: flag ZEROS), the transform
+# coding (with and without a world-space bound), and lossy through pipes (stdin and stdout: the
 # encoder cannot seek back, so the frame count in the CLIP section is not patched).  For every byte position p of each:
 #   - flip: byte p xor 0x55;  trunc: only the first p bytes (p = 0..size-1);
 #   - `unsisrz -c damaged > out` must exit 1 (not 0, not a signal, not a 10 s hang) and say
@@ -57,14 +58,18 @@ BVH
     "$SISRZ" --block-frames 16 --lossless -c clip.bvh > lossless.sisr 2>> "$T/err" &&
     cat clip.bvh | "$SISRZ" --block-frames 16 2>> "$T/err" | cat > pipe.sisr &&
     "$SISRZ" --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err" &&
-    "$SISRZ" --mean-error 0.2 --max-fk-error 0.5 --block-frames 16 -c clip.bvh > transform-fk.sisr 2>> "$T/err"
+    "$SISRZ" --mean-error 0.2 --max-fk-error 0.5 --block-frames 16 -c clip.bvh > transform-fk.sisr 2>> "$T/err" &&
+    awk 'm { for (i = 1; i <= NF; i++) $i = $i "00" } { print } /^Frame Time/ { m = 1 }' clip.bvh > padded.bvh &&
+    "$SISRZ" --block-frames 16 --lossless -c padded.bvh > zeros.sisr 2>> "$T/err"
 rc=$?
-check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr, transform-fk.sisr" rc_is 0
+check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr, transform-fk.sisr, zeros.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }
-for f in lossy model lossless pipe transform transform-fk; do
+for f in lossy model lossless pipe transform transform-fk zeros; do
     run "$UNSISRZ" -c $f.sisr
     check "$f.sisr undamaged decodes (exit 0, 40 frames)" decodes_40
 done
+run "$UNSISRZ" -c zeros.sisr
+check "zeros.sisr (values padded by 2 zeros, flag ZEROS) undamaged is byte-exact" cmp -s "$T/out" padded.bvh
 run "$UNSISRZ" -c lossless.sisr
 check "lossless.sisr undamaged is byte-exact" cmp -s "$T/out" clip.bvh
 
@@ -112,7 +117,7 @@ sweep() {
 
 "$SISRZ" -lv model.sisr > "$T/l" 2>&1
 check "model.sisr is coded with the sparse model" grep -q '(3 with the sparse model)' "$T/l"
-for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr transform-fk.sisr; do
+for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr transform-fk.sisr zeros.sisr; do
     sweep flip "$f" "byte flips"
     sweep trunc "$f" "truncations"
 done

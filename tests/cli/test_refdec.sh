@@ -163,6 +163,16 @@ for f in "$B"/*.bvh; do
     made "$b --mean-error 0.1 --max-error 0.3 --method sisr --block-frames 64" "$f" --mean-error 0.1 --max-error 0.3 --method sisr --block-frames 64
 done
 
+# values padded past their decimals, lossless: flag ZEROS (SPEC.md 6.7), with an integer
+# first frame in some channels (coded at its own exponent) and blocks of 16
+for f in walk run; do
+    awk 'm { out = ""; for (i = 1; i <= NF; i++) { v = $i; if (index(v, ".")) v = v "00";
+             if (NR == fl + 1 && i % 3 == 0) v = sprintf("%d", 10 * v); out = out (i > 1 ? " " : "") v }
+             print out; next } { print } /^Frame Time/ { m = 1; fl = NR }' "$B/$f.bvh" > $f-padded.bvh
+    made "$f padded --lossless (ZEROS)" $f-padded.bvh --lossless
+    made "$f padded --lossless --block-frames 16 (ZEROS)" $f-padded.bvh --lossless --block-frames 16
+done
+
 # line endings: CRLF and CR-only input (SPEC.md 5.1 flags CRLF, CR)
 sed 's/$/\r/' "$B/walk.bvh" > walk-crlf.bvh
 tr '\n' '\r' < "$B/run.bvh" > run-cr.bvh

@@ -169,6 +169,22 @@ def cut(path, frames):
     body = [l for l in lines[3:] if l.strip()][:frames]
     return (head + 'MOTION\nFrames: %d\n%s\n' % (frames, lines[2].strip()) + '\n'.join(body) + '\n').encode()
 
+def padded(bvh, k):
+    """bvh with every motion value that has a point padded by k zeros, and the first frame's
+    every third value an integer (1000 times it, no point): flag ZEROS (SPEC.md 6.7)."""
+    head, motion = bvh.decode().split('MOTION', 1)
+    lines = motion.split('\n')
+    out = []
+    for j, l in enumerate(lines[3:]):
+        vals = l.split()
+        for i, v in enumerate(vals):
+            if j == 0 and i % 3 == 2:
+                vals[i] = '%d' % int(1000 * float(v))
+            elif '.' in v:
+                vals[i] = v + '0' * k
+        out.append(' '.join(vals))
+    return (head + 'MOTION' + '\n'.join(lines[:3]) + '\n' + '\n'.join(out)).encode()
+
 def write(name, data):
     path = os.path.join(HERE, name)
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -207,6 +223,8 @@ def main():
     tfk = good('transform-fk', run_bvh, '--mean-error', '0.1', '--max-fk-error', '1cm')
     good('transform-fk-model-b16', walk_bvh, '--mean-error', '0.25', '--max-fk-error', '1',
          '--method', 'sisr', '--block-frames', '16')
+    # flag ZEROS (sisr 0.6): values padded by two zeros past their decimals, some integers
+    good('lossless-zeros-b16', padded(run_bvh, 2), '--lossless', '--block-frames', '16')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
