@@ -25,8 +25,8 @@ $(BUILD)/lib/%.o: INCS += $(LIB_INCS)
 # The decoder-only library: what reading a file needs, nothing of the encoder.
 DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
 	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c \
-	lib/archive/motion_decode.c lib/bvh/bvh_read.c lib/bvh/motion.c lib/bvh/units.c \
-	lib/bvh/kinematics.c
+	lib/archive/motion_decode.c lib/archive/player.c lib/bvh/bvh_read.c lib/bvh/motion.c \
+	lib/bvh/units.c lib/bvh/kinematics.c lib/bvh/pose.c
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 
 # The programs: programs/common (what several tools share), programs/sisrz,
@@ -53,7 +53,7 @@ VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan fuzz
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan tsan fuzz
 
 all: libsisr.a sisrz unsisrz sisr-analyze
 
@@ -155,6 +155,15 @@ asan ubsan: | $(DEPS_STAMP)
 	cd $(BUILD)/$@-tree && SISR_SANITIZED=$@ SISR_TEST_TIMEOUT=600 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	    SISR_SHARED_CORPUS=$(abspath $(SHARED_CORPUS)) $(MAKE) test CFLAGS='-g $(SAN_$@)' LDFLAGS='$(SAN_$@)'
+
+# make tsan: the tests that run threads (tools/tsan.sh says which) built with ThreadSanitizer
+# in a copy of the tree, every race fatal.
+TSAN_TESTS = tests/lib/archive/test_player.c tests/lib/archive/test_archive.c
+tsan: | $(DEPS_STAMP)
+	rm -rf $(BUILD)/tsan-tree && mkdir -p $(BUILD)/tsan-tree
+	git ls-files -z | xargs -0 cp --parents -t $(BUILD)/tsan-tree
+	for f in $(TSAN_TESTS) tools/tsan.sh; do cp --parents $$f $(BUILD)/tsan-tree; done
+	sh tools/tsan.sh $(BUILD)/tsan-tree $(TSAN_TESTS)
 
 # ---------------------------------------------------------------- fuzzing
 # make fuzz FUZZ_SECONDS=N: each libFuzzer target of fuzz/ (clang, installed when missing,

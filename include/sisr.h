@@ -384,6 +384,54 @@ int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64
 /* Bytes read from the file since sisr_archive_open (its own reads included). */
 uint64_t sisr_archive_bytes_read(const sisr_archive *a);
 
+/* ------------------------------------------------------------------ playback */
+
+/* A player samples the pose of one clip at any time, for a game engine, a crowd or a viewer.
+ * It takes what it needs from the archive when it opens (the clip's blocks, compressed, its
+ * skeleton and dictionary: about the clip's compressed size in memory) and decodes a block
+ * only when a sample needs it, keeping the last two, so sequential playback decodes each
+ * block once.  sisr_player_open may be called from several threads on one archive at once
+ * (it takes the archive's lock; the archive may then be closed); a player is one thread's
+ * at a time, and players share nothing, so many threads sample many players without locks.
+ * Errors: SISR_E_* codes; the message of a failed open is the archive's dctx's (or err). */
+typedef struct sisr_player_s sisr_player;
+
+enum {
+    SISR_LAYOUT_CHANNELS = 0, /* the file's channels in its order, C floats: positions as
+                                 decoded, each joint's angles in its own channel order,
+                                 degrees, on the branch nearest the frame before */
+    SISR_LAYOUT_LOCAL_QT = 1, /* per joint (ROOT and JOINT nodes in file order) 7 floats: the
+                                 unit quaternion x, y, z, w (w >= 0) of its rotation and its
+                                 translation from the parent (the OFFSET with the position
+                                 channels in place of its components) */
+    SISR_LAYOUT_WORLD = 2     /* per node (joints and End Sites in file order) 3 floats: its
+                                 world position, the forward kinematics of SPEC.md 10.1 */
+};
+
+/* A player of clip `clip` of a (for a plain file: clip 0). */
+int sisr_player_open(sisr_player **p, const sisr_archive *a, size_t clip);
+/* The same for a .sisr file by its path (its first clip, or the clip named `clip` of an
+ * archive when not NULL); err (errlen bytes, may be NULL) receives the message of an error. */
+int sisr_player_open_file(sisr_player **p, const char *path, const char *clip, char *err,
+                          size_t errlen);
+void sisr_player_free(sisr_player *p);
+uint64_t sisr_player_frames(const sisr_player *p);
+double sisr_player_frame_time(const sisr_player *p);
+/* The clip's skeleton: joint names, parents, offsets, channels (lives as long as p). */
+const sisr_skeleton *sisr_player_skeleton(const sisr_player *p);
+/* Floats a sample of `layout` writes (0 for an unknown layout). */
+size_t sisr_player_layout_size(const sisr_player *p, int layout);
+/* The pose at t seconds (frame k at t = k * frame time; clamped to the clip): between two
+ * frames positions are interpolated linearly and rotations by quaternion slerp along the
+ * shorter arc (never by lerping Euler angles); within 1e-9 of a frame time, that frame as
+ * decoded (SISR_LAYOUT_CHANNELS: the numbers sisr_archive_decode_frames gives).  SISR_OK,
+ * SISR_E_PARAM (t NaN, a clip of no frames, an unknown layout), or the decoder's error. */
+int sisr_player_sample(sisr_player *p, double t, int layout, float *out);
+/* The pose of frame f (< frames), as decoded. */
+int sisr_player_frame(sisr_player *p, uint64_t f, int layout, float *out);
+/* What the last failed call of p was about. */
+const char *sisr_player_message(const sisr_player *p);
+
 /* Writing an archive (encoder library).  Clips come in as one-clip .sisr images, as
  * sisr_compress_stream makes them (so they can be coded in parallel, one cctx per thread,
  * and stored in order): each is stored under its relative path with its bytes unchanged but

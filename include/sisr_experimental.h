@@ -272,6 +272,13 @@ int64_t sisr_rd_svarint(sisr_rd *r);
 /* varint length + bytes; a pointer into the buffer (not NUL-terminated), or NULL. */
 const unsigned char *sisr_rd_bytes(sisr_rd *r, size_t *len, size_t max_len);
 
+/* ------------------------------------------------------------------ players */
+
+/* Drops the blocks a player keeps decoded, so that the next sample decodes from the
+ * compressed bytes again (what sisr-bench's playback timing needs: a pass over a clip that
+ * costs its decoding, not only the blend). */
+void sisr_x_player_forget(sisr_player *p);
+
 #ifdef __cplusplus
 }
 #endif

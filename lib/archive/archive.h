@@ -13,6 +13,9 @@
 #include <stdint.h>
 
 #include "bytes.h"
+#include "clip.h"
+#include "sisr.h"
+#include "sisr_experimental.h"
 
 
 /* One entry of ARCHIVE_INDEX: where a clip's group is and what -l shows without opening it. */
@@ -50,6 +53,34 @@ int sisri_archive_name_ok(const char *name, size_t len);
 long sisri_archive_index_find(const archive_index *ix, const char *name);
 /* SISR_OK if every name is distinct, SISR_E_CORRUPT if not (SISR_E_NOMEM). */
 int sisri_archive_index_names_distinct(const archive_index *ix);
+
+/* What a player (player.c) takes from an archive when it opens: everything it needs to
+ * decode the clip's blocks without the archive, so that players of one archive never share
+ * state (sisr.h "playback").  Its own copies: the channels, the skeleton, the dictionary's
+ * bases, and every block's payload (CRC checked) in data. */
+typedef struct {
+    uint64_t first, n;     /* frames of the block */
+    size_t off, len;       /* its payload in data */
+    int model;             /* a MODEL_BLOCK */
+    uint32_t text_crc;     /* of its decoded text (CLIP_END) */
+} player_block;
+
+typedef struct {
+    clip_desc desc;
+    uint32_t block_frames;
+    uint64_t frames;
+    double frame_time;
+    sisr_skeleton skel;
+    sisr_x_bases bases;    /* the sparse model's dictionary (n = 0: none) */
+    size_t nblocks;
+    player_block *blk;
+    unsigned char *data;
+} player_clip;
+
+void sisri_player_clip_free(player_clip *pc);
+/* Clip i of the archive into *pc (zeroed first; free it also after an error).  Safe to call
+ * from several threads on one archive: it holds the archive's lock. */
+int sisri_archive_player_clip(const struct sisr_archive_s *a, size_t i, player_clip *pc);
 
 /* For the writer's append (archive_write.c): the index of an open archive and the offset
  * where its last group ends (where new clips go). */

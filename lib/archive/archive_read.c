@@ -8,15 +8,20 @@
  * and a clip's CLIP section must carry the name its entry gives.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/types.h>
 
 #include "archive.h"
+#include "bvh.h"
 #include "dctx.h"
 
 struct sisr_archive_s {
+    /* held by every call that reads the file or the loaded clip: players open from any
+     * thread (sisri_archive_player_clip); the rest is one thread's at a time (sisr.h) */
+    pthread_mutex_t lock;
     sisr_dctx *d;
     FILE *in;
     int indexed;          /* an ARCHIVE_INDEX exists (else a plain one-clip file) */
@@ -81,6 +86,10 @@ int sisr_archive_open(sisr_dctx *d, FILE *in, sisr_archive **out)
     sisr_buf buf = {0};
     sisr_archive *a = calloc(1, sizeof *a);
     if (!a) return sisri_dctx_fail_code(d, SISR_E_NOMEM, NULL);
+    if (pthread_mutex_init(&a->lock, NULL) != 0) {
+        free(a);
+        return sisri_dctx_fail_code(d, SISR_E_NOMEM, NULL);
+    }
     a->d = d;
     a->in = in;
     a->loaded = -1;
@@ -152,6 +161,7 @@ void sisr_archive_close(sisr_archive *a)
     if (!a) return;
     unload(a);
     sisri_archive_index_free(&a->ix);
+    pthread_mutex_destroy(&a->lock);
     free(a);
 }
 
@@ -233,7 +243,7 @@ static int bad_clip(sisr_archive *a, size_t i)
     return 1;
 }
 
-int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
+static int locked_info(sisr_archive *a, size_t i, sisr_info *info)
 {
     memset(info, 0, sizeof *info);
     if (bad_clip(a, i)) return SISR_E_PARAM;
@@ -264,7 +274,7 @@ int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
     return rc;
 }
 
-int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
+static int locked_decode(sisr_archive *a, size_t i, FILE *out)
 {
     if (bad_clip(a, i)) return SISR_E_PARAM;
     const archive_entry *e = &a->ix.e[i];
@@ -306,7 +316,7 @@ static void clamp_range(uint64_t frames, uint64_t *first, uint64_t *count)
     if (*count == 0 || *count > frames - *first) *count = frames - *first;
 }
 
-int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out)
+static int locked_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out)
 {
     if (bad_clip(a, i)) return SISR_E_PARAM;
     const char *where = NULL;
@@ -317,8 +327,8 @@ int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_
     return rc;
 }
 
-int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
-                               float *values)
+static int locked_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
+                                float *values)
 {
     if (bad_clip(a, i)) return SISR_E_PARAM;
     const char *where = NULL;
@@ -342,4 +352,129 @@ uint64_t sisri_archive_reader_groups_end(const sisr_archive *a)
 {
     const archive_entry *last = &a->ix.e[a->ix.n - 1];
     return last->clip_off + last->group_len;
+}
+
+/* ------------------------------------------------------------------ the lock */
+
+int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info)
+{
+    pthread_mutex_lock(&a->lock);
+    int rc = locked_info(a, i, info);
+    pthread_mutex_unlock(&a->lock);
+    return rc;
+}
+
+int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out)
+{
+    pthread_mutex_lock(&a->lock);
+    int rc = locked_decode(a, i, out);
+    pthread_mutex_unlock(&a->lock);
+    return rc;
+}
+
+int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out)
+{
+    pthread_mutex_lock(&a->lock);
+    int rc = locked_decode_range(a, i, first, count, out);
+    pthread_mutex_unlock(&a->lock);
+    return rc;
+}
+
+int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count, float *values)
+{
+    pthread_mutex_lock(&a->lock);
+    int rc = locked_decode_frames(a, i, first, count, values);
+    pthread_mutex_unlock(&a->lock);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ players */
+
+void sisri_player_clip_free(player_clip *pc)
+{
+    free(pc->desc.ch);
+    sisri_bvh_header_free(&pc->skel);
+    free(pc->bases.b);
+    free(pc->blk);
+    free(pc->data);
+    memset(pc, 0, sizeof *pc);
+}
+
+/* The skeleton of the loaded clip, from its prefix. */
+static int parse_skeleton(const sisr_archive *a, sisr_skeleton *skel)
+{
+    FILE *f = fmemopen(a->ci.prefix, a->ci.prefix_len ? a->ci.prefix_len : 1, "rb");
+    if (!f) return SISR_E_NOMEM;
+    bvh_reader *r = sisri_bvh_reader_create(f, a->ci.name);
+    int rc = r ? sisri_bvh_read_header(r, skel) : SISR_E_NOMEM;
+    if (rc == SISR_OK && skel->nchannels != a->ci.desc.nchannels) rc = SISR_E_CORRUPT;
+    sisri_bvh_reader_free(r);
+    fclose(f);
+    return rc;
+}
+
+static int player_clip_locked(sisr_archive *a, size_t i, player_clip *pc)
+{
+    if (bad_clip(a, i)) return SISR_E_PARAM;
+    const char *where = NULL;
+    int rc = load(a, i, &where);
+    if (rc) goto done;
+    where = "clip header";
+    int C = a->ci.desc.nchannels;
+    pc->desc = a->ci.desc;
+    pc->desc.ch = malloc((C ? (size_t)C : 1) * sizeof *pc->desc.ch);
+    if (!pc->desc.ch) { rc = SISR_E_NOMEM; goto done; }
+    memcpy(pc->desc.ch, a->ci.desc.ch, (size_t)C * sizeof *pc->desc.ch);
+    pc->block_frames = a->ci.block_frames;
+    pc->frames = a->ce.frames;
+    pc->frame_time = strtod(a->ci.frame_time_text, NULL);
+    rc = parse_skeleton(a, &pc->skel);
+    if (rc) goto done;
+    if (a->mo.dict) {
+        size_t nb = (size_t)a->mo.dict->n * (size_t)a->mo.dict->len;
+        pc->bases = *a->mo.dict;
+        pc->bases.b = malloc((nb ? nb : 1) * sizeof *pc->bases.b);
+        if (!pc->bases.b) { rc = SISR_E_NOMEM; goto done; }
+        memcpy(pc->bases.b, a->mo.dict->b, nb * sizeof *pc->bases.b);
+    }
+    /* every block's payload, each section's CRC checked as it is read */
+    where = "block";
+    pc->nblocks = a->ce.nblocks;
+    pc->blk = calloc(pc->nblocks ? pc->nblocks : 1, sizeof *pc->blk);
+    if (!pc->blk) { rc = SISR_E_NOMEM; goto done; }
+    sisr_buf buf = {0}, all = {0};
+    for (size_t b = 0; b < pc->nblocks && rc == SISR_OK; b++) {
+        const index_entry *e = &a->ce.blocks[b];
+        sisr_section s;
+        rc = sisri_dctx_section_at(a->d, a->in, e->offset, &s, &buf);
+        if (rc == SISR_OK && s.type != SISR_SEC_BLOCK && !(s.type == SISR_SEC_MODEL_BLOCK && a->mo.dict))
+            rc = SISR_E_CORRUPT;
+        if (rc) break;
+        a->bytes_read += section_size(&buf);
+        player_block *pb = &pc->blk[b];
+        pb->first = e->first_frame;
+        pb->n = e->nframes;
+        pb->off = all.len;
+        pb->len = buf.len;
+        pb->model = s.type == SISR_SEC_MODEL_BLOCK;
+        pb->text_crc = e->text_crc;
+        sisr_buf_put(&all, buf.data, buf.len);
+        if (all.oom) rc = SISR_E_NOMEM;
+    }
+    sisr_buf_free(&buf);
+    pc->data = all.data;
+done:
+    if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
+    return rc;
+}
+
+int sisri_archive_player_clip(const sisr_archive *ca, size_t i, player_clip *pc)
+{
+    memset(pc, 0, sizeof *pc);
+    /* the lock makes the archive's reads one at a time: logically const */
+    sisr_archive *a = (sisr_archive *)ca;
+    pthread_mutex_lock(&a->lock);
+    int rc = player_clip_locked(a, i, pc);
+    pthread_mutex_unlock(&a->lock);
+    return rc;
 }

@@ -666,11 +666,8 @@ static float token_float(const char *s, size_t n)
 
 static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
-/* The numbers of frames skip..skip+take of a block's text into v (take x C floats). */
-static int text_floats(const clip_info *ci, const block_text *t, uint64_t skip, uint64_t take,
-                       float *v)
+int sisri_dctx_text_floats(int C, const block_text *t, uint64_t skip, uint64_t take, float *v)
 {
-    int C = ci->desc.nchannels;
     size_t i = 0;
     for (uint64_t f = 0; f < skip + take; f++)
         for (int c = 0; c < C; c++) {
@@ -733,7 +730,7 @@ int sisri_dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const 
             break;
         }
         if (vals) {
-            rc = text_floats(ci, &text, skip, take, vals);
+            rc = sisri_dctx_text_floats(ci->desc.nchannels, &text, skip, take, vals);
             vals += take * (uint64_t)ci->desc.nchannels;
         } else {
             rc = emit(opaque, ci, &text, skip, take);

@@ -59,6 +59,9 @@ int sisri_dctx_read_end(sisr_dctx *d, FILE *in, uint64_t *last_off, uint64_t *nc
 int sisri_dctx_next_section(sisr_dctx *d, FILE *in, sisr_section *s, sisr_buf *buf, uint64_t *pos);
 /* Reads the section at offset off (CORRUPT if it cannot be read: an index pointed there). */
 int sisri_dctx_section_at(sisr_dctx *d, FILE *in, uint64_t off, sisr_section *s, sisr_buf *buf);
+/* The numbers of frames skip..skip+take of a block's text (C values a frame) into v, each as
+ * strtod reads it, rounded to float; SISR_E_CORRUPT if the text holds fewer. */
+int sisri_dctx_text_floats(int C, const block_text *t, uint64_t skip, uint64_t take, float *v);
 /* Reads the DICTIONARY sections from the current position (just after the file header) up
  * to the first CLIP, and leaves the stream at that CLIP (seekable input). *pos: its offset. */
 int sisri_dctx_read_file_dicts(sisr_dctx *d, FILE *in, uint64_t *pos, sisr_buf *buf);
