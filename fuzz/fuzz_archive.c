@@ -1,6 +1,7 @@
 /* fuzz_archive.c - the archive reader on arbitrary bytes, as a player uses it: open, list
  * every entry, then for each clip its info, a whole decode, a few frame ranges as text and as
- * floats, under a 64 MiB memory limit.  (A plain file opens as an archive of one clip.)
+ * floats, and a sisr_player sampled at frame times and between them in every layout, under a
+ * 64 MiB memory limit.  (A plain file opens as an archive of one clip.)
  * `make fuzz` links crc_repair.c: its mutator keeps the CRCs right. */
 #include "fuzz.h"
 
@@ -34,6 +35,22 @@ static void clip(sisr_archive *a, size_t i, FILE *out)
         if (v) (void)sisr_archive_decode_frames(a, i, first, count, v);
         free(v);
     }
+    sisr_player *p = NULL;
+    if (sisr_player_open(&p, a, i) != SISR_OK) return;
+    size_t n = 0;
+    for (int l = SISR_LAYOUT_CHANNELS; l <= SISR_LAYOUT_WORLD; l++)
+        if (sisr_player_layout_size(p, l) > n) n = sisr_player_layout_size(p, l);
+    float *pose = malloc((n ? n : 1) * sizeof *pose);
+    double ft = sisr_player_frame_time(p), last = (double)sisr_player_frames(p);
+    static const double at[] = {0, 0.5, 1, 2.25, 17.5, -3, 1e300};
+    for (size_t k = 0; pose && k < sizeof at / sizeof *at; k++)
+        for (int l = SISR_LAYOUT_CHANNELS; l <= SISR_LAYOUT_WORLD; l++) {
+            (void)sisr_player_sample(p, at[k] * ft, l, pose);
+            (void)sisr_player_sample(p, (last - at[k]) * ft, l, pose);
+        }
+    if (pose) (void)sisr_player_frame(p, 0, SISR_LAYOUT_CHANNELS, pose);
+    free(pose);
+    sisr_player_free(p);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -215,11 +215,9 @@ static void blend(const sisr_skeleton *sk, const double *a, const double *b, dou
             rot[nrot++] = c;
         }
         if (nrot != 3 || axes[0] == axes[1] || axes[1] == axes[2] || axes[0] == axes[2]) continue;
-        double ra[9], rb[9], qa[4], qb[4], q[4], r[9], ref[3], e[3];
-        sisri_pose_node_matrix(nd, a, ra);
-        sisri_pose_node_matrix(nd, b, rb);
-        sisri_quat_from_matrix(ra, qa);
-        sisri_quat_from_matrix(rb, qb);
+        double qa[4], qb[4], q[4], r[9], ref[3], e[3];
+        sisri_pose_node_quat(nd, a, qa);
+        sisri_pose_node_quat(nd, b, qb);
         sisri_quat_slerp(qa, qb, t, q);
         sisri_matrix_from_quat(q, r);
         for (int k = 0; k < 3; k++) ref[k] = out[rot[k]];
@@ -238,12 +236,12 @@ static void write_layout(sisr_player *p, const double *v, int layout, float *out
         for (int j = 0; j < sk->nnodes; j++) {
             const sisr_joint *nd = &sk->nodes[j];
             if (nd->is_end_site) continue;
-            double r[9], q[4], tr[3] = {nd->offset[0], nd->offset[1], nd->offset[2]};
-            sisri_pose_node_matrix(nd, v, r);
-            sisri_quat_from_matrix(r, q);
+            double q[4], tr[3] = {nd->offset[0], nd->offset[1], nd->offset[2]};
+            sisri_pose_node_quat(nd, v, q);
+            double sign = q[3] < 0 ? -1 : 1; /* w >= 0 */
             for (int k = 0; k < nd->nch; k++)
                 if (!BVH_IS_ROT(nd->ch[k])) tr[BVH_AXIS(nd->ch[k])] = v[nd->first_channel + k];
-            for (int k = 0; k < 4; k++) *out++ = (float)q[k];
+            for (int k = 0; k < 4; k++) *out++ = (float)(sign * q[k]);
             for (int k = 0; k < 3; k++) *out++ = (float)tr[k];
         }
     } else {

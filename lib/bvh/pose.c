@@ -14,6 +14,23 @@ void sisri_pose_node_matrix(const bvh_node *nd, const double *v, double r[9])
         if (BVH_IS_ROT(nd->ch[k])) sisri_rotate_about_axis(r, BVH_AXIS(nd->ch[k]), v[nd->first_channel + k]);
 }
 
+void sisri_pose_node_quat(const bvh_node *nd, const double *v, double q[4])
+{
+    double x = 0, y = 0, z = 0, w = 1;
+    for (int k = 0; k < nd->nch; k++) {
+        if (!BVH_IS_ROT(nd->ch[k])) continue;
+        double h = v[nd->first_channel + k] * (0.5 * DEG), s = sin(h), c = cos(h), nx, ny, nz, nw;
+        /* q = q * (axis sin h, cos h): a turn about the channel's own axis after the others */
+        switch (BVH_AXIS(nd->ch[k])) {
+        case 0: nw = w * c - x * s; nx = x * c + w * s; ny = y * c + z * s; nz = z * c - y * s; break;
+        case 1: nw = w * c - y * s; nx = x * c - z * s; ny = y * c + w * s; nz = z * c + x * s; break;
+        default: nw = w * c - z * s; nx = x * c + y * s; ny = y * c - x * s; nz = z * c + w * s; break;
+        }
+        x = nx, y = ny, z = nz, w = nw;
+    }
+    q[0] = x, q[1] = y, q[2] = z, q[3] = w;
+}
+
 void sisri_quat_from_matrix(const double r[9], double q[4])
 {
     /* the largest of w, x, y, z is found first so that nothing is divided by a small one */

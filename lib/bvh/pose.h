@@ -16,6 +16,10 @@
 /* R of node nd's rotation channels in frame values v (the identity without any). */
 void sisri_pose_node_matrix(const bvh_node *nd, const double *v, double r[9]);
 
+/* The quaternion of the same rotation, composed directly from the channels' half angles (one
+ * sine and cosine each; the sign of the product, not normalised to w >= 0). */
+void sisri_pose_node_quat(const bvh_node *nd, const double *v, double q[4]);
+
 void sisri_quat_from_matrix(const double r[9], double q[4]);
 void sisri_matrix_from_quat(const double q[4], double r[9]);
 

@@ -113,6 +113,28 @@ double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
 #define BENCH_POSE_ROUNDS 7
 double bench_pose_median_ns(int (*round)(void *arg), void *arg, size_t poses);
 
+/* Playback timers (sisr-bench --playback): ns per pose of a player of the bytes encode made,
+ * thread CPU time, median of bench_pose_median_ns's rounds, in three ways:
+ *   BENCH_PLAY_SEQ     every frame at the file's rate from the first, in the codec's native
+ *                      layout (sisr: the file's channels; ACL: its local transforms), each
+ *                      pass decoding from the compressed bytes (sisr_x_player_forget);
+ *   BENCH_PLAY_RANDOM  one pose at a random time between frames, cold (sisr: the block holding
+ *                      it decoded, the blocks kept dropped first; ACL: seek + decompress,
+ *                      interpolating), BENCH_PLAY_TIMES times of a fixed sequence;
+ *   BENCH_PLAY_QT      SEQ in the local quaternion + translation layout (sisr
+ *                      SISR_LAYOUT_LOCAL_QT; ACL's native output, the same as its SEQ).
+ * Negative on error. */
+enum { BENCH_PLAY_SEQ = 0, BENCH_PLAY_RANDOM = 1, BENCH_PLAY_QT = 2, BENCH_PLAY_MODES = 3 };
+#define BENCH_PLAY_TIMES 16
+typedef double (*bench_play_fn)(const bench_clip *c, const bench_setting *s, void *ctx,
+                                const unsigned char *in, size_t len, int mode);
+/* The playback timer of a codec (pose_time.c): sisr's codecs and ACL's, else NULL. */
+bench_play_fn bench_play_timer(const bench_codec *cd);
+double bench_acl_play_ns(const bench_clip *c, const bench_setting *s, void *ctx,
+                         const unsigned char *in, size_t len, int mode); /* codec_acl.cpp */
+/* The random times of BENCH_PLAY_RANDOM for a clip of `frames` frames of frame time ft. */
+void bench_play_times(size_t frames, double ft, double *t);
+
 /* ------------------------------------------------------------------ metrics */
 
 typedef struct {

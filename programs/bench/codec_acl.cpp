@@ -525,6 +525,7 @@ struct pose_round {
     const acl::compressed_tracks *ct;
     size_t n;
     pose_writer *w;
+    const double *times; /* playback at random times (BENCH_PLAY_RANDOM): n of them */
 };
 
 } // namespace
@@ -539,6 +540,45 @@ static int acl_round(void *arg)
         p->ctx->decompress_tracks(*p->w);
     }
     return SISR_OK;
+}
+
+/* BENCH_PLAY_RANDOM: a pose at each of the times, interpolated between the two frames. */
+static int acl_random_round(void *arg)
+{
+    pose_round *p = static_cast<pose_round *>(arg);
+    for (size_t k = 0; k < p->n; k++) {
+        p->ctx->seek((float)p->times[k], acl::sample_rounding_policy::none);
+        p->ctx->decompress_tracks(*p->w);
+    }
+    return SISR_OK;
+}
+
+double bench_acl_play_ns(const bench_clip *c, const bench_setting *s, void *ctx,
+                         const unsigned char *in, size_t len, int mode)
+{
+    (void)s;
+    (void)ctx;
+    try {
+        acl_view view;
+        if (open_view(c, in, len, &view) != SISR_OK) return -1;
+        acl_context actx;
+        if (!actx.initialize(*view.ct)) return -1;
+        std::vector<float> rot(4 * (size_t)c->h.nnodes), trans(4 * (size_t)c->h.nnodes);
+        pose_writer w;
+        w.rot = rot.data();
+        w.trans = trans.data();
+        double times[BENCH_PLAY_TIMES];
+        bench_play_times(c->n, c->h.frame_time, times);
+        /* SEQ and QT are one measure: ACL's output is the local transforms */
+        pose_round p = {&actx, view.ct, mode == BENCH_PLAY_RANDOM ? (size_t)BENCH_PLAY_TIMES : c->n, &w, times};
+        double ns = bench_pose_median_ns(mode == BENCH_PLAY_RANDOM ? acl_random_round : acl_round, &p, p.n);
+        volatile float sink = 0;
+        for (float x : rot) sink = sink + x;
+        (void)sink;
+        return ns;
+    } catch (...) {
+        return -1;
+    }
 }
 
 static int acl_encode_with(const bench_clip *c, const bench_setting *s, bool pre, unsigned char **out,
@@ -595,7 +635,7 @@ double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
         pose_writer w;
         w.rot = rot.data();
         w.trans = trans.data();
-        pose_round p = {&actx, view.ct, c->n, &w};
+        pose_round p = {&actx, view.ct, c->n, &w, nullptr};
         double ns = bench_pose_median_ns(acl_round, &p, c->n);
         volatile float sink = 0; /* the poses are used */
         for (float x : rot) sink = sink + x;

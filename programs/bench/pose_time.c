@@ -24,6 +24,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "bench.h"
@@ -106,11 +107,95 @@ static double sisr_pose_ns(const bench_clip *c, const bench_setting *s, void *ct
     return ns;
 }
 
+/* ------------------------------------------------------------------ sisr playback */
+
+void bench_play_times(size_t frames, double ft, double *t)
+{
+    uint64_t s = 12345;
+    for (int k = 0; k < BENCH_PLAY_TIMES; k++) {
+        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+        double u = (double)(s >> 11) / 9007199254740992.0;
+        t[k] = frames > 1 ? u * (double)(frames - 1) * ft : 0;
+    }
+}
+
+typedef struct {
+    sisr_player *p;
+    int mode;
+    uint64_t frames;
+    double ft, times[BENCH_PLAY_TIMES];
+    float *out;
+} play_arg;
+
+static int play_round(void *arg)
+{
+    play_arg *r = arg;
+    int rc = SISR_OK;
+    if (r->mode == BENCH_PLAY_RANDOM) {
+        for (int k = 0; k < BENCH_PLAY_TIMES && !rc; k++) {
+            sisr_x_player_forget(r->p);
+            rc = sisr_player_sample(r->p, r->times[k], SISR_LAYOUT_CHANNELS, r->out);
+        }
+        return rc;
+    }
+    int layout = r->mode == BENCH_PLAY_QT ? SISR_LAYOUT_LOCAL_QT : SISR_LAYOUT_CHANNELS;
+    sisr_x_player_forget(r->p);
+    for (uint64_t f = 0; f < r->frames && !rc; f++) rc = sisr_player_sample(r->p, (double)f * r->ft, layout, r->out);
+    return rc;
+}
+
+static double sisr_play_ns(const bench_clip *c, const bench_setting *s, void *ctx,
+                           const unsigned char *in, size_t len, int mode)
+{
+    (void)s;
+    (void)ctx;
+    if (!in || len == 0 || c->n == 0 || c->C <= 0) return -1;
+    double ns = -1;
+    sisr_dctx *d = sisr_dctx_create();
+    FILE *f = fmemopen((void *)(uintptr_t)in, len, "rb");
+    sisr_archive *a = NULL;
+    play_arg r;
+    memset(&r, 0, sizeof r);
+    if (d && f && sisr_archive_open(d, f, &a) == SISR_OK && sisr_player_open(&r.p, a, 0) == SISR_OK &&
+        sisr_player_frames(r.p) == (uint64_t)c->n) {
+        size_t n = sisr_player_layout_size(r.p, SISR_LAYOUT_CHANNELS);
+        size_t q = sisr_player_layout_size(r.p, SISR_LAYOUT_LOCAL_QT);
+        r.out = malloc((n > q ? n : q) * sizeof *r.out + 1);
+        r.mode = mode;
+        r.frames = c->n;
+        r.ft = sisr_player_frame_time(r.p);
+        bench_play_times(c->n, r.ft, r.times);
+        if (r.out)
+            ns = bench_pose_median_ns(play_round, &r, mode == BENCH_PLAY_RANDOM ? BENCH_PLAY_TIMES : c->n);
+    }
+    sisr_player_free(r.p);
+    free(r.out);
+    sisr_archive_close(a);
+    if (f) fclose(f);
+    sisr_dctx_free(d);
+    return ns;
+}
+
 /* codec_acl.cpp is linked only when ACL was found (Makefile): weak references, NULL otherwise */
 extern const bench_codec bench_codec_acl __attribute__((weak));
 extern const bench_codec bench_codec_acl_nopre __attribute__((weak));
 double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
                          const unsigned char *in, size_t len) __attribute__((weak));
+
+double bench_acl_play_ns(const bench_clip *c, const bench_setting *s, void *ctx,
+                         const unsigned char *in, size_t len, int mode) __attribute__((weak));
+
+bench_play_fn bench_play_timer(const bench_codec *cd)
+{
+    if (!cd) return NULL;
+    if (cd == &bench_codec_sisr || cd == &bench_codec_sisr_model || cd == &bench_codec_predictive ||
+        cd == &bench_codec_sisr_fk || cd == &bench_codec_sisr_rd)
+        return sisr_play_ns;
+    if (bench_acl_play_ns && ((&bench_codec_acl && cd == &bench_codec_acl) ||
+                              (&bench_codec_acl_nopre && cd == &bench_codec_acl_nopre)))
+        return bench_acl_play_ns;
+    return NULL;
+}
 
 bench_pose_fn bench_pose_timer(const bench_codec *cd)
 {

@@ -17,7 +17,8 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
     memset(p, 0, sizeof *p);
     double bytes = 0, f32 = 0, bvh = 0, values = 0, secs = 0, shared = 0, enc = 0, dec = 0;
     double rot_n = 0, rot_sum = 0, rot_sq = 0, fr = 0, geo_sum = 0, fk_sum = 0, pose = 0;
-    int n = 0, all_posed = 1;
+    double play[BENCH_PLAY_MODES] = {0};
+    int n = 0, all_posed = 1, all_played = 1;
     for (size_t i = 0; i < nr; i++) {
         const bench_record *x = &r[i];
         if (strcmp(x->dataset, dataset) || strcmp(x->codec, codec) || x->setting_index != setting_index) continue;
@@ -44,6 +45,10 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
         fk_sum += x->err.fk_mean * (double)x->frames;
         if (x->pose_ns > 0) pose += x->pose_ns * (double)x->frames;
         else all_posed = 0;
+        for (int m = 0; m < BENCH_PLAY_MODES; m++) {
+            if (x->play_ns[m] > 0) play[m] += x->play_ns[m] * (double)x->frames;
+            else all_played = 0;
+        }
         p->rot_max = fmax(p->rot_max, x->err.rot_max);
         p->geo_max = fmax(p->geo_max, x->err.geo_max);
         p->fk_max = fmax(p->fk_max, x->err.fk_max);
@@ -67,6 +72,8 @@ int bench_aggregate(const bench_record *r, size_t nr, const char *dataset, const
     p->enc_mbs = enc > 0 ? bvh / enc / 1e6 : 0;
     p->dec_mbs = dec > 0 ? bvh / dec / 1e6 : 0;
     p->pose_ns = all_posed && fr > 0 ? pose / fr : 0;
+    for (int m = 0; m < BENCH_PLAY_MODES; m++) p->play_ns[m] = all_played && fr > 0 ? play[m] / fr : 0;
+    p->bytes = total;
     return 0;
 }
 
@@ -157,18 +164,20 @@ int bench_write_csv(FILE *out, const bench_record *r, size_t nr)
     fprintf(out, "dataset,clip,codec,setting,param,frames,channels,seconds_of_motion,bvh_bytes,"
                  "f32_bytes,bytes,shared_bytes,ratio_f32,ratio_bvh,enc_s,dec_s,peak_kib,"
                  "rot_mean,rot_rms,rot_max,geo_mean,geo_rms,geo_max,pos_mean,pos_max,"
-                 "fk_mean,fk_rms,fk_max,shell_max,shell_p99,failed,pose_ns\n");
+                 "fk_mean,fk_rms,fk_max,shell_max,shell_p99,failed,pose_ns,play_seq_ns,play_random_ns,"
+                 "play_qt_ns\n");
     for (size_t i = 0; i < nr; i++) {
         const bench_record *x = &r[i];
         const bench_errors *e = &x->err;
         fprintf(out, "%s,%s,%s,\"%s\",%.9g,%zu,%zu,%.6g,%.0f,%.0f,%.0f,%.0f,%.6g,%.6g,%.6g,%.6g,"
-                     "%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n",
+                     "%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g\n",
                 x->dataset, x->clip, x->codec, x->setting, x->param, x->frames, x->channels,
                 x->seconds, x->bvh_bytes, x->f32_bytes, x->bytes, x->shared_bytes,
                 x->bytes > 0 ? x->f32_bytes / x->bytes : 0, x->bytes > 0 ? x->bvh_bytes / x->bytes : 0,
                 x->enc_s, x->dec_s, x->peak_kb, e->rot_mean, e->rot_rms, e->rot_max, e->geo_mean,
                 e->geo_rms, e->geo_max, e->pos_mean, e->pos_max, e->fk_mean, e->fk_rms, e->fk_max,
-                e->shell_max, e->shell_p99, x->failed, x->pose_ns);
+                e->shell_max, e->shell_p99, x->failed, x->pose_ns, x->play_ns[BENCH_PLAY_SEQ],
+                x->play_ns[BENCH_PLAY_RANDOM], x->play_ns[BENCH_PLAY_QT]);
     }
     return ferror(out) ? -1 : 0;
 }
@@ -353,6 +362,29 @@ int bench_write_report(const char *dir, const bench_record *r, size_t nr,
                     cc[c].pts[cc[c].n - 1].bytes_per_second);
             free(e);
             free(dd);
+        }
+        int played = 0;
+        for (int c = 0; c < ncodecs; c++)
+            for (int s = 0; s < cc[c].n; s++) played |= cc[c].pts[s].play_ns[0] > 0;
+        if (played) {
+            fprintf(out, "\nPlayback (`--playback`; ns per pose, thread CPU time, median of %d rounds, "
+                         "frame-weighted over the clips, programs/bench/pose_time.c): *sequential* every "
+                         "frame at the file's rate from the first in the codec's own layout (sisr: the "
+                         "file's channels; ACL: its local transforms), each pass decoding from the "
+                         "compressed bytes; *random* one pose at a random time between frames, cold "
+                         "(sisr decodes the block holding it; ACL seeks and interpolates), %d times; "
+                         "*local QT* sequential in local quaternions and translations (sisr "
+                         "SISR_LAYOUT_LOCAL_QT; for ACL its sequential figure):\n\n"
+                         "| codec | setting | bytes | FK max cm | sequential | random | local QT |\n"
+                         "|---|---|---|---|---|---|---|\n", BENCH_POSE_ROUNDS, BENCH_PLAY_TIMES);
+            for (int c = 0; c < ncodecs; c++)
+                for (int s = 0; s < cc[c].n; s++) {
+                    const bench_point *pt = &cc[c].pts[s];
+                    if (!(pt->play_ns[0] > 0)) continue;
+                    fprintf(out, "| %s | %s | %.0f | %.3g | %.0f | %.0f | %.0f |\n", codecs[c]->name, pt->setting,
+                            pt->bytes, pt->fk_max, pt->play_ns[BENCH_PLAY_SEQ], pt->play_ns[BENCH_PLAY_RANDOM],
+                            pt->play_ns[BENCH_PLAY_QT]);
+                }
         }
         fprintf(out, "\nPlots: ");
         for (int w = 0; w < 3; w++) {

@@ -21,6 +21,7 @@ typedef struct {
     double enc_s, dec_s;       /* seconds */
     double peak_kb;            /* peak RSS growth of the run (encode + decode), KiB */
     double pose_ns;            /* decode ns per pose (bench_pose_timer); 0: not measured */
+    double play_ns[BENCH_PLAY_MODES]; /* playback ns per pose (bench_play_timer); 0: not measured */
     int lossless;
     bench_errors err;
     int failed;                /* 1: the codec returned an error (sizes/errors meaningless) */
@@ -36,6 +37,8 @@ typedef struct {
     double enc_mbs, dec_mbs;      /* MB of BVH text per second */
     double peak_mb;               /* largest peak of a run */
     double pose_ns;               /* decode ns per pose, frame-weighted over the clips; 0: none */
+    double play_ns[BENCH_PLAY_MODES]; /* playback ns per pose, frame-weighted; 0: none */
+    double bytes;                 /* the clips' compressed bytes (+ shared) */
     int setting_index;
     char setting[64];
     int lossless, nclips;

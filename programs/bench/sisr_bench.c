@@ -1,5 +1,8 @@
 /*
- * sisr_bench.c - sisr-bench [--codecs LIST] [--points N] [--out DIR] FILES|DIRS
+ * sisr_bench.c - sisr-bench [--codecs LIST] [--points N] [--playback] [--out DIR] FILES|DIRS
+ *
+ * --playback adds the players' timing (bench.h bench_play_timer: sequential, random-time and
+ * local-quaternion ns per pose) of the codecs that have one, and its table in report.md.
  *
  * Sweeps every codec over its settings on every clip, each run (encode, decode, metrics) in a
  * child process so that its peak memory is its own and a crash of one baseline costs one
@@ -114,6 +117,7 @@ typedef struct {
     size_t bytes;
     double enc_s, dec_s;
     double pose_ns; /* bench_pose_timer's, 0 if none */
+    double play_ns[BENCH_PLAY_MODES]; /* bench_play_timer's (--playback), 0 if none */
     bench_errors err;
     char msg[200];
 } run_result;
@@ -128,6 +132,8 @@ static long rss_kb(void)
     }
     return res * (sysconf(_SC_PAGESIZE) / 1024);
 }
+
+static int playback; /* --playback */
 
 static void child_run(const bench_codec *cd, const bench_clip *c, const bench_setting *s,
                       void *ctx, int fd, long *base_kb)
@@ -150,6 +156,11 @@ static void child_run(const bench_codec *cd, const bench_clip *c, const bench_se
     if (r.rc == SISR_OK && pose) {
         r.pose_ns = pose(c, s, ctx, buf, len);
         if (!(r.pose_ns > 0)) r.pose_ns = 0;
+    }
+    bench_play_fn play = playback ? bench_play_timer(cd) : NULL;
+    for (int m = 0; r.rc == SISR_OK && play && m < BENCH_PLAY_MODES; m++) {
+        r.play_ns[m] = play(c, s, ctx, buf, len, m);
+        if (!(r.play_ns[m] > 0)) r.play_ns[m] = 0;
     }
     if (r.rc) snprintf(r.msg, sizeof r.msg, "%s", sisr_error_name(r.rc));
     r.bytes = len;
@@ -196,7 +207,7 @@ static int run_one(const bench_codec *cd, const bench_clip *c, const bench_setti
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: sisr-bench [--codecs LIST] [--points N] [--out DIR] FILES|DIRS...\n"
+    fprintf(stderr, "usage: sisr-bench [--codecs LIST] [--points N] [--playback] [--out DIR] FILES|DIRS...\n"
                     "codecs:");
     for (size_t i = 0; i < NALL; i++)
         if (ALL[i]) fprintf(stderr, " %s", ALL[i]->name);
@@ -215,6 +226,7 @@ int main(int argc, char **argv)
         if (!strcmp(a, "--codecs") && i + 1 < argc) codecs_arg = argv[++i];
         else if (!strcmp(a, "--points") && i + 1 < argc) points = atoi(argv[++i]);
         else if (!strcmp(a, "--out") && i + 1 < argc) out_dir = argv[++i];
+        else if (!strcmp(a, "--playback")) playback = 1;
         else if (!strcmp(a, "-h") || !strcmp(a, "--help")) usage();
         else if (a[0] == '-') usage();
         else {
@@ -340,6 +352,7 @@ int main(int argc, char **argv)
                         x->enc_s = r.enc_s;
                         x->dec_s = r.dec_s;
                         x->pose_ns = r.pose_ns;
+                        memcpy(x->play_ns, r.play_ns, sizeof x->play_ns);
                         x->peak_kb = peak;
                         x->err = r.err;
                     }

@@ -58,6 +58,20 @@ if (cd "$TOP" && make -s BUILD="${SISR_BUILD:-build}" SHARED="$shared" sisr-benc
     fi
     check "bench acl: report.md lists acl with its decode ns/pose" \
         grep -qE '^\| acl \| [0-9]+ \| [0-9.]+ \| [0-9.]+ \| [0-9]+ \|' out/report.md
+    # --playback: sisr's players and ACL side by side, three timings each
+    run "$TOP/sisr-bench" --playback --codecs sisr-fk,acl --points 2 --out play "$TOP/corpus/bvh/walk.bvh"
+    check "bench acl: sisr-bench --playback runs" rc_is 0
+    if awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+                { n++; if (!($col["play_seq_ns"] > 0 && $col["play_random_ns"] > 0 && $col["play_qt_ns"] > 0)) bad = 1 }
+                END { exit !(n == 4 && !bad) }' play/results.csv 2> "$T/err"; then
+        pass "bench acl: --playback: every row of sisr-fk and acl has its sequential, random and local-QT ns per pose"
+    else
+        fail "bench acl: --playback results.csv" "$(cut -c1-200 play/results.csv | tr '\n' '|')"
+    fi
+    check "bench acl: --playback: report.md has the playback table, two rows per codec" \
+        sh -c "[ \$(grep -cE '^\| (sisr-fk|acl) \| [^|]+ \| [0-9]+ \| [0-9.e+-]+ \| [0-9]+ \| [0-9]+ \| [0-9]+ \|\$' play/report.md) = 4 ]"
+    check "bench acl: without --playback no playback columns are measured" \
+        awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next } $col["play_seq_ns"] != 0 { exit 1 }' out/results.csv
 else
     fail "bench acl: make sisr-bench" "$(tail -n 5 make2.log | tr '\n' '|' | cut -c1-300)"
 fi

@@ -79,6 +79,28 @@ static void test_pose(void)
         CHECKF(worst_q < 1e-12, "pose: order %d%d%d: quaternion and back (max %.2g)", orders[o][0],
                orders[o][1], orders[o][2], worst_q);
     }
+    /* a node's quaternion from its half angles against its matrix, for channel lines of
+     * every order, with position channels among them and repeated axes */
+    static const unsigned char lines[4][6] = {{SISR_XPOS, SISR_ZROT, SISR_YPOS, SISR_XROT, SISR_YROT, SISR_ZPOS},
+                                              {SISR_YROT, SISR_XROT, SISR_ZROT},
+                                              {SISR_XROT, SISR_YROT, SISR_XROT},
+                                              {SISR_ZROT, SISR_XROT}};
+    static const int nch[4] = {6, 3, 3, 2};
+    double worst_nq = 0;
+    for (int l = 0; l < 4; l++)
+        for (int i = 0; i < 500; i++) {
+            sisr_joint nd;
+            memset(&nd, 0, sizeof nd);
+            nd.nch = nch[l];
+            memcpy(nd.ch, lines[l], 6);
+            double v[6], r[9], q[4], rq[9];
+            for (int k = 0; k < 6; k++) v[k] = 720 * urand(&s) - 360;
+            sisri_pose_node_matrix(&nd, v, r);
+            sisri_pose_node_quat(&nd, v, q);
+            sisri_matrix_from_quat(q, rq);
+            worst_nq = fmax(worst_nq, mat_diff(r, rq));
+        }
+    CHECKF(worst_nq < 1e-12, "pose: a node's quaternion from half angles is its matrix's rotation (max %.2g)", worst_nq);
     /* the twin triple of a rotation, with the twin as reference: the twin comes back */
     int ax[3] = {2, 0, 1};
     double e[3] = {30, 40, 50}, twin[3] = {210, 140, 230}, r[9], r2[9], out[3];
@@ -210,6 +232,28 @@ static void test_file(const setting *st)
                 bad++;
         }
     CHECKF(bad == 0, "%s: at t = k * frame time every frame is the decoded one (%zu differ)", st->name, bad);
+    /* the local quaternions of a frame: the independent composition of its decoded angles */
+    {
+        float *q7 = malloc(7 * (size_t)sk->njoints * sizeof *q7);
+        double *fv = malloc((size_t)C * sizeof *fv), wq0 = 0;
+        for (uint64_t k = 0; k < F; k += 5) {
+            sisr_player_frame(p, k, SISR_LAYOUT_LOCAL_QT, q7);
+            for (int c = 0; c < C; c++) fv[c] = all[k * (uint64_t)C + (uint64_t)c];
+            int jj = 0;
+            for (int j = 0; j < sk->nnodes; j++) {
+                if (sk->nodes[j].is_end_site) continue;
+                double q[4], dot = 0;
+                node_quat(&sk->nodes[j], fv, q);
+                for (int c = 0; c < 4; c++) dot += q[c] * q7[7 * jj + c];
+                wq0 = fmax(wq0, 1 - fabs(dot));
+                if (q7[7 * jj + 3] < 0) wq0 = 1; /* w >= 0 */
+                jj++;
+            }
+        }
+        CHECKF(wq0 < 1e-7, "%s: a frame's local quaternions (w >= 0) are its angles' (1 - |dot| max %.2g)", st->name, wq0);
+        free(q7);
+        free(fv);
+    }
     /* the world layout at frame times: the kinematics of the decoded frame */
     double *v = malloc((size_t)C * sizeof *v), *pos = malloc(3 * (size_t)sk->nnodes * sizeof *pos),
            *scr = malloc(9 * (size_t)sk->nnodes * sizeof *scr);
