@@ -446,7 +446,8 @@ static const Dict *find_dict(u32 id)
  * ==================================================================================== */
 
 enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32,
-       F_TRANSFORM = 64, F_ZEROS = 128 };
+       F_TRANSFORM = 64, F_FLAGS2 = 128 };
+enum { F2_ZEROS = 1 }; /* flags2 */
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -457,7 +458,7 @@ typedef struct {
 typedef struct {
     u64 off; /* of the CLIP section */
     u64 frames;
-    int flags, method;
+    int flags, flags2, method;
     u32 block_frames;
     u32 dict_id;
     const u8 *name; size_t name_len;
@@ -589,15 +590,19 @@ static void parse_clip(const Section *s, Clip *c)
     Rd r = {c->payload, c->payload + s->len, "CLIP"};
     c->frames = rd_u64(&r);
     c->flags = rd_u8(&r);
-    /* bit 7: ZEROS in a lossless clip (sisr 0.6, 6.7), reserved in a lossy one */
-    if ((c->flags & F_ZEROS) && !(c->flags & F_LOSSLESS))
-        fail(E_UNSUP, "CLIP flags: reserved bit 7 set in a lossy clip (0x%02x)", c->flags);
     if ((c->flags & F_CRLF) && (c->flags & F_CR)) fail(E_CORRUPT, "CLIP flags CRLF and CR both set");
     if ((c->flags & F_FK) && (c->flags & F_LOSSLESS)) fail(E_CORRUPT, "CLIP flags FK and LOSSLESS both set");
     /* 5.1: TRANSFORM with LOSSLESS is corrupt (TRANSFORM with FK is allowed since sisr 0.5:
      * its blocks' steps are the scaled ones, 5.2) */
     if ((c->flags & F_TRANSFORM) && (c->flags & F_LOSSLESS))
         fail(E_CORRUPT, "CLIP flags TRANSFORM and LOSSLESS both set");
+    if (c->flags & F_FLAGS2) { /* sisr 0.6: the second flags byte */
+        c->flags2 = rd_u8(&r);
+        if (c->flags2 == 0) fail(E_UNSUP, "CLIP flags2: FLAGS2 with no flag in it");
+        if (c->flags2 & ~F2_ZEROS) fail(E_UNSUP, "CLIP flags2: reserved bits set (0x%02x)", c->flags2);
+        if ((c->flags2 & F2_ZEROS) && !(c->flags & F_LOSSLESS))
+            fail(E_UNSUP, "CLIP flags2: ZEROS in a lossy clip");
+    }
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
     u64 bf = rd_varint(&r);
@@ -1570,7 +1575,7 @@ static void decode_lossless_channels(RC *rc, Models *M, const Clip *c, u32 n, co
         int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS;
         int mode = decode_mode(rc, M, n, 1, 0);
         /* flag ZEROS: the channel's trailing zeros, its tokens coded as m_c / 10^z at x + z */
-        int z = (c->flags & F_ZEROS) ? decode_tree(rc, M->zeros, 5) : 0;
+        int z = (c->flags2 & F2_ZEROS) ? decode_tree(rc, M->zeros, 5) : 0;
         if (z > 18) fail(E_CORRUPT, "block: %d trailing zeros", z);
         /* styles, verbatim bytes and exponents, t = 0..n-1 */
         int style = 0, x_prev = 0;

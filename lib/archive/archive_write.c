@@ -217,14 +217,14 @@ static int prefix_against_base(const sisr_archive_writer *w, const clip_info *ci
     return rc;
 }
 
-/* Offset of the name field in a CLIP payload (after frames, flags, method, block_frames and
- * the dictionary ID: SPEC.md 5.1). */
+/* Offset of the name field in a CLIP payload (after frames, flags, flags2 if FLAGS2, method,
+ * block_frames and the dictionary ID: SPEC.md 5.1). */
 static int clip_name_field(const unsigned char *p, size_t len, size_t *name_at, size_t *after)
 {
     sisr_rd r;
     sisr_rd_init(&r, p, len);
     sisr_rd_le64(&r);
-    sisr_rd_u8(&r);
+    if (sisr_rd_u8(&r) & SISR_CLIP_F_FLAGS2) sisr_rd_u8(&r);
     sisr_rd_u8(&r);
     sisr_rd_varint(&r);
     sisr_rd_le32(&r);

@@ -143,8 +143,14 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->frames = sisr_rd_le64(&r);
     ci->flags = sisr_rd_u8(&r);
     /* the flags' own rules come before every field they govern (SPEC.md 5.1) */
-    if ((ci->flags & SISR_CLIP_F_ZEROS) && !(ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_UNSUPPORTED;
     if ((ci->flags & SISR_CLIP_F_TRANSFORM) && (ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_CORRUPT;
+    if (ci->flags & SISR_CLIP_F_FLAGS2) {
+        ci->flags2 = sisr_rd_u8(&r);
+        if (r.err) return SISR_E_CORRUPT;
+        if (ci->flags2 == 0 || (ci->flags2 & ~(unsigned)SISR_CLIP_F2_KNOWN) ||
+            ((ci->flags2 & SISR_CLIP_F2_ZEROS) && !(ci->flags & SISR_CLIP_F_LOSSLESS)))
+            return SISR_E_UNSUPPORTED;
+    }
     ci->method = sisr_rd_u8(&r);
     uint64_t bf = sisr_rd_varint(&r);
     ci->dict_id = sisr_rd_le32(&r);
@@ -190,7 +196,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->desc.lossless = !!(ci->flags & SISR_CLIP_F_LOSSLESS);
     ci->desc.block_scale = fk;
     ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
-    ci->desc.zeros = !!(ci->flags & SISR_CLIP_F_ZEROS);
+    ci->desc.zeros = !!(ci->flags2 & SISR_CLIP_F2_ZEROS);
     if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
     if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;

@@ -14,6 +14,7 @@
 typedef struct {
     uint64_t frames;       /* final count if flags & SISR_CLIP_F_FRAMES_EXACT */
     unsigned flags;
+    unsigned flags2;       /* if flags & SISR_CLIP_F_FLAGS2 */
     unsigned method;
     uint32_t block_frames;
     uint32_t dict_id;      /* dictionary of the sparse model, 0 = none (SPEC.md 5.1, 13) */

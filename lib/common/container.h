@@ -50,9 +50,11 @@ enum {
 #define SISR_CLIP_F_TRANSFORM 0x40    /* transform coding: channels of mode WAVELET, a transform
                                          step in every block (SPEC.md 5.2, 6.10); lossy (since
                                          sisr 0.5 also with FK) */
-#define SISR_CLIP_F_ZEROS 0x80        /* lossless only: a count of trailing decimal zeros per
-                                         channel and block (SPEC.md 6.7); reserved in a lossy
-                                         clip */
+#define SISR_CLIP_F_FLAGS2 0x80       /* the flags2 byte follows (sisr 0.6) */
+/* flags2 */
+#define SISR_CLIP_F2_ZEROS 0x01       /* lossless only: a count of trailing decimal zeros per
+                                         channel and block (SPEC.md 6.7) */
+#define SISR_CLIP_F2_KNOWN 0x01
 #define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */

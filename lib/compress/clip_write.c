@@ -55,6 +55,7 @@ int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
 {
     sisr_buf_le64(b, ci->frames);
     sisr_buf_u8(b, ci->flags);
+    if (ci->flags & SISR_CLIP_F_FLAGS2) sisr_buf_u8(b, ci->flags2);
     sisr_buf_u8(b, ci->method);
     sisr_buf_varint(b, ci->block_frames);
     sisr_buf_le32(b, ci->dict_id);

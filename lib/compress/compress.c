@@ -641,7 +641,8 @@ int sisr_compress_stream(sisr_cctx *c, FILE *in, const char *in_name, FILE *out)
             /* flag ZEROS where the first block shows values padded with zeros */
             if (c->lossless && nb && sisri_tokens_padded(jobs[0].txt.text, jobs[0].txt.tok_off,
                                                          jobs[0].txt.tok_len, jobs[0].n, h.nchannels)) {
-                ci.flags |= SISR_CLIP_F_ZEROS;
+                ci.flags |= SISR_CLIP_F_FLAGS2;
+                ci.flags2 |= SISR_CLIP_F2_ZEROS;
                 ci.desc.zeros = 1;
             }
             rc = sisri_write_file_header(out);

@@ -84,7 +84,7 @@ def clip_fields(b):
     """Absolute offsets of the CLIP fields a file here changes."""
     p0 = section(b, 1)[0] + 12
     f = {'frames': p0, 'flags': p0 + 8}
-    p = p0 + 10
+    p = p0 + 10 + (1 if b[p0 + 8] & 0x80 else 0)  # frames, flags, flags2 (FLAGS2), method
     _, p = varint(b, p); p += 4
     n, p = varint(b, p); p += n
     f['ftt'] = p
@@ -102,7 +102,7 @@ def fk_fields(b):
     """Flag FK: offsets of the units byte and of the channel table (L varint .. frame end)."""
     p0 = section(b, 1)[0] + 12
     assert b[p0 + 8] & 0x20
-    p = p0 + 10
+    p = p0 + 10 + (1 if b[p0 + 8] & 0x80 else 0)
     _, p = varint(b, p); p += 4
     n, p = varint(b, p); p += n
     n, p = varint(b, p); p += n
@@ -224,7 +224,7 @@ def main():
     good('transform-fk-model-b16', walk_bvh, '--mean-error', '0.25', '--max-fk-error', '1',
          '--method', 'sisr', '--block-frames', '16')
     # flag ZEROS (sisr 0.6): values padded by two zeros past their decimals, some integers
-    good('lossless-zeros-b16', padded(run_bvh, 2), '--lossless', '--block-frames', '16')
+    zeros = good('lossless-zeros-b16', padded(run_bvh, 2), '--lossless', '--block-frames', '16')
     with tempfile.TemporaryDirectory() as d:
         for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
             open(os.path.join(d, n), 'wb').write(t)
@@ -336,6 +336,13 @@ def main():
     # ---- unsupported: a reserved CLIP flag, a newer version, an unknown critical section
     b = bytearray(lossy); b[f['flags']] |= 0x80
     write('unsupported/clip-flag-reserved.sisr', fix_crcs(b))
+    # flags2 (sisr 0.6): a reserved bit of it, and ZEROS in a lossy clip
+    fz = clip_fields(zeros)['flags']
+    assert zeros[fz] & 0x80 and zeros[fz + 1] == 0x01
+    b = bytearray(zeros); b[fz + 1] |= 0x02
+    write('unsupported/clip-flags2-reserved.sisr', fix_crcs(b))
+    b = bytearray(patch(lossy, f['flags'] + 1, f['flags'] + 1, b'\x01')); b[f['flags']] |= 0x80
+    write('unsupported/clip-zeros-lossy.sisr', fix_crcs(b))
     b = bytearray(lossy); b[8] = 2
     write('unsupported/version-2.sisr', fix_crcs(b))
     hdr = struct.pack('<BBHI', 0x41, 0, 0, 4)
