@@ -1,6 +1,7 @@
 /*
  * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.6:
- * CLIP flags FK, 5.1 and 5.2, TRANSFORM, 5.1, 5.2, 6.10 and 6.11, and ZEROS, 5.1 and 6.7, included).
+ * CLIP flags FK, 5.1 and 5.2, TRANSFORM, 5.1, 5.2, 6.10 and 6.11, and flags2 ZEROS, 5.1 and
+ * 6.7, and VOCAB, 5.1 and Appendix B, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -447,7 +448,7 @@ static const Dict *find_dict(u32 id)
 
 enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32,
        F_TRANSFORM = 64, F_FLAGS2 = 128 };
-enum { F2_ZEROS = 1 }; /* flags2 */
+enum { F2_ZEROS = 1, F2_VOCAB = 2 }; /* flags2 */
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -599,7 +600,7 @@ static void parse_clip(const Section *s, Clip *c)
     if (c->flags & F_FLAGS2) { /* sisr 0.6: the second flags byte */
         c->flags2 = rd_u8(&r);
         if (c->flags2 == 0) fail(E_UNSUP, "CLIP flags2: FLAGS2 with no flag in it");
-        if (c->flags2 & ~F2_ZEROS) fail(E_UNSUP, "CLIP flags2: reserved bits set (0x%02x)", c->flags2);
+        if (c->flags2 & ~(F2_ZEROS | F2_VOCAB)) fail(E_UNSUP, "CLIP flags2: reserved bits set (0x%02x)", c->flags2);
         if ((c->flags2 & F2_ZEROS) && !(c->flags & F_LOSSLESS))
             fail(E_UNSUP, "CLIP flags2: ZEROS in a lossy clip");
     }
@@ -695,9 +696,94 @@ static void clip_free(Clip *c)
     free(c->units);
 }
 
-/* 5.1, 14.4: the prefix, one zstd frame of content size P, possibly against another CLIP's. */
-static u8 *decompress_prefix(const Clip *c, const u8 *dict, size_t dict_len)
+/* Appendix B: the skeleton vocabulary V, built as the appendix words it. */
+static const char *const VOCAB_NAMES =
+    "Hips Spine Spine1 Spine2 Spine3 Chest UpperChest Neck Neck1 Head HeadTop_End HeadEnd\n"
+    "LeftShoulder LeftArm LeftForeArm LeftHand LeftUpLeg LeftLeg LeftFoot LeftToeBase LeftToe_End\n"
+    "RightShoulder RightArm RightForeArm RightHand RightUpLeg RightLeg RightFoot RightToeBase\n"
+    "RightToe_End LeftHandThumb1 LeftHandThumb2 LeftHandThumb3 LeftHandIndex1 LeftHandIndex2\n"
+    "LeftHandIndex3 LeftHandMiddle1 LeftHandMiddle2 LeftHandMiddle3 LeftHandRing1 LeftHandRing2\n"
+    "LeftHandRing3 LeftHandPinky1 LeftHandPinky2 LeftHandPinky3 RightHandThumb1 RightHandThumb2\n"
+    "RightHandThumb3 RightHandIndex1 RightHandIndex2 RightHandIndex3 RightHandMiddle1\n"
+    "RightHandMiddle2 RightHandMiddle3 RightHandRing1 RightHandRing2 RightHandRing3\n"
+    "RightHandPinky1 RightHandPinky2 RightHandPinky3 LHipJoint RHipJoint LowerBack LeftFingerBase\n"
+    "RightFingerBase LThumb RThumb hip abdomen chest neck head leftEye rightEye lCollar lShldr\n"
+    "lForeArm lHand rCollar rShldr rForeArm rHand lButtock lThigh lShin lFoot rButtock rThigh\n"
+    "rShin rFoot lThumb1 lThumb2 lThumb3 lIndex1 lIndex2 lIndex3 lMid1 lMid2 lMid3 lRing1 lRing2\n"
+    "lRing3 lPinky1 lPinky2 lPinky3 rThumb1 rThumb2 rThumb3 rIndex1 rIndex2 rIndex3 rMid1 rMid2\n"
+    "rMid3 rRing1 rRing2 rRing3 rPinky1 rPinky2 rPinky3 pelvis spine_01 spine_02 spine_03 neck_01\n"
+    "head clavicle_l upperarm_l lowerarm_l hand_l thigh_l calf_l foot_l ball_l clavicle_r\n"
+    "upperarm_r lowerarm_r hand_r thigh_r calf_r foot_r ball_r Root joint_Root Pelvis Waist\n"
+    "UpperLeg_L LowerLeg_L Foot_L Toes_L Shoulder_L UpperArm_L LowerArm_L Hand_L UpperLeg_R\n"
+    "LowerLeg_R Foot_R Toes_R Shoulder_R UpperArm_R LowerArm_R Hand_R SpineBase SpineMid\n"
+    "SpineShoulder ShoulderLeft ElbowLeft WristLeft HandLeft HipLeft KneeLeft AnkleLeft FootLeft\n"
+    "ShoulderRight ElbowRight WristRight HandRight HipRight KneeRight AnkleRight FootRight\n"
+    "LeftHip LeftKnee LeftAnkle LeftToe LeftCollar LeftElbow LeftWrist RightHip RightKnee\n"
+    "RightAnkle RightToe RightCollar RightElbow RightWrist Bip01 Bip01_Pelvis Bip01_Spine\n"
+    "Bip01_Spine1 Bip01_Neck Bip01_Head Bip01_L_Thigh Bip01_L_Calf Bip01_L_Foot Bip01_L_Toe0\n"
+    "Bip01_L_Clavicle Bip01_L_UpperArm Bip01_L_Forearm Bip01_L_Hand Bip01_R_Thigh Bip01_R_Calf\n"
+    "Bip01_R_Foot Bip01_R_Toe0 Bip01_R_Clavicle Bip01_R_UpperArm Bip01_R_Forearm Bip01_R_Hand\n"
+    "CC_Base_BoneRoot CC_Base_Hip CC_Base_Pelvis CC_Base_Waist CC_Base_Spine01 CC_Base_Spine02\n"
+    "CC_Base_NeckTwist01 CC_Base_NeckTwist02 CC_Base_Head CC_Base_L_Thigh CC_Base_L_Calf\n"
+    "CC_Base_L_Foot CC_Base_L_ToeBase CC_Base_L_Clavicle CC_Base_L_Upperarm CC_Base_L_Forearm\n"
+    "CC_Base_L_Hand CC_Base_R_Thigh CC_Base_R_Calf CC_Base_R_Foot CC_Base_R_ToeBase\n"
+    "CC_Base_R_Clavicle CC_Base_R_Upperarm CC_Base_R_Forearm CC_Base_R_Hand mixamorig:Hips\n"
+    "mixamorig:Spine mixamorig:LeftUpLeg mixamorig:RightUpLeg\n";
+
+static void vocab_line(Buf *b, const char *unit, int times, const char *text)
 {
+    for (int k = 0; k < times; k++) buf_puts(b, unit);
+    buf_puts(b, text);
+    buf_putc(b, '\n');
+}
+
+static void build_vocab(Buf *v)
+{
+    static const char *const units[3] = {"    ", "  ", "\t"};
+    for (int u = 0; u < 3; u++)
+        for (int d = 8; d >= 0; d--) { /* 1. I = U x d, J = U x (d + 1) */
+            vocab_line(v, units[u], d, "JOINT ");
+            vocab_line(v, units[u], d, "{");
+            vocab_line(v, units[u], d + 1, "OFFSET 0.000000 0.000000 0.000000");
+            vocab_line(v, units[u], d + 1, "CHANNELS 3 Zrotation Xrotation Yrotation");
+            vocab_line(v, units[u], d + 1, "CHANNELS 3 Zrotation Yrotation Xrotation");
+            vocab_line(v, units[u], d + 1, "CHANNELS 3 Xrotation Yrotation Zrotation");
+            vocab_line(v, units[u], d + 1, "CHANNELS 3 Yrotation Xrotation Zrotation");
+            vocab_line(v, units[u], d + 1, "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation");
+            vocab_line(v, units[u], d + 1, "End Site");
+            vocab_line(v, units[u], d + 1, "{");
+            vocab_line(v, units[u], d + 2, "OFFSET 0.000000 0.000000 0.000000");
+            vocab_line(v, units[u], d + 1, "}");
+            vocab_line(v, units[u], d, "}");
+        }
+    vocab_line(v, "", 0, "HIERARCHY"); /* 2. */
+    vocab_line(v, "", 0, "ROOT Hips");
+    vocab_line(v, "", 0, "{");
+    vocab_line(v, "\t", 1, "OFFSET 0.000000 0.000000 0.000000");
+    vocab_line(v, "\t", 1, "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation");
+    for (const char *p = VOCAB_NAMES; *p;) { /* 3. */
+        size_t n = strcspn(p, " \n");
+        buf_puts(v, "JOINT ");
+        buf_put(v, p, n);
+        buf_putc(v, '\n');
+        p += n;
+        while (*p == ' ' || *p == '\n') p++;
+    }
+    vocab_line(v, "", 0, "}"); /* 4. */
+    vocab_line(v, "", 0, "MOTION");
+    vocab_line(v, "", 0, "Frames: 0");
+    vocab_line(v, "", 0, "Frame Time: 0.0083333");
+}
+
+/* 5.1, 14.4: the prefix, one zstd frame of content size P, possibly against another CLIP's
+ * (ref, ref_len), with the vocabulary in front of that under VOCAB. */
+static u8 *decompress_prefix(const Clip *c, const u8 *ref, size_t ref_len)
+{
+    Buf d = {0};
+    if (c->flags2 & F2_VOCAB) build_vocab(&d);
+    if (ref) buf_put(&d, ref, ref_len);
+    const u8 *dict = d.n ? (const u8 *)d.p : NULL;
+    size_t dict_len = d.n;
     unsigned long long cs = ZSTD_getFrameContentSize(c->zprefix, c->zprefix_len);
     if (cs == ZSTD_CONTENTSIZE_ERROR) fail(E_CORRUPT, "prefix is not a zstd frame");
     if (cs == ZSTD_CONTENTSIZE_UNKNOWN || cs != c->P) fail(E_CORRUPT, "prefix frame content size is not P");
@@ -710,6 +796,7 @@ static u8 *decompress_prefix(const Clip *c, const u8 *dict, size_t dict_len)
     if (dict && ZSTD_isError(ZSTD_DCtx_refPrefix(z, dict, dict_len))) fail(E_CORRUPT, "zstd dictionary");
     size_t n = ZSTD_decompressDCtx(z, out, (size_t)c->P, c->zprefix, c->zprefix_len);
     ZSTD_freeDCtx(z);
+    free(d.p);
     if (ZSTD_isError(n) || n != c->P) fail(E_CORRUPT, "prefix does not decompress (%s)",
                                            ZSTD_isError(n) ? ZSTD_getErrorName(n) : "wrong size");
     return out;

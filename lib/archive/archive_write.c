@@ -21,6 +21,7 @@
 #include "container.h"
 #include "dict.h"
 #include "sisr.h"
+#include "vocab.h"
 
 #include <zstd.h>
 
@@ -194,16 +195,23 @@ static int mem_section(const unsigned char *p, size_t len, size_t *off, unsigned
 }
 
 /* The clip's prefix as a zstd frame coded against the base's prefix (a raw-content
- * dictionary), into *out; SISR_OK or SISR_E_NOMEM. */
+ * dictionary, after the skeleton vocabulary when the clip has flag VOCAB: SPEC.md 5.1), into
+ * *out; SISR_OK or SISR_E_NOMEM. */
 static int prefix_against_base(const sisr_archive_writer *w, const clip_info *ci, sisr_buf *out)
 {
-    size_t cap = ZSTD_compressBound(ci->prefix_len);
+    size_t cap = ZSTD_compressBound(ci->prefix_len), vl = 0;
     void *z = malloc(cap ? cap : 1);
     ZSTD_CCtx *cz = ZSTD_createCCtx();
+    sisr_buf dict = {0};
+    if (ci->flags2 & SISR_CLIP_F2_VOCAB) {
+        const unsigned char *v = sisri_vocab(&vl);
+        if (v) sisr_buf_put(&dict, v, vl);
+        else dict.oom = 1;
+    }
+    sisr_buf_put(&dict, w->base_prefix, w->base_len);
     int rc = SISR_E_NOMEM;
-    if (z && cz) {
-        size_t zn = ZSTD_compress_usingDict(cz, z, cap, ci->prefix, ci->prefix_len, w->base_prefix,
-                                            w->base_len, 19);
+    if (z && cz && !dict.oom) {
+        size_t zn = ZSTD_compress_usingDict(cz, z, cap, ci->prefix, ci->prefix_len, dict.data, dict.len, 19);
         if (!ZSTD_isError(zn)) {
             sisr_buf_varint(out, w->base_off);
             sisr_buf_bytes(out, z, zn);
@@ -214,6 +222,7 @@ static int prefix_against_base(const sisr_archive_writer *w, const clip_info *ci
     }
     ZSTD_freeCCtx(cz);
     free(z);
+    sisr_buf_free(&dict);
     return rc;
 }
 

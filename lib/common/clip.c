@@ -10,6 +10,7 @@
 
 #include "container.h"
 #include "sisr.h"
+#include "vocab.h"
 
 void sisri_clip_info_free(clip_info *ci)
 {
@@ -225,11 +226,23 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     }
     ci->prefix = malloc(plen ? plen : 1);
     if (!ci->prefix) return SISR_E_NOMEM;
+    /* the frame's raw-content dictionary (5.1): the vocabulary with VOCAB, then the earlier
+     * clip's prefix with PREFIX_REF */
+    sisr_buf dict = {0};
+    if (ci->flags2 & SISR_CLIP_F2_VOCAB) {
+        size_t vl;
+        const unsigned char *v = sisri_vocab(&vl);
+        if (!v) return SISR_E_NOMEM;
+        sisr_buf_put(&dict, v, vl);
+    }
+    if (ci->flags & SISR_CLIP_F_PREFIX_REF) sisr_buf_put(&dict, ref_prefix, ref_len);
+    if (dict.oom) return SISR_E_NOMEM;
     size_t got;
-    if (ci->flags & SISR_CLIP_F_PREFIX_REF) {
+    if (dict.len) {
         ZSTD_DCtx *dz = ZSTD_createDCtx();
-        got = dz ? ZSTD_decompress_usingDict(dz, ci->prefix, plen, z, n, ref_prefix, ref_len) : 0;
+        got = dz ? ZSTD_decompress_usingDict(dz, ci->prefix, plen, z, n, dict.data, dict.len) : 0;
         ZSTD_freeDCtx(dz);
+        sisr_buf_free(&dict);
         if (!dz) return SISR_E_NOMEM;
     } else {
         got = ZSTD_decompress(ci->prefix, plen, z, n);

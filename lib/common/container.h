@@ -54,7 +54,9 @@ enum {
 /* flags2 */
 #define SISR_CLIP_F2_ZEROS 0x01       /* lossless only: a count of trailing decimal zeros per
                                          channel and block (SPEC.md 6.7) */
-#define SISR_CLIP_F2_KNOWN 0x01
+#define SISR_CLIP_F2_VOCAB 0x02       /* the prefix is compressed with the skeleton vocabulary
+                                         (SPEC.md 5.1, Appendix B; vocab.h) */
+#define SISR_CLIP_F2_KNOWN 0x03
 #define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */

@@ -8,6 +8,7 @@
 #include <zstd.h>
 
 #include "sisr.h"
+#include "vocab.h"
 
 static int same_class(const clip_channel *a, const clip_channel *b)
 {
@@ -51,11 +52,31 @@ static int write_fk_table(sisr_buf *b, const clip_info *ci, const int *cls_of, i
     return rc;
 }
 
-int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
+/* The prefix as one zstd frame at level 19, with the raw-content dictionary (dict, n) or
+ * without (n 0), into a malloc'd *out of *len bytes. */
+static int compress_prefix(const clip_info *ci, const void *dict, size_t n, unsigned char **out, size_t *len)
+{
+    size_t cap = ZSTD_compressBound(ci->prefix_len);
+    unsigned char *z = malloc(cap ? cap : 1);
+    ZSTD_CCtx *cz = n ? ZSTD_createCCtx() : NULL;
+    size_t zn = !z || (n && !cz) ? 0
+                : n ? ZSTD_compress_usingDict(cz, z, cap, ci->prefix, ci->prefix_len, dict, n, 19)
+                    : ZSTD_compress(z, cap, ci->prefix, ci->prefix_len, 19);
+    ZSTD_freeCCtx(cz);
+    if (!z || (n && !cz)) { free(z); return SISR_E_NOMEM; }
+    if (ZSTD_isError(zn)) { free(z); return SISR_E_GENERIC; }
+    *out = z;
+    *len = zn;
+    return SISR_OK;
+}
+
+/* The payload with these flags and this prefix frame. */
+static int write_fields(const clip_info *ci, unsigned flags, unsigned flags2, const unsigned char *zpre,
+                        size_t npre, sisr_buf *b)
 {
     sisr_buf_le64(b, ci->frames);
-    sisr_buf_u8(b, ci->flags);
-    if (ci->flags & SISR_CLIP_F_FLAGS2) sisr_buf_u8(b, ci->flags2);
+    sisr_buf_u8(b, flags);
+    if (flags & SISR_CLIP_F_FLAGS2) sisr_buf_u8(b, flags2);
     sisr_buf_u8(b, ci->method);
     sisr_buf_varint(b, ci->block_frames);
     sisr_buf_le32(b, ci->dict_id);
@@ -111,14 +132,33 @@ int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
     sisr_buf_varint(b, ci->prefix_len);
     sisr_buf_varint(b, ci->skeleton_off);
     sisr_buf_varint(b, ci->skeleton_len);
-    size_t cap = ZSTD_compressBound(ci->prefix_len);
-    void *z = malloc(cap ? cap : 1);
-    if (!z) return SISR_E_NOMEM;
-    size_t zn = ZSTD_compress(z, cap, ci->prefix, ci->prefix_len, 19);
-    if (ZSTD_isError(zn)) { free(z); return SISR_E_GENERIC; }
-    sisr_buf_bytes(b, z, zn);
-    free(z);
+    sisr_buf_bytes(b, zpre, npre);
     return b->oom ? SISR_E_NOMEM : SISR_OK;
+}
+
+
+int sisri_clip_info_write(const clip_info *ci, sisr_buf *b)
+{
+    /* the prefix with the skeleton vocabulary (flag VOCAB) where that is smaller, counting the
+     * flags2 byte it may add */
+    unsigned char *zp = NULL, *zv = NULL;
+    size_t np = 0, nv = 0, vl;
+    const unsigned char *v = sisri_vocab(&vl);
+    int rc = compress_prefix(ci, NULL, 0, &zp, &np);
+    if (rc == SISR_OK && !v) rc = SISR_E_NOMEM;
+    if (rc == SISR_OK) rc = compress_prefix(ci, v, vl, &zv, &nv);
+    if (rc == SISR_OK) {
+        unsigned flags = ci->flags, flags2 = ci->flags2;
+        if (nv + !(flags & SISR_CLIP_F_FLAGS2) < np) {
+            flags |= SISR_CLIP_F_FLAGS2;
+            flags2 |= SISR_CLIP_F2_VOCAB;
+        }
+        int vocab = !!(flags2 & SISR_CLIP_F2_VOCAB);
+        rc = write_fields(ci, flags, flags2, vocab ? zv : zp, vocab ? nv : np, b);
+    }
+    free(zp);
+    free(zv);
+    return rc;
 }
 
 int sisri_clip_end_write(const clip_end *ce, sisr_buf *b)

@@ -225,15 +225,25 @@ def main():
          '--method', 'sisr', '--block-frames', '16')
     # flag ZEROS (sisr 0.6): values padded by two zeros past their decimals, some integers
     zeros = good('lossless-zeros-b16', padded(run_bvh, 2), '--lossless', '--block-frames', '16')
-    with tempfile.TemporaryDirectory() as d:
-        for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
-            open(os.path.join(d, n), 'wb').write(t)
-        subprocess.run([SISRZ, '-q', '-o', os.path.join(d, 'x.sisr'), 'a.bvh', 'b.bvh'], cwd=d, check=True)
-        write('good/archive.sisr', open(os.path.join(d, 'x.sisr'), 'rb').read())
-        for n in ('a.bvh', 'b.bvh'):
-            r = subprocess.run([SISRZ, '-d', '-c', '--clip', n, os.path.join(d, 'x.sisr')],
-                               capture_output=True, check=True)
-            write('good/archive.' + n, r.stdout)
+    for name in ('archive', 'archive-vocab'):
+        with tempfile.TemporaryDirectory() as d:
+            for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
+                open(os.path.join(d, n), 'wb').write(t)
+            subprocess.run([SISRZ, '-q', '-o', os.path.join(d, 'x.sisr'), 'a.bvh', 'b.bvh'], cwd=d, check=True)
+            write('good/%s.sisr' % name, open(os.path.join(d, 'x.sisr'), 'rb').read())
+            for n in ('a.bvh', 'b.bvh'):
+                r = subprocess.run([SISRZ, '-d', '-c', '--clip', n, os.path.join(d, 'x.sisr')],
+                                   capture_output=True, check=True)
+                write('good/%s.%s' % (name, n), r.stdout)
+    # flags2 VOCAB (sisr 0.6): the prefix against the skeleton vocabulary (Appendix B)
+    vocab = good('vocab', run_bvh)
+    fv = clip_fields(vocab)['flags']
+    assert vocab[fv] & 0x80 and vocab[fv + 1] == 0x02
+    zv = good('vocab-zeros-b16', padded(run_bvh, 2), '--lossless', '--block-frames', '16')
+    fz = clip_fields(zv)['flags']
+    assert zv[fz] & 0x80 and zv[fz + 1] == 0x03
+    b = bytearray(zv); b[fz + 1] = 0x01  # VOCAB cleared: the frame needs the vocabulary
+    write('bad/vocab-cleared.sisr', fix_crcs(b))
 
     # an unknown optional section of 1.2 MB after CLIP_END: skipped, even under a 1 MiB limit
     ce = section(lossy, 3)
@@ -338,10 +348,13 @@ def main():
     write('unsupported/clip-flag-reserved.sisr', fix_crcs(b))
     # flags2 (sisr 0.6): a reserved bit of it, and ZEROS in a lossy clip
     fz = clip_fields(zeros)['flags']
-    assert zeros[fz] & 0x80 and zeros[fz + 1] == 0x01
-    b = bytearray(zeros); b[fz + 1] |= 0x02
+    assert zeros[fz] & 0x80 and zeros[fz + 1] & 0x01
+    b = bytearray(zeros); b[fz + 1] |= 0x80
     write('unsupported/clip-flags2-reserved.sisr', fix_crcs(b))
-    b = bytearray(patch(lossy, f['flags'] + 1, f['flags'] + 1, b'\x01')); b[f['flags']] |= 0x80
+    if lossy[f['flags']] & 0x80:  # the encoder's file has flags2 already (VOCAB)
+        b = bytearray(lossy); b[f['flags'] + 1] |= 0x01
+    else:
+        b = bytearray(patch(lossy, f['flags'] + 1, f['flags'] + 1, b'\x01')); b[f['flags']] |= 0x80
     write('unsupported/clip-zeros-lossy.sisr', fix_crcs(b))
     b = bytearray(lossy); b[8] = 2
     write('unsupported/version-2.sisr', fix_crcs(b))
