@@ -339,8 +339,12 @@ int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);
  * (SPEC.md 14).  Reading one needs a seekable input: the index at the end is read at open and
  * each clip, or each block of a frame range, is reached by one seek.  A plain one-clip file
  * opens as an archive of one clip.  Errors are reported through the dctx (sisr_dctx_message).
- * One archive handle is used by one thread at a time; open one per thread (each with its own
- * FILE and dctx) to decode clips in parallel. */
+ * sisr_archive_info, the decode functions and sisr_player_open take the archive's lock, so
+ * calls of them from several threads on one handle are safe but run one at a time (and share
+ * the dctx's message); the listing functions only read what open read; close waits for none
+ * of them.  To decode clips in parallel open one handle per thread (each with its own FILE
+ * and dctx), or open players (sisr_player_open, "playback" below), which decode without the
+ * archive. */
 typedef struct sisr_archive_s sisr_archive;
 
 typedef struct {
