@@ -392,12 +392,16 @@ uint64_t sisr_archive_bytes_read(const sisr_archive *a);
 
 /* A player samples the pose of one clip at any time, for a game engine, a crowd or a viewer.
  * It takes what it needs from the archive when it opens (the clip's blocks, compressed, its
- * skeleton and dictionary: about the clip's compressed size in memory) and decodes a block
+ * skeleton and dictionary) and decodes a block
  * only when a sample needs it, keeping the last two, so sequential playback decodes each
  * block once.  sisr_player_open may be called from several threads on one archive at once
  * (it takes the archive's lock; the archive may then be closed); a player is one thread's
  * at a time, and players share nothing, so many threads sample many players without locks.
- * Errors: SISR_E_* codes; the message of a failed open is the archive's dctx's (or err). */
+ * A player holds the clip's compressed blocks and two decoded blocks (the largest block's
+ * frames x channels floats each); open refuses one that would pass the dctx's memory limit
+ * (SISR_E_MEMLIMIT).  Errors: SISR_E_* codes; the message of a failed sisr_player_open is
+ * the archive's dctx's, which another thread's call may overwrite (sisr_player_open_file
+ * gives each call its own). */
 typedef struct sisr_player_s sisr_player;
 
 enum {
@@ -427,9 +431,10 @@ const sisr_skeleton *sisr_player_skeleton(const sisr_player *p);
 size_t sisr_player_layout_size(const sisr_player *p, int layout);
 /* The pose at t seconds (frame k at t = k * frame time; clamped to the clip): between two
  * frames positions are interpolated linearly and rotations by quaternion slerp along the
- * shorter arc (never by lerping Euler angles); within 1e-9 of a frame time, that frame as
- * decoded (SISR_LAYOUT_CHANNELS: the numbers sisr_archive_decode_frames gives).  SISR_OK,
- * SISR_E_PARAM (t NaN, a clip of no frames, an unknown layout), or the decoder's error. */
+ * shorter arc (never by lerping Euler angles); within a billionth of a frame of a frame's
+ * time, that frame as decoded (SISR_LAYOUT_CHANNELS: the numbers sisr_archive_decode_frames
+ * gives).  SISR_OK, SISR_E_PARAM (t NaN, a clip of no frames, an unknown layout), or the
+ * decoder's error. */
 int sisr_player_sample(sisr_player *p, double t, int layout, float *out);
 /* The pose of frame f (< frames), as decoded. */
 int sisr_player_frame(sisr_player *p, uint64_t f, int layout, float *out);

@@ -74,12 +74,16 @@ typedef struct {
     sisr_x_bases bases;    /* the sparse model's dictionary (n = 0: none) */
     size_t nblocks;
     player_block *blk;
+    uint64_t max_block;    /* frames of the largest block */
     unsigned char *data;
 } player_clip;
 
 void sisri_player_clip_free(player_clip *pc);
 /* Clip i of the archive into *pc (zeroed first; free it also after an error).  Safe to call
- * from several threads on one archive: it holds the archive's lock. */
+ * from several threads on one archive: it holds the archive's lock.  A block longer than the
+ * clip's block size is corrupt; what the player will hold (two decoded blocks of the largest
+ * block's frames, the decoder's block memory, the copied blocks) must fit the dctx's memory
+ * limit (SISR_E_MEMLIMIT). */
 int sisri_archive_player_clip(const struct sisr_archive_s *a, size_t i, player_clip *pc);
 
 /* For the writer's append (archive_write.c): the index of an open archive and the offset

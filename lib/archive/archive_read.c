@@ -167,7 +167,14 @@ void sisr_archive_close(sisr_archive *a)
 
 size_t sisr_archive_clips(const sisr_archive *a) { return a->ix.n; }
 int sisr_archive_indexed(const sisr_archive *a) { return a->indexed; }
-uint64_t sisr_archive_bytes_read(const sisr_archive *a) { return a->bytes_read; }
+uint64_t sisr_archive_bytes_read(const sisr_archive *a)
+{
+    sisr_archive *m = (sisr_archive *)a; /* the lock only: players' opens add to the count */
+    pthread_mutex_lock(&m->lock);
+    uint64_t n = a->bytes_read;
+    pthread_mutex_unlock(&m->lock);
+    return n;
+}
 
 uint64_t sisr_archive_overhead(const sisr_archive *a)
 {
@@ -226,6 +233,9 @@ static int load(sisr_archive *a, size_t i, const char **where)
     if (rc == SISR_OK) rc = sisri_dctx_read_clip(a->d, a->in, &a->ci, &buf, &pos, &a->mo, 1);
     if (rc == SISR_OK) a->bytes_read += pos - e->clip_off;
     if (rc == SISR_OK && !matches_entry(a, e, &a->ci, &a->ce)) rc = SISR_E_CORRUPT;
+    /* FRAMES_EXACT's count is what the memory check of the CLIP trusted (SPEC.md 5.1, 8) */
+    if (rc == SISR_OK && (a->ci.flags & SISR_CLIP_F_FRAMES_EXACT) && a->ci.frames != a->ce.frames)
+        rc = SISR_E_CORRUPT;
     /* every block inside the group */
     for (size_t b = 0; rc == SISR_OK && b < a->ce.nblocks; b++)
         if (a->ce.blocks[b].offset < pos || a->ce.blocks[b].offset >= e->clip_end_off) rc = SISR_E_CORRUPT;
@@ -407,6 +417,8 @@ static int parse_skeleton(const sisr_archive *a, sisr_skeleton *skel)
     if (!f) return SISR_E_NOMEM;
     bvh_reader *r = sisri_bvh_reader_create(f, a->ci.name);
     int rc = r ? sisri_bvh_read_header(r, skel) : SISR_E_NOMEM;
+    /* the encoder stores only skeletons its reader parsed: any other is damage */
+    if (rc != SISR_OK && rc != SISR_E_NOMEM) rc = SISR_E_CORRUPT;
     if (rc == SISR_OK && skel->nchannels != a->ci.desc.nchannels) rc = SISR_E_CORRUPT;
     sisri_bvh_reader_free(r);
     fclose(f);
@@ -452,6 +464,10 @@ static int player_clip_locked(sisr_archive *a, size_t i, player_clip *pc)
         if (rc) break;
         a->bytes_read += section_size(&buf);
         player_block *pb = &pc->blk[b];
+        if (e->nframes > pc->block_frames) {
+            rc = SISR_E_CORRUPT; /* the index promises a block longer than any the clip holds */
+            break;
+        }
         pb->first = e->first_frame;
         pb->n = e->nframes;
         pb->off = all.len;
@@ -463,6 +479,18 @@ static int player_clip_locked(sisr_archive *a, size_t i, player_clip *pc)
     }
     sisr_buf_free(&buf);
     pc->data = all.data;
+    /* what the player will hold, against the memory limit (SPEC.md 8) */
+    if (rc == SISR_OK) {
+        for (size_t b = 0; b < pc->nblocks; b++)
+            if (pc->blk[b].n > pc->max_block) pc->max_block = pc->blk[b].n;
+        uint64_t slots = 2 * 4 * pc->max_block * (uint64_t)(C ? C : 1);
+        uint64_t need = slots + dctx_block_memory(pc->max_block, C) + all.len + a->ci.prefix_len;
+        if (need > a->d->memlimit) {
+            rc = sisri_dctx_fail(a->d, SISR_E_MEMLIMIT, "a player of clip %zu needs %llu bytes, over the memory "
+                                 "limit of %llu", i, (unsigned long long)need,
+                                 (unsigned long long)a->d->memlimit);
+        }
+    }
 done:
     if (rc && !a->d->message[0]) sisri_dctx_fail_code(a->d, rc, where);
     return rc;

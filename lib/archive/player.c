@@ -55,7 +55,9 @@ static int player_init(sisr_player *p)
     size_t C = p->C ? (size_t)p->C : 1, nn = p->pc.skel.nnodes ? (size_t)p->pc.skel.nnodes : 1;
     for (int s = 0; s < PLAYER_SLOTS; s++) {
         p->slot[s].block = -1;
-        p->slot[s].v = malloc((size_t)(p->pc.block_frames ? p->pc.block_frames : 1) * C * sizeof(float));
+        /* the largest block the index has (sisri_archive_player_clip checked it against the
+         * memory limit), not the clip's nominal block size */
+        p->slot[s].v = malloc((size_t)(p->pc.max_block ? p->pc.max_block : 1) * C * sizeof(float));
         if (!p->slot[s].v) return SISR_E_NOMEM;
     }
     p->a = malloc(C * sizeof *p->a);
@@ -165,6 +167,9 @@ static int block_values(sisr_player *p, size_t b, const float **v)
             p->text.len = 0;
             rc = sisri_block_decode(&p->pc.desc, payload, pb->len, p->pc.block_frames, mo, &first, &n,
                                     &p->text);
+            /* the block must be the one the index names before its text fills the slot, which
+             * holds the index's frame count (a damaged text may hold more numbers) */
+            if (rc == SISR_OK && (first != pb->first || n != pb->n)) rc = SISR_E_CORRUPT;
             if (rc == SISR_OK && sisri_crc32(0, p->text.text, p->text.len) != pb->text_crc) rc = SISR_E_CORRUPT;
             if (rc == SISR_OK) rc = sisri_dctx_text_floats(p->C, &p->text, 0, pb->n, p->slot[s].v);
         }

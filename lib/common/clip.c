@@ -145,6 +145,8 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->flags = sisr_rd_u8(&r);
     /* the flags' own rules come before every field they govern (SPEC.md 5.1) */
     if ((ci->flags & SISR_CLIP_F_TRANSFORM) && (ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_CORRUPT;
+    if ((ci->flags & SISR_CLIP_F_FK) && (ci->flags & SISR_CLIP_F_LOSSLESS)) return SISR_E_CORRUPT;
+    if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     if (ci->flags & SISR_CLIP_F_FLAGS2) {
         ci->flags2 = sisr_rd_u8(&r);
         if (r.err) return SISR_E_CORRUPT;
@@ -198,8 +200,6 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->desc.block_scale = fk;
     ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
     ci->desc.zeros = !!(ci->flags2 & SISR_CLIP_F2_ZEROS);
-    if (fk && ci->desc.lossless) return SISR_E_CORRUPT; /* a world-space bound is lossy */
-    if ((ci->flags & SISR_CLIP_F_CRLF) && (ci->flags & SISR_CLIP_F_CR)) return SISR_E_CORRUPT;
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;
     ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));
@@ -236,7 +236,10 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
         sisr_buf_put(&dict, v, vl);
     }
     if (ci->flags & SISR_CLIP_F_PREFIX_REF) sisr_buf_put(&dict, ref_prefix, ref_len);
-    if (dict.oom) return SISR_E_NOMEM;
+    if (dict.oom) {
+        sisr_buf_free(&dict);
+        return SISR_E_NOMEM;
+    }
     size_t got;
     if (dict.len) {
         ZSTD_DCtx *dz = ZSTD_createDCtx();

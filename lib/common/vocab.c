@@ -99,9 +99,10 @@ static size_t build(char *dst, size_t cap)
 }
 
 #define VOCAB_CAP 32768 /* V is 17132 bytes */
+/* Built under the lock on first use; a failed allocation is tried again by the next call. */
 static char *vocab;
 static size_t vocab_len;
-static pthread_once_t once = PTHREAD_ONCE_INIT;
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 
 static void init(void)
 {
@@ -112,13 +113,16 @@ static void init(void)
         free(v);
         return;
     }
-    vocab = v;
     vocab_len = n;
+    vocab = v;
 }
 
 const unsigned char *sisri_vocab(size_t *len)
 {
-    pthread_once(&once, init);
-    *len = vocab_len;
-    return (const unsigned char *)vocab;
+    pthread_mutex_lock(&lock);
+    if (!vocab) init();
+    const char *v = vocab;
+    *len = v ? vocab_len : 0;
+    pthread_mutex_unlock(&lock);
+    return (const unsigned char *)v;
 }

@@ -244,6 +244,10 @@ def main():
     assert zv[fz] & 0x80 and zv[fz + 1] == 0x03
     b = bytearray(zv); b[fz + 1] = 0x01  # VOCAB cleared: the frame needs the vocabulary
     write('bad/vocab-cleared.sisr', fix_crcs(b))
+    # the flags byte's rules come before flags2's: CRLF with CR (corrupt) and a reserved
+    # flags2 bit (unsupported) together are corrupt
+    b = bytearray(vocab); b[fv] |= 0x12; b[fv + 1] |= 0x80
+    write('bad/clip-crlf-cr-before-flags2.sisr', fix_crcs(b))
 
     # an unknown optional section of 1.2 MB after CLIP_END: skipped, even under a 1 MiB limit
     ce = section(lossy, 3)

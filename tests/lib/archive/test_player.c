@@ -480,6 +480,30 @@ static void test_threads(void)
         CHECKF(same && per > 0, "threads: 4 players of one archive at once, each the floats of one thread alone (%zu floats)", per);
         free(one.out);
     }
+    /* the memory limit: walk30_allpos (240 frames of 144 channels, one block) needs 3.35 MB to
+     * decode (SPEC.md 8: 240 x 145 x 96 bytes and its 3826-byte prefix), a player 0.28 MB
+     * more for its two decoded blocks: under 3.45 MB the decoder fits, the player does not */
+    {
+        FILE *g = encode("corpus/bvh/walk30_allpos.bvh", NULL, NULL, 0);
+        sisr_dctx *d2 = sisr_dctx_create();
+        sisr_archive *a2 = NULL;
+        sisr_player *p = NULL;
+        sisr_dctx_set_memlimit(d2, 3450000);
+        int rc = g ? sisr_archive_open(d2, g, &a2) : SISR_E_IO;
+        float *v = malloc(240 * 144 * sizeof *v);
+        CHECK(rc == SISR_OK && sisr_archive_decode_frames(a2, 0, 0, 240, v) == SISR_OK,
+              "memory: under a 3.45 MB limit the clip decodes");
+        rc = rc ? rc : sisr_player_open(&p, a2, 0);
+        CHECKF(rc == SISR_E_MEMLIMIT && !p, "memory: ... and a player of it is refused (%s)", sisr_dctx_message(d2));
+        sisr_dctx_set_memlimit(d2, 4000000);
+        rc = a2 ? sisr_player_open(&p, a2, 0) : SISR_E_PARAM;
+        CHECK(rc == SISR_OK && p, "memory: ... and opens under 4 MB");
+        sisr_player_free(p);
+        free(v);
+        sisr_archive_close(a2);
+        sisr_dctx_free(d2);
+        if (g) fclose(g);
+    }
 done:
     sisr_archive_close(a);
     sisr_dctx_free(d);
