@@ -6,7 +6,7 @@
  * two frames around its time, decodes the blocks holding them if they are not among the two
  * kept, and blends the frames: positions linearly, each joint's rotation by slerp of its
  * quaternions (pose.c), its angles then read back in the joint's own channel order on the
- * branch nearest the shorter-way blend of the two frames' angles.
+ * branch nearest the earlier frame's angles.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -215,7 +215,7 @@ static void blend(const sisr_skeleton *sk, const double *a, const double *b, dou
                 continue;
             }
             double near = sisri_angle_near(b[c], a[c]);
-            out[c] = a[c] + t * (near - a[c]); /* also the reference of the slerp's angles */
+            out[c] = a[c] + t * (near - a[c]); /* a lone angle: the shorter way round */
             if (nrot < 3) axes[nrot] = BVH_AXIS(nd->ch[k]);
             rot[nrot++] = c;
         }
@@ -225,7 +225,10 @@ static void blend(const sisr_skeleton *sk, const double *a, const double *b, dou
         sisri_pose_node_quat(nd, b, qb);
         sisri_quat_slerp(qa, qb, t, q);
         sisri_matrix_from_quat(q, r);
-        for (int k = 0; k < 3; k++) ref[k] = out[rot[k]];
+        /* of the two angle triples of the blend, the one nearest the frame before (where the
+         * file's own triples flip between the two frames, a blend of the angles would lie
+         * between the branches, nearest neither) */
+        for (int k = 0; k < 3; k++) ref[k] = a[rot[k]];
         sisri_euler_from_matrix(r, axes, ref, e);
         for (int k = 0; k < 3; k++) out[rot[k]] = e[k];
     }

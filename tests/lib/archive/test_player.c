@@ -266,7 +266,7 @@ static void test_file(const setting *st)
     }
     CHECKF(worst == 0, "%s: the world layout of a frame is its forward kinematics (max %.2g)", st->name, worst);
     /* between frames: against the independent blend */
-    double wq = 0, wt = 0, wworld = 0;
+    double wq = 0, wt = 0, wworld = 0, wbranch = 0;
     float *qt = malloc(7 * (size_t)sk->njoints * sizeof *qt), *w = malloc(3 * (size_t)sk->nnodes * sizeof *w);
     double *va = malloc((size_t)C * sizeof *va), *vb = malloc((size_t)C * sizeof *vb);
     for (uint64_t k = 0; k + 1 < F; k += 3) {
@@ -296,6 +296,26 @@ static void test_file(const setting *st)
             for (int c = 0; c < 3; c++) wt = fmax(wt, fabs(tr[c] - qt[7 * jj + 4 + c]));
             jj++;
         }
+        /* the blended angles of a triple are, of the blend's two equivalent triples (a + 180,
+         * 180 - b, c + 180 is the other), the one nearer the earlier frame's, each angle within
+         * 180 deg of that frame's (sisr.h: "on the branch nearest the frame before") */
+        for (int j = 0; j < sk->nnodes; j++) {
+            const sisr_joint *nd = &sk->nodes[j];
+            int rc3[3], nr = 0;
+            for (int c = 0; c < nd->nch && nr < 3; c++)
+                if (nd->ch[c] >= SISR_XROT) rc3[nr++] = nd->first_channel + c;
+            if (nr != 3) continue;
+            double d1 = 0, d2 = 0;
+            for (int c = 0; c < 3; c++) {
+                double o = out[rc3[c]], ref = va[rc3[c]];
+                double tw = c == 1 ? 180 - o : o + 180;
+                tw += 360.0 * nearbyint((ref - tw) / 360.0);
+                d1 += (o - ref) * (o - ref);
+                d2 += (tw - ref) * (tw - ref);
+                if (fabs(o - ref) > 180.001) wbranch = fmax(wbranch, 1000);
+            }
+            if (d1 > d2 + 1e-6) wbranch = fmax(wbranch, sqrt(d1) - sqrt(d2));
+        }
         for (int c = 0; c < C; c++) v[c] = out[c];
         sisr_skeleton_positions(sk, v, pos, scr);
         for (int j = 0; j < 3 * sk->nnodes; j++) wworld = fmax(wworld, fabs(w[j] - pos[j]));
@@ -305,6 +325,8 @@ static void test_file(const setting *st)
     CHECKF(wt < 1e-4, "%s: ... and their translations the lerp (max %.2g units)", st->name, wt);
     CHECKF(wworld < 1e-2, "%s: ... and the world layout the kinematics of the channels layout (max %.2g units)",
            st->name, wworld);
+    CHECKF(wbranch == 0, "%s: ... and each triple of the channels layout on the branch nearest the earlier "
+           "frame (worst %.2g deg nearer the other)", st->name, wbranch);
     free(qt);
     free(w);
     free(va);
@@ -510,11 +532,42 @@ done:
     fclose(f);
 }
 
+/* Every real clip of the corpus (SISR_CORPUS_DIR, when the tests unpacked it): the default
+ * coding, and every fourth clip lossless too, through test_file. */
+static void test_corpus(void)
+{
+    const char *dir = getenv("SISR_CORPUS_DIR");
+    if (!dir || !*dir) {
+        SKIP("players on the corpus clips", "no corpus (SISR_CORPUS_DIR)");
+        return;
+    }
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "find '%s' -name '*.bvh' | LC_ALL=C sort", dir);
+    FILE *l = popen(cmd, "r");
+    char path[1024];
+    int k = 0;
+    while (l && fgets(path, sizeof path, l)) {
+        path[strcspn(path, "\n")] = 0;
+        const char *name = strstr(path, dir) == path ? path + strlen(dir) + 1 : path;
+        setting st = {name, path, 0, {0}, {0}};
+        test_file(&st);
+        if (k++ % 4 == 0) {
+            char lname[1100];
+            snprintf(lname, sizeof lname, "%s lossless", name);
+            setting ll = {lname, path, 1, {SISR_P_LOSSLESS}, {1}};
+            test_file(&ll);
+        }
+    }
+    if (l) pclose(l);
+    CHECKF(k > 0, "players on the corpus: %d clips", k);
+}
+
 int main(void)
 {
     test_pose();
     for (size_t k = 0; k < sizeof SETTINGS / sizeof *SETTINGS; k++) test_file(&SETTINGS[k]);
     test_wraps();
     test_threads();
+    test_corpus();
     return check_done();
 }
