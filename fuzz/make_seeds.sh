@@ -41,6 +41,9 @@ $Z -q -c --lossless "$T/allpos4.bvh" > "$S/allpos-lossless.sisr"
 awk 'm { for (i = 1; i <= NF; i++) $i = (NR == f + 1 && i == 3) ? "17" : $i "00" } { print }
      /^Frame Time/ { m = 1; f = NR }' "$T/run20.bvh" > "$T/run20-padded.bvh"
 $Z -q -c --lossless --block-frames 16 "$T/run20-padded.bvh" > "$S/lossless-zeros-b16.sisr"
+# ... and as BVH for the round trip (mode byte 1: lossless), so that ZEROS is coded there
+mkdir -p fuzz/seeds/roundtrip
+{ printf '\001'; cat "$T/run20-padded.bvh"; } > fuzz/seeds/roundtrip/lossless-padded.bin
 # the world-space bound (CLIP flag FK: its channel table, a step scale per block)
 $Z -q -c --max-fk-error 1 "$T/walk12.bvh" > "$S/fk.sisr"
 $Z -q -c --mean-error 0.2 --max-error 1 --block-frames 16 "$T/walk40.bvh" > "$S/transform-b16.sisr"
