@@ -699,14 +699,11 @@ int sisri_dctx_decode_frames(sisr_dctx *d, FILE *in, const clip_info *ci, const 
         const index_entry *e = &idx->blocks[b];
         if (e->first_frame >= end) break;
         *where = "block";
-        /* each block by its own frame count (SPEC.md 8): the CLIP's check trusted its frame
-         * count, which a damaged CLIP_END may contradict */
-        if (dctx_block_memory(e->nframes, ci->desc.nchannels) + ci->prefix_len > d->memlimit) {
-            rc = SISR_E_MEMLIMIT;
-            break;
-        }
         sisr_section s;
         rc = sisri_dctx_section_at(d, in, e->offset, &s, &buf);
+        /* each block by its own frame count (SPEC.md 8): the CLIP's check trusted its frame
+         * count, which a damaged file may contradict */
+        if (rc == SISR_OK) rc = block_fits_memory(d, ci, &buf);
         if (rc) break;
         if (bytes_read) *bytes_read += SISR_SECTION_OVERHEAD + (uint64_t)buf.len;
         const block_model_opt *bo;

@@ -621,29 +621,11 @@ static int acl_decode(const bench_clip *c, const bench_setting *s, void *ctx,
     }
 }
 
+/* every frame in turn: what the playback timer's sequential pass measures */
 double bench_acl_pose_ns(const bench_clip *c, const bench_setting *s, void *ctx,
                          const unsigned char *in, size_t len)
 {
-    (void)s;
-    (void)ctx;
-    try {
-        acl_view view;
-        if (open_view(c, in, len, &view) != SISR_OK) return -1;
-        acl_context actx;
-        if (!actx.initialize(*view.ct)) return -1;
-        std::vector<float> rot(4 * (size_t)c->h.nnodes), trans(4 * (size_t)c->h.nnodes);
-        pose_writer w;
-        w.rot = rot.data();
-        w.trans = trans.data();
-        pose_round p = {&actx, view.ct, c->n, &w, nullptr};
-        double ns = bench_pose_median_ns(acl_round, &p, c->n);
-        volatile float sink = 0; /* the poses are used */
-        for (float x : rot) sink = sink + x;
-        (void)sink;
-        return ns;
-    } catch (...) {
-        return -1;
-    }
+    return bench_acl_play_ns(c, s, ctx, in, len, BENCH_PLAY_SEQ);
 }
 
 const bench_codec bench_codec_acl = {
