@@ -32,6 +32,11 @@ for c in walk run; do cut $B/$c.bvh 24 "$T/$c.bvh"; done
 S=$T/seeds
 mkdir -p "$S"
 $Z -q -c "$T/walk12.bvh" > "$S/lossy.sisr"
+# the default is the playback coding (flags2 PLAYBACK, since sisr 0.7): the range coder too
+$Z -q -c --no-playback "$T/walk12.bvh" > "$S/lossy-rc.sisr"
+$Z -q -c --no-playback --block-frames 16 "$T/jump48.bvh" > "$S/blocks-b16-rc.sisr"
+$Z -q -c --no-playback --max-fk-error 1 "$T/walk12.bvh" > "$S/fk-rc.sisr"
+$Z -q -c -9 --block-frames 16 "$T/walk40.bvh" > "$S/playback-9-b16.sisr"
 $Z -q -c --lossless --block-frames 16 "$T/run20.bvh" > "$S/lossless-b16.sisr"
 $Z -q -c --method sisr "$T/walk40.bvh" > "$S/model.sisr"
 $Z -q -c --block-frames 16 "$T/jump48.bvh" > "$S/blocks-b16.sisr"

@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 #define SISR_VERSION_MAJOR 0
-#define SISR_VERSION_MINOR 6
+#define SISR_VERSION_MINOR 7
 #define SISR_VERSION_PATCH 0
 #define SISR_VERSION_NUMBER (SISR_VERSION_MAJOR * 10000 + SISR_VERSION_MINOR * 100 + SISR_VERSION_PATCH)
-#define SISR_VERSION_STRING "0.6.0"
+#define SISR_VERSION_STRING "0.7.0"
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
@@ -189,7 +189,15 @@ typedef enum {
      * is the tighter; the hard bounds are then that bound's per channel (capped by
      * SISR_P_MAX_ERROR / SISR_P_MAX_POS_ERROR, else at 10 degrees and the bound itself), not
      * 40 times the target.  Lossy only.  0: none (default); else 1e-4..10. */
-    SISR_P_MEAN_ERROR = 22
+    SISR_P_MEAN_ERROR = 22,
+    /* 1 (the default since sisr 0.7): the playback coding (SPEC.md 6.12): the same bounds,
+     * predictors and residuals as the range coder, the blocks coded for fast decoding (no
+     * adaptive model: static rANS tables), within 0.4 to 1.5 % of its bytes on the corpus;
+     * the method auto is then the predictive coder alone.  It applies to lossy clips without a
+     * mean-error target and not under SISR_METHOD_SISR: with SISR_P_LOSSLESS,
+     * SISR_P_MEAN_ERROR or SISR_METHOD_SISR it is not used.  0: the range-coded blocks of
+     * sisr 0.6 (auto then tries the sparse model in every block). */
+    SISR_P_PLAYBACK = 23
 } sisr_param;
 
 typedef enum {
@@ -301,6 +309,7 @@ typedef struct {
                                     error the encoder aimed at, degrees (0: none) */
     int lossless_zeros;          /* lossless: values padded with zeros past the decimals they
                                     hold are coded as what they hold (flag ZEROS, SPEC.md 6.7) */
+    int playback;                /* the blocks are in the playback coding (SISR_P_PLAYBACK) */
 } sisr_info;
 
 /* ------------------------------------------------------------------ dictionaries */

@@ -1,7 +1,7 @@
 /*
- * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.6:
+ * refdec.c - an independent reference decoder for the .sisr format, version 1 (as of sisr 0.7:
  * CLIP flags FK, 5.1 and 5.2, TRANSFORM, 5.1, 5.2, 6.10 and 6.11, and flags2 ZEROS, 5.1 and
- * 6.7, and VOCAB, 5.1 and Appendix B, included).
+ * 6.7, VOCAB, 5.1 and Appendix B, and PLAYBACK, 5.1, 5.2 and 6.12, included).
  *
  * Written from SPEC.md alone (in the manner of zstd's doc/educational_decoder): it shares no
  * code with the sisr library.  "(n.m)" in the comments names the SPEC.md section a piece of
@@ -448,7 +448,7 @@ static const Dict *find_dict(u32 id)
 
 enum { F_LOSSLESS = 1, F_CRLF = 2, F_FRAMES_EXACT = 4, F_PREFIX_REF = 8, F_CR = 16, F_FK = 32,
        F_TRANSFORM = 64, F_FLAGS2 = 128 };
-enum { F2_ZEROS = 1, F2_VOCAB = 2 }; /* flags2 */
+enum { F2_ZEROS = 1, F2_VOCAB = 2, F2_PLAYBACK = 4 }; /* flags2 (PLAYBACK: since sisr 0.7) */
 enum { ROLE_POS = 0, ROLE_LONE = 1, ROLE_FIRST = 2, ROLE_MIDDLE = 3, ROLE_LAST = 4 };
 
 typedef struct {
@@ -600,12 +600,23 @@ static void parse_clip(const Section *s, Clip *c)
     if (c->flags & F_FLAGS2) { /* sisr 0.6: the second flags byte */
         c->flags2 = rd_u8(&r);
         if (c->flags2 == 0) fail(E_UNSUP, "CLIP flags2: FLAGS2 with no flag in it");
-        if (c->flags2 & ~(F2_ZEROS | F2_VOCAB)) fail(E_UNSUP, "CLIP flags2: reserved bits set (0x%02x)", c->flags2);
+        if (c->flags2 & ~(F2_ZEROS | F2_VOCAB | F2_PLAYBACK))
+            fail(E_UNSUP, "CLIP flags2: reserved bits set (0x%02x)", c->flags2);
         if ((c->flags2 & F2_ZEROS) && !(c->flags & F_LOSSLESS))
             fail(E_UNSUP, "CLIP flags2: ZEROS in a lossy clip");
+        /* 5.1: PLAYBACK in a lossless clip or with TRANSFORM is unsupported */
+        if ((c->flags2 & F2_PLAYBACK) && (c->flags & F_LOSSLESS))
+            fail(E_UNSUP, "CLIP flags2: PLAYBACK in a lossless clip");
+        if ((c->flags2 & F2_PLAYBACK) && (c->flags & F_TRANSFORM))
+            fail(E_UNSUP, "CLIP flags2: PLAYBACK with flag TRANSFORM");
     }
     c->method = rd_u8(&r);
     if (c->method > 2) fail(E_UNSUP, "CLIP method %d", c->method);
+    /* 5.1: PLAYBACK with a method other than 1 is unsupported.  The last rule of flags2 needs
+     * the method, the field after it, so it is checked as soon as that byte is read (before
+     * the dictionary ID rule of the method, which is corrupt). */
+    if ((c->flags2 & F2_PLAYBACK) && c->method != 1)
+        fail(E_UNSUP, "CLIP flags2: PLAYBACK with method %d (1 only)", c->method);
     u64 bf = rd_varint(&r);
     if (bf < 1 || bf > 65536) fail(E_CORRUPT, "block_frames %llu out of 1..65536", (unsigned long long)bf);
     c->block_frames = (u32)bf;
@@ -1478,6 +1489,26 @@ static void put_fixed(Buf *b, double o, int d)
     }
 }
 
+/* The text of a lossy block (7.2) from its values val[ch * n + t] (6.6, 6.12) and branch
+ * state (6.4): 6.8: y + v (y NULL without the model); 6.4: o = sigma * c + 180 a; 7.2: each
+ * value with its class's out_decimals, one line per frame. */
+static void write_lossy_text(const Clip *c, u32 n, const double *val, const signed char *sigma,
+                             const i64 *a, double **y, Buf *text, const char *eol)
+{
+    u32 C = c->C;
+    for (u32 t = 0; t < n; t++) {
+        for (u32 ch = 0; ch < C; ch++) {
+            size_t at = (size_t)t * C + ch;
+            double v = val[(size_t)ch * n + t];
+            double cv = y && y[ch] ? y[ch][t] + v : v;
+            double o = sigma[at] * cv + 180.0 * (double)a[at];
+            if (ch) buf_putc(text, ' ');
+            put_fixed(text, o, c->out_decimals[c->cls[ch]]);
+        }
+        buf_puts(text, eol);
+    }
+}
+
 /* `bstep[class]`: the step of each class in this block (the class step, or with FK the scaled
  * one of 5.2); used wherever 6.6 says "step".  `tf`: the block's transform in a TRANSFORM clip
  * (channels of mode WAVELET, 6.10), else NULL. */
@@ -1526,17 +1557,7 @@ static void decode_lossy_channels(RC *rc, Models *M, const Clip *c, u32 n, const
         for (u32 t = 0; t < n; t++) v[t] = v[t] + (double)corr[ch][t] * step;
     }
     /* 6.8: y + v (after the correction); 6.4: o = sigma * c + 180 a; 7.2: the text */
-    for (u32 t = 0; t < n; t++) {
-        for (u32 ch = 0; ch < C; ch++) {
-            size_t at = (size_t)t * C + ch;
-            double v = val[(size_t)ch * n + t];
-            double cv = y && y[ch] ? y[ch][t] + v : v;
-            double o = sigma[at] * cv + 180.0 * (double)a[at];
-            if (ch) buf_putc(text, ' ');
-            put_fixed(text, o, c->out_decimals[c->cls[ch]]);
-        }
-        buf_puts(text, eol);
-    }
+    write_lossy_text(c, n, val, sigma, a, y, text, eol);
     for (u32 ch = 0; ch < C; ch++) free(corr[ch]);
     free(corr);
     free(val);
@@ -1765,6 +1786,367 @@ static void decode_lossless_channels(RC *rc, Models *M, const Clip *c, u32 n, co
 }
 
 /* ======================================================================================
+ * Playback blocks (6.12, flags2 PLAYBACK): the branch state as events, channel modes of 4
+ * bits, CONST constants as svarints, 70 tables (parametric or explicit) and four interleaved
+ * rANS states over them, and a separate stream of extra bits.  No range coder is involved.
+ * ==================================================================================== */
+
+/* svarint (2): the varint of the zigzag (v << 1) ^ (v >> 63), read back without overflow. */
+static i64 rd_svarint(Rd *r)
+{
+    u64 u = rd_varint(r);
+    return (u & 1) ? -(i64)(u >> 1) - 1 : (i64)(u >> 1);
+}
+
+/* 6.12 Branch state: E events (varint dt, varint unit, u8 what, an svarint dk for each of
+ * what's bits 1..3 that is set), applied to units that start at f = 0, every k = 0; a unit's
+ * state at frame t is the one after every event with t_e <= t.  Fills sigma[t*C + ch] and
+ * a[t*C + ch] as decode_branch_state does (6.4: a = 2k + f, sigma = -1 for the middle channel
+ * of a flipped triple).  Returns E, and in *nflips the events with bit 0 (for REFDEC_DEBUG). */
+static u64 decode_branch_events(Rd *r, const Clip *c, u32 n, signed char *sigma, i64 *a, u64 *nflips)
+{
+    u32 C = c->C;
+    const i64 klim = (i64)1 << 28;
+    u64 E = rd_varint(r);
+    if (E > (u64)n * (u64)c->nunits)
+        fail(E_CORRUPT, "playback block: %llu branch events, more than n = %u times %d units",
+             (unsigned long long)E, n, c->nunits);
+    /* the events, checked as they are read, then replayed frame by frame */
+    u32 *te = xmalloc((size_t)E * sizeof *te + 1);
+    u32 *eu = xmalloc((size_t)E * sizeof *eu + 1);
+    u8 *ew = xmalloc((size_t)E + 1);
+    i64 *edk = xmalloc(((size_t)E * 3 + 1) * sizeof *edk); /* dk of event e for channel j: edk[3e + j] */
+    u64 t_prev = 0;
+    for (u64 e = 0; e < E; e++) {
+        u64 dt = rd_varint(r), unit = rd_varint(r);
+        int what = rd_u8(r);
+        /* t_e = t_(e-1) + dt (t_0 = dt); t_e >= n is corrupt (written so as not to overflow) */
+        if (dt >= (u64)n - t_prev) fail(E_CORRUPT, "playback block: branch event %llu at frame >= n = %u",
+                                        (unsigned long long)e, n);
+        u64 t = t_prev + dt;
+        if (unit >= (u64)c->nunits) fail(E_CORRUPT, "playback block: branch event %llu names unit %llu of %d",
+                                         (unsigned long long)e, (unsigned long long)unit, c->nunits);
+        /* strictly increasing (t_e, unit): with dt = 0 the unit must grow */
+        if (e > 0 && dt == 0 && unit <= eu[e - 1])
+            fail(E_CORRUPT, "playback block: branch events %llu and %llu not in increasing order of (frame, unit)",
+                 (unsigned long long)e - 1, (unsigned long long)e);
+        const Unit *un = &c->units[unit];
+        int size = un->is_triple ? 3 : 1;
+        if (what == 0) fail(E_CORRUPT, "playback block: branch event %llu with what = 0", (unsigned long long)e);
+        if (what & 0xF0) fail(E_CORRUPT, "playback block: branch event %llu: bits 4..7 of what set (0x%02x)",
+                              (unsigned long long)e, what);
+        if ((what & 1) && !un->is_triple)
+            fail(E_CORRUPT, "playback block: branch event %llu flips a lone angle", (unsigned long long)e);
+        for (int j = size; j < 3; j++)
+            if (what & (2 << j)) fail(E_CORRUPT, "playback block: branch event %llu: bit %d of what for a unit of %d",
+                                      (unsigned long long)e, 1 + j, size);
+        for (int j = 0; j < 3; j++) edk[3 * e + j] = (what & (2 << j)) ? rd_svarint(r) : 0;
+        te[e] = (u32)t;
+        eu[e] = (u32)unit;
+        ew[e] = (u8)what;
+        t_prev = t;
+    }
+    int *f = xcalloc((size_t)c->nunits + 1, sizeof *f);
+    i64 *k = xcalloc((size_t)c->nunits * 3 + 1, sizeof *k);
+    u64 e = 0;
+    *nflips = 0;
+    for (u32 t = 0; t < n; t++) {
+        for (; e < E && te[e] == t; e++) { /* the events of frame t, in unit order */
+            int u = (int)eu[e];
+            if (ew[e] & 1) {
+                f[u] ^= 1;
+                ++*nflips;
+            }
+            for (int j = 0; j < 3; j++) {
+                if (!(ew[e] & (2 << j))) continue;
+                i64 kk = add_checked(k[3 * u + j], edk[3 * e + j]);
+                if (kk > klim || kk < -klim)
+                    fail(E_CORRUPT, "playback block: branch k = %lld beyond 2^28 in magnitude", (long long)kk);
+                k[3 * u + j] = kk;
+            }
+        }
+        for (u32 ch = 0; ch < C; ch++) { /* position channels and role 0: sigma = 1, a = 0 */
+            sigma[(size_t)t * C + ch] = 1;
+            a[(size_t)t * C + ch] = 0;
+        }
+        for (int u = 0; u < c->nunits; u++) {
+            const Unit *un = &c->units[u];
+            for (int j = 0; j < (un->is_triple ? 3 : 1); j++) {
+                size_t at = (size_t)t * C + (size_t)un->ch[j];
+                a[at] = 2 * k[3 * u + j] + f[u];
+                sigma[at] = (j == 1 && f[u]) ? -1 : 1;
+            }
+        }
+    }
+    free(f);
+    free(k);
+    free(te);
+    free(eu);
+    free(ew);
+    free(edk);
+    return E;
+}
+
+/* 6.12 Modes: channel ch's 4 bits (low half of byte ch / 2 for an even ch, high half for an
+ * odd one), checked as 6.5: 0..10 with INTERP's 2^L < n; 11..15 corrupt. */
+static int playback_mode(const u8 *modes, u32 ch, u32 n)
+{
+    int mode = (ch % 2 == 0) ? modes[ch / 2] & 0x0F : modes[ch / 2] >> 4;
+    if (mode > 10) fail(E_CORRUPT, "playback block: channel %u mode %d", ch, mode);
+    if (mode >= 3 && !((1u << (mode - 1)) < n))
+        fail(E_CORRUPT, "playback block: channel %u: INTERP %d levels for %u frames", ch, mode - 1, n);
+    return mode;
+}
+
+/* 6.12 Contexts and symbols: symbol s covers the zigzag values u of [lo_s, hi_s); s >= 8
+ * carries e = b - 2 extra bits, b = 4 + (s - 8) / 2. */
+static void pb_symbol_range(int s, u64 *lo, u64 *hi, int *e)
+{
+    if (s < 8) {
+        *lo = (u64)s;
+        *hi = (u64)s + 1;
+        *e = 0;
+        return;
+    }
+    int b = 4 + (s - 8) / 2;
+    *lo = (u64)(2 + ((s - 8) & 1)) << (b - 2);
+    *hi = *lo + ((u64)1 << (b - 2));
+    *e = b - 2;
+}
+
+/* The context x = 35 c + 5 g + h of a residual at level lev after symbol prev (-1: the
+ * channel's first sample): g the level for levels 0..3, 4 for 4..8, 5 for 9 (ORDER2, PREV),
+ * 6 for 10 (anchors); h 0 for s' = 0, 1 for 1..2, 2 for 3..6, 3 for 7..11, else (and first) 4. */
+enum { PB_CONTEXTS = 70 };
+static int pb_context(int kc, int lev, int prev)
+{
+    int g = lev <= 3 ? lev : lev <= 8 ? 4 : lev == 9 ? 5 : 6;
+    int h = prev < 0 ? 4 : prev == 0 ? 0 : prev <= 2 ? 1 : prev <= 6 ? 2 : prev <= 11 ? 3 : 4;
+    return 35 * kc + 5 * g + h;
+}
+
+/* 6.12 Tables: S symbols (0: no residual may use the context), their frequencies f_s (summing
+ * to 4096; in an explicit table some may be 0) and cum_s. */
+typedef struct {
+    int S;
+    int is_explicit; /* for REFDEC_DEBUG */
+    u32 f[126], cum[127];
+} PbTable;
+
+/* P(y) = D^y in 1/2^32ths, by squaring, in unsigned 64-bit integers, as 6.12 writes it. */
+static u64 pb_power(u64 D, u64 y)
+{
+    u64 p = (u64)1 << 32, q = D * 65536;
+    while (y > 0) {
+        if (y & 1) p = (p * q) >> 32;
+        q = (q * q) >> 32;
+        y >>= 1;
+    }
+    return p;
+}
+
+/* Read context x's table, by its byte smax: 0, no symbols; 1, f_0 = 4096; 2..126, u8 z and
+ * u8 d, the parametric table built in integer arithmetic exactly in the order of 6.12;
+ * 130..254, an explicit table of S = smax - 128 symbols, the varints f_0 .. f_(S-2) (each may
+ * be 0, their sum at most 4095) and f_(S-1) = 4096 minus their sum; 127..129, 255: corrupt. */
+static void read_pb_table(Rd *r, PbTable *T, int x)
+{
+    memset(T, 0, sizeof *T);
+    int smax_byte = rd_u8(r);
+    if ((smax_byte >= 127 && smax_byte <= 129) || smax_byte == 255)
+        fail(E_CORRUPT, "playback block: table %d: smax %d (0..126 or 130..254)", x, smax_byte);
+    if (smax_byte == 1) {
+        T->S = 1;
+        T->f[0] = 4096;
+    } else if (smax_byte >= 130) { /* explicit */
+        T->S = smax_byte - 128;
+        T->is_explicit = 1;
+        u64 sum = 0;
+        for (int s = 0; s < T->S - 1; s++) {
+            u64 fs = rd_varint(r);
+            if (fs > 4095 - sum) fail(E_CORRUPT, "playback block: explicit table %d: frequencies above 4095 in sum", x);
+            T->f[s] = (u32)fs;
+            sum += fs;
+        }
+        T->f[T->S - 1] = (u32)(4096 - sum);
+    } else if (smax_byte >= 2) { /* parametric */
+        T->S = smax_byte;
+        u64 smax = (u64)T->S, z = rd_u8(r), d = rd_u8(r);
+        if (!(1 <= z && 16 * z + smax - 1 <= 4096))
+            fail(E_CORRUPT, "playback block: table %d: z = %llu for smax %llu (1 <= z, 16 z + smax - 1 <= 4096)",
+                 x, (unsigned long long)z, (unsigned long long)smax);
+        u64 f0 = 16 * z;
+        u64 D = 65536 - (65536 * 16) / (16 + d * d);
+        u64 w[126], W = 0;
+        for (int s = 1; s < T->S; s++) {
+            u64 lo, hi;
+            int e;
+            pb_symbol_range(s, &lo, &hi, &e);
+            w[s] = pb_power(D, lo - 1) - pb_power(D, hi - 1);
+            W += w[s];
+        }
+        /* W > 0: w_1 >= 65536 (6.12) */
+        u64 sum = f0;
+        T->f[0] = (u32)f0;
+        for (int s = 1; s < T->S; s++) {
+            u64 fs = 1 + (4096 - f0 - (smax - 1)) * w[s] / W;
+            T->f[s] = (u32)fs;
+            sum += fs;
+        }
+        T->f[1] = (u32)(T->f[1] + 4096 - sum); /* f_1 + 4096 - (f_0 + ... + f_(smax-1)) */
+    }
+    T->cum[0] = 0;
+    for (int s = 0; s < T->S; s++) T->cum[s + 1] = T->cum[s] + T->f[s];
+}
+
+/* 6.12 rANS: four u32 states and the shared byte stream of the data after them. */
+typedef struct {
+    u32 x[4];
+    const u8 *p, *end; /* the next byte of the rANS data, its end */
+} Rans;
+
+static void rans_init(Rans *ra, const u8 *data, size_t R)
+{
+    for (int j = 0; j < 4; j++) {
+        ra->x[j] = le32(data + 4 * j);
+        if (ra->x[j] < (1u << 23)) fail(E_CORRUPT, "playback block: rANS state %d = %u below 2^23", j, ra->x[j]);
+    }
+    ra->p = data + 16;
+    ra->end = data + R;
+}
+
+/* One symbol with state j and table T (T->S >= 1: checked by the caller).  The symbols of
+ * frequency 0 of an explicit table own no slot and are never found. */
+static int rans_decode(Rans *ra, int j, const PbTable *T)
+{
+    u32 x = ra->x[j];
+    u32 slot = x % 4096;
+    int s = 0;
+    while (!(T->cum[s] <= slot && slot < T->cum[s] + T->f[s])) s++; /* the slots are all taken */
+    x = T->f[s] * (x >> 12) + slot - T->cum[s];
+    while (x < (1u << 23)) {
+        if (ra->p >= ra->end) fail(E_CORRUPT, "playback block: the rANS coders read past their data");
+        x = (x << 8) | *ra->p++;
+    }
+    ra->x[j] = x;
+    return s;
+}
+
+/* 6.12: the extra bits, read from the first byte on, each byte from its least significant
+ * bit, a value's bits least significant first. */
+typedef struct {
+    const u8 *p;
+    size_t len;
+    u64 pos; /* bits read */
+} BitRd;
+
+static u64 read_extra(BitRd *br, int e)
+{
+    u64 v = 0;
+    for (int i = 0; i < e; i++) {
+        if (br->pos / 8 >= br->len) fail(E_CORRUPT, "playback block: the extra bits run past the payload");
+        u64 bit = (br->p[br->pos / 8] >> (br->pos % 8)) & 1;
+        v |= bit << i;
+        br->pos++;
+    }
+    return v;
+}
+
+/* 6.12: the payload of a PLAYBACK block after the fields of 5.2 (`r` stands after them), to
+ * the block's text.  The values go the way of 6.6 and 7.2 (write_lossy_text). */
+static void decode_playback_block(Rd *r, const Clip *c, u32 n, const double *bstep, Buf *text,
+                                  const char *eol)
+{
+    u32 C = c->C;
+    signed char *sigma = xmalloc((size_t)n * C + 1);
+    i64 *a = xmalloc(((size_t)n * C + 1) * sizeof *a);
+    u64 nflips, E = decode_branch_events(r, c, n, sigma, a, &nflips);
+    /* the modes, ceil(C / 2) bytes; with C odd the last byte's high half MUST be 0 */
+    size_t nmb = ((size_t)C + 1) / 2;
+    rd_need(r, nmb);
+    const u8 *modes = r->p;
+    r->p += nmb;
+    if ((C & 1) && (modes[nmb - 1] >> 4)) fail(E_CORRUPT, "block: the unused half of the last mode byte is not 0");
+    int *mode = xmalloc(((size_t)C + 1) * sizeof *mode);
+    for (u32 ch = 0; ch < C; ch++) mode[ch] = playback_mode(modes, ch, n);
+    /* the CONST channels' k, in channel order; every sample's value k * (0.5 * step) (6.6) */
+    double *val = xmalloc((size_t)n * C * sizeof *val + 1); /* val[ch*n + t] */
+    for (u32 ch = 0; ch < C; ch++) {
+        if (mode[ch] != MODE_CONST) continue;
+        i64 k = rd_svarint(r);
+        double step = bstep[c->cls[ch]];
+        for (u32 t = 0; t < n; t++) val[(size_t)ch * n + t] = (double)k * (0.5 * step);
+    }
+    /* the 70 tables */
+    PbTable *T = xmalloc(PB_CONTEXTS * sizeof *T);
+    for (int x = 0; x < PB_CONTEXTS; x++) read_pb_table(r, &T[x], x);
+    /* R and the rANS data, then the extra bits to the end of the payload */
+    u64 R = rd_varint(r);
+    if (R < 16) fail(E_CORRUPT, "playback block: %llu bytes of rANS data (at least 16)", (unsigned long long)R);
+    if (R > (u64)(r->end - r->p)) fail(E_CORRUPT, "playback block: rANS data past the payload");
+    Rans ra;
+    rans_init(&ra, r->p, (size_t)R);
+    BitRd br = {r->p + R, (size_t)(r->end - r->p - R), 0};
+    /* the residuals of the non-CONST channels in channel order, each channel's samples in the
+     * coding order of its mode (6.5); residual i with state i mod 4 */
+    u32 *ord = xmalloc((size_t)n * sizeof *ord);
+    int *lev = xmalloc((size_t)n * sizeof *lev);
+    u64 i = 0;
+    for (u32 ch = 0; ch < C; ch++) {
+        if (mode[ch] == MODE_CONST) continue;
+        double step = bstep[c->cls[ch]];
+        double *v = val + (size_t)ch * n;
+        int kc = c->kind[ch] >= 3 ? CLS_ROT : CLS_POS; /* c = 0 rotation, 1 position */
+        int prev = -1;                                 /* no previous symbol: h = 2 */
+        coding_order(mode[ch], n, ord, lev);
+        for (u32 o = 0; o < n; o++, i++) {
+            u32 t = ord[o];
+            int x = pb_context(kc, lev[o], prev);
+            if (T[x].S == 0) fail(E_CORRUPT, "playback block: a residual in context %d, whose smax is 0", x);
+            int s = rans_decode(&ra, (int)(i % 4), &T[x]);
+            u64 lo, hi;
+            int e;
+            pb_symbol_range(s, &lo, &hi, &e);
+            u64 u = lo + read_extra(&br, e);
+            i64 res = (u % 2 == 0) ? (i64)(u / 2) : -(i64)((u + 1) / 2);
+            double p = predict(mode[ch], t, lev[o], v, n);
+            v[t] = p + (double)res * step;
+            prev = s;
+        }
+    }
+    /* after the last residual: every state 2^23, the rANS data used up, the extra bits ending
+     * in the payload's last byte with its unused high bits zero */
+    for (int j = 0; j < 4; j++)
+        if (ra.x[j] != (1u << 23)) fail(E_CORRUPT, "playback block: rANS state %d ends at %u, not 2^23", j, ra.x[j]);
+    if (ra.p != ra.end) fail(E_CORRUPT, "playback block: %zu bytes of rANS data left unread", (size_t)(ra.end - ra.p));
+    /* with no extra bits at all this asks for no byte after the rANS data (our reading) */
+    if ((br.pos + 7) / 8 != br.len)
+        fail(E_CORRUPT, "playback block: the extra bits take %llu bytes, the payload has %zu after the rANS data",
+             (unsigned long long)((br.pos + 7) / 8), br.len);
+    if (br.pos % 8 && (br.p[br.len - 1] >> (br.pos % 8)) != 0)
+        fail(E_CORRUPT, "playback block: unused high bits of the last byte not zero");
+    if (getenv("REFDEC_DEBUG")) {
+        int nused = 0, nexpl = 0;
+        for (int x = 0; x < PB_CONTEXTS; x++) {
+            nused += T[x].S > 0;
+            nexpl += T[x].is_explicit;
+        }
+        fprintf(stderr, "refdec: playback block: %llu branch events (%llu flips), %llu residuals, %d tables "
+                "(%d explicit), %llu rANS bytes, %llu extra bits\n", (unsigned long long)E,
+                (unsigned long long)nflips, (unsigned long long)i, nused, nexpl, (unsigned long long)R,
+                (unsigned long long)br.pos);
+    }
+    write_lossy_text(c, n, val, sigma, a, NULL, text, eol);
+    free(T);
+    free(ord);
+    free(lev);
+    free(mode);
+    free(val);
+    free(sigma);
+    free(a);
+}
+
+/* ======================================================================================
  * BLOCK and MODEL_BLOCK (5.2): one block's text.
  * ==================================================================================== */
 
@@ -1779,6 +2161,7 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
     if (n < 1 || n > c->block_frames) fail(E_CORRUPT, "block of %llu frames (block_frames %u)",
                                            (unsigned long long)n, c->block_frames);
     check_memory(c, n, "a block");
+    if (s->type == T_MODEL_BLOCK && (c->flags2 & F2_PLAYBACK)) fail(E_CORRUPT, "MODEL_BLOCK in a PLAYBACK clip");
     if (s->type == T_MODEL_BLOCK && (c->dict_id == 0 || (c->flags & F_LOSSLESS)))
         fail(E_CORRUPT, "MODEL_BLOCK in a clip without a dictionary or lossless");
     /* 5.2: with FK, the step scale byte s, q = s - 128 (every value valid); every channel uses
@@ -1808,6 +2191,16 @@ static u32 decode_block(const Clip *c, const Dict *D, const Section *s, u64 firs
         if (tf->L > 15) fail(E_CORRUPT, "block: %d transform levels (0..15)", tf->L);
         if (tf->rho > 63) fail(E_CORRUPT, "block: reconstruction offset %d/64 (0..63)", tf->rho);
         transform_start(tf, (u32)n, c);
+    }
+    /* 5.2, 6.12: with PLAYBACK (no TRANSFORM, no MODEL_BLOCK: 5.1) the rest is the playback
+     * coding, not range-coded data */
+    if (c->flags2 & F2_PLAYBACK) {
+        decode_playback_block(&r, c, (u32)n, bstep, text, eol);
+        if (getenv("REFDEC_DEBUG"))
+            fprintf(stderr, "refdec: block at %llu: %llu frames, step scale q %d (%d of %d classes at their largest "
+                    "step), playback\n", (unsigned long long)s->off, (unsigned long long)n, q, capped, c->K);
+        free(pl);
+        return (u32)n;
     }
 
     RC rc;

@@ -2,8 +2,9 @@
  * bvh_write.c - canonical fixed-point BVH number/frame writer (see bvh.h).
  *
  * Values arrive as integers m with d decimals (value = m / 10^d), so no floating point and no
- * printf happens here: digits are produced from the integer two at a time with a 100-entry
- * lookup table, right to left into a small scratch buffer, then copied.
+ * printf happens here: the length comes from the digit count, then the digits are produced
+ * from the integer two at a time with a 100-entry lookup table, right to left straight into
+ * the output (no scratch buffer, no variable-length copies).
  *
  * Range: any int64 m (INT64_MIN included) and 0 <= d <= BVH_MAX_DECIMALS (18); a decimals
  * value outside that is clamped.  Nothing here may abort: the values come from decoded data,
@@ -26,33 +27,32 @@ static const char digits2[201] = "00010203040506070809"
                                  "80818283848586878889"
                                  "90919293949596979899";
 
-/* Writes the decimal digits of u ending at end (at most 20); returns the start. */
-static inline char *utoa_rev(char *end, uint64_t u)
+/* Decimal digits of u (1 for 0): from its bit length, then one comparison. */
+static inline unsigned decimal_digits(uint64_t u)
 {
-    char *p = end;
-    while (u >= 100) {
-        unsigned k = (unsigned)(u % 100) * 2;
-        u /= 100;
-        p -= 2;
-        p[0] = digits2[k];
-        p[1] = digits2[k + 1];
-    }
-    if (u >= 10) {
-        unsigned k = (unsigned)u * 2;
-        p -= 2;
-        p[0] = digits2[k];
-        p[1] = digits2[k + 1];
-    } else {
-        *--p = (char)('0' + u);
-    }
-    return p;
+    static const uint64_t P10[20] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull,
+                                     10000000ull, 100000000ull, 1000000000ull, 10000000000ull,
+                                     100000000000ull, 1000000000000ull, 10000000000000ull,
+                                     100000000000000ull, 1000000000000000ull, 10000000000000000ull,
+                                     100000000000000000ull, 1000000000000000000ull,
+                                     10000000000000000000ull};
+    unsigned bits = 64 - (unsigned)__builtin_clzll(u | 1);
+    unsigned nd = (bits * 1233) >> 12; /* floor(bits * log10(2)): u >= 10^nd is one test */
+    return nd + (nd < 20 && u >= P10[nd]) + (u == 0);
+}
+
+/* Two digits of r < 100 at p. */
+static inline void put2(char *p, unsigned r)
+{
+    p[0] = digits2[2 * r];
+    p[1] = digits2[2 * r + 1];
 }
 
 size_t sisri_bvh_format_fixed(char *dst, int64_t m, int decimals)
 {
     if (decimals < 0) decimals = 0;
     if (decimals > BVH_MAX_DECIMALS) decimals = BVH_MAX_DECIMALS;
-    char tmp[24];
+    unsigned d = (unsigned)decimals;
     char *o = dst;
     uint64_t u;
     if (m < 0) {
@@ -61,30 +61,33 @@ size_t sisri_bvh_format_fixed(char *dst, int64_t m, int decimals)
     } else {
         u = (uint64_t)m;
     }
-    char *end = tmp + sizeof tmp;
-    char *s = utoa_rev(end, u);
-    size_t nd = (size_t)(end - s), d = (size_t)decimals;
-    if (d == 0) {
-        memcpy(o, s, nd);
-        return (size_t)(o + nd - dst);
+    /* the digits are written right to left straight into dst: d decimals (zeros in front
+     * where u has fewer), the point, at least one integer digit ("0.05") */
+    unsigned nd = decimal_digits(u), width = nd > d ? nd : d + 1;
+    char *end = o + width + (d ? 1 : 0), *p = end;
+    unsigned k = d;
+    for (; k >= 2; k -= 2) {
+        p -= 2;
+        put2(p, (unsigned)(u % 100));
+        u /= 100;
     }
-    if (nd <= d) {
-        /* 0.00ddd */
-        *o++ = '0';
-        *o++ = '.';
-        memset(o, '0', d - nd);
-        o += d - nd;
-        memcpy(o, s, nd);
-        o += nd;
+    if (k) {
+        *--p = (char)('0' + u % 10);
+        u /= 10;
+    }
+    if (d) *--p = '.';
+    while (u >= 100) {
+        p -= 2;
+        put2(p, (unsigned)(u % 100));
+        u /= 100;
+    }
+    if (u >= 10) {
+        p -= 2;
+        put2(p, (unsigned)u);
     } else {
-        size_t ni = nd - d;
-        memcpy(o, s, ni);
-        o += ni;
-        *o++ = '.';
-        memcpy(o, s + ni, d);
-        o += d;
+        *--p = (char)('0' + u); /* (u = 0 when the value is below 1: "0.05") */
     }
-    return (size_t)(o - dst);
+    return (size_t)(end - dst);
 }
 
 size_t sisri_bvh_frame_bound(int nchannels)

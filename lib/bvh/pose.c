@@ -14,12 +14,38 @@ void sisri_pose_node_matrix(const bvh_node *nd, const double *v, double r[9])
         if (BVH_IS_ROT(nd->ch[k])) sisri_rotate_about_axis(r, BVH_AXIS(nd->ch[k]), v[nd->first_channel + k]);
 }
 
+/* sin and cos of x (radians, |x| below 2^40): x less the nearest multiple k of pi/2 (pi/2 in
+ * two parts, so that the reduction is exact to a few ulps for the angles of a pose), then
+ * the Taylor series to r^15 and r^16, whose remainders on |r| <= pi/4 are below 1e-16, and
+ * the quadrant k mod 4.  Within a few units in the last place of libm's, without its calls:
+ * the local quaternions of a pose are 3 of these per joint. */
+static inline void fast_sincos(double x, double *s, double *c)
+{
+    const double two_over_pi = 0.63661977236758134308, pio2_hi = 1.57079632673412561417,
+                 pio2_lo = 6.07710050650619224932e-11;
+    double kf = x * two_over_pi;
+    int64_t k = (int64_t)(kf + (kf >= 0 ? 0.5 : -0.5));
+    double r = (x - (double)k * pio2_hi) - (double)k * pio2_lo, r2 = r * r;
+    double sp = r * (1 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
+                r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000))))))));
+    double cp = 1 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 + r2 * (-1.0 / 3628800 +
+                r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200 + r2 * (1.0 / 20922789888000))))))));
+    switch (k & 3) {
+    case 0: *s = sp, *c = cp; break;
+    case 1: *s = cp, *c = -sp; break;
+    case 2: *s = -sp, *c = -cp; break;
+    default: *s = -cp, *c = sp; break;
+    }
+}
+
 void sisri_pose_node_quat(const bvh_node *nd, const double *v, double q[4])
 {
     double x = 0, y = 0, z = 0, w = 1;
     for (int k = 0; k < nd->nch; k++) {
         if (!BVH_IS_ROT(nd->ch[k])) continue;
-        double h = v[nd->first_channel + k] * (0.5 * DEG), s = sin(h), c = cos(h), nx, ny, nz, nw;
+        double h = v[nd->first_channel + k] * (0.5 * DEG), s, c, nx, ny, nz, nw;
+        if (fabs(h) < 0x1p40) fast_sincos(h, &s, &c);
+        else s = sin(h), c = cos(h);
         /* q = q * (axis sin h, cos h): a turn about the channel's own axis after the others */
         switch (BVH_AXIS(nd->ch[k])) {
         case 0: nw = w * c - x * s; nx = x * c + w * s; ny = y * c + z * s; nz = z * c - y * s; break;

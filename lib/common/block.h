@@ -21,6 +21,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "bvh.h"
 #include "bytes.h"
@@ -48,6 +49,7 @@ typedef struct {
     int block_scale;       /* flag FK: every block payload carries a step scale (SPEC.md 5.2) */
     int transform;         /* flag TRANSFORM: blocks carry a transform step (SPEC.md 5.2, 6.10) */
     int zeros;             /* flag ZEROS: lossless channels carry trailing zeros (SPEC.md 6.7) */
+    int playback;          /* flag PLAYBACK: blocks in the playback coding (SPEC.md 6.12) */
     double mean_target;    /* encoder, TRANSFORM: the mean rotation error aimed at, degrees */
     int scale_q;           /* encoder: the scale its block is written with (-128..127) */
 } clip_desc;
@@ -71,6 +73,44 @@ void sisri_block_scale_channels(const clip_desc *clip, int q, clip_channel *out)
 static inline double sisri_written_value(int sigma, int32_t a, double v, double scale)
 {
     return (double)llround((sigma * v + 180.0 * a) * scale) / scale;
+}
+
+/* 10^d for d = 0..9 (the decimals of a lossy channel), exact. */
+static inline double sisri_pow10_small(unsigned d)
+{
+    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    return P10[d];
+}
+
+/* llround(y) (half away from zero) for |y| < 9.2e18, without the library call: below 2^52, y
+ * minus its integer part is exact; above, y is an integer. */
+static inline int64_t sisri_round_half_away(double y)
+{
+    int64_t m = (int64_t)y;
+    double frac = y - (double)m;
+    return m + (frac >= 0.5) - (frac <= -0.5);
+}
+
+/* A lossy value o with d decimals as a float, the way the text spells it: round(o 10^d) / 10^d,
+ * one correctly rounded division while the integer is exact in binary64 (what strtod of the
+ * text gives), then rounded to float.  -1 (nothing written) when the integer is too large for
+ * that, else 0. */
+static inline int sisri_text_float(double o, unsigned d, float *out)
+{
+    static const double INV10[10] = {1, 1 / 1e1, 1 / 1e2, 1 / 1e3, 1 / 1e4,
+                                     1 / 1e5, 1 / 1e6, 1 / 1e7, 1 / 1e8, 1 / 1e9};
+    double p10 = sisri_pow10_small(d), y = o * p10;
+    if (!(y < 9007199254740992.0 && y > -9007199254740992.0)) return -1;
+    double m = (double)sisri_round_half_away(y);
+    /* m * (1 / 10^d) is within two units in the last place of the quotient, so it rounds to
+     * the same float unless it lies within a few units of a float's rounding boundary (bits
+     * 0..28 of the mantissa near 2^28): only then is the division done */
+    double q = m * INV10[d];
+    uint64_t bits;
+    memcpy(&bits, &q, sizeof bits);
+    if ((bits & ((UINT64_C(1) << 29) - 1)) - ((UINT64_C(1) << 28) - 8) <= 16) q = m / p10;
+    *out = (float)q;
+    return 0;
 }
 
 /* Residual context classes. */
@@ -133,6 +173,10 @@ typedef struct {
 /* Shared helpers (block_common.c). */
 int sisri_block_text_reserve(block_text *t, size_t extra);
 /* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */
+/* The text of n frames from each channel's integers round(o 10^d) (channel c's frame t at
+ * [c * stride + t] of m, or of m32 when m is NULL); SISR_OK or SISR_E_NOMEM. */
+int sisri_block_render_ints(const clip_desc *clip, const int64_t *m, const int32_t *m32,
+                            size_t stride, size_t n, block_text *out);
 int sisri_block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
                        size_t n, block_text *out);
 int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);

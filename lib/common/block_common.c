@@ -164,6 +164,30 @@ int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const bl
     return SISR_OK;
 }
 
+int sisri_block_render_ints(const clip_desc *clip, const int64_t *m, const int32_t *m32,
+                            size_t stride, size_t n, block_text *out)
+{
+    int C = clip->nchannels;
+    int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
+    unsigned char *dec = malloc((size_t)(C ? C : 1));
+    if (!mm || !dec || sisri_block_text_reserve(out, n * sisri_bvh_frame_bound(C))) {
+        free(mm);
+        free(dec);
+        return SISR_E_NOMEM;
+    }
+    for (int c = 0; c < C; c++) dec[c] = clip->ch[c].out_dec;
+    for (size_t t = 0; t < n; t++) {
+        if (m)
+            for (int c = 0; c < C; c++) mm[c] = m[(size_t)c * stride + t];
+        else
+            for (int c = 0; c < C; c++) mm[c] = m32[(size_t)c * stride + t];
+        out->len += sisri_bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
+    }
+    free(mm);
+    free(dec);
+    return SISR_OK;
+}
+
 void sisri_clip_desc_roles(clip_desc *d, const sisr_skeleton *h)
 {
     for (int j = 0; j < h->nnodes; j++) {

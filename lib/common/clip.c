@@ -151,10 +151,13 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
         ci->flags2 = sisr_rd_u8(&r);
         if (r.err) return SISR_E_CORRUPT;
         if (ci->flags2 == 0 || (ci->flags2 & ~(unsigned)SISR_CLIP_F2_KNOWN) ||
-            ((ci->flags2 & SISR_CLIP_F2_ZEROS) && !(ci->flags & SISR_CLIP_F_LOSSLESS)))
+            ((ci->flags2 & SISR_CLIP_F2_ZEROS) && !(ci->flags & SISR_CLIP_F_LOSSLESS)) ||
+            ((ci->flags2 & SISR_CLIP_F2_PLAYBACK) && (ci->flags & (SISR_CLIP_F_LOSSLESS | SISR_CLIP_F_TRANSFORM))))
             return SISR_E_UNSUPPORTED;
     }
     ci->method = sisr_rd_u8(&r);
+    if ((ci->flags2 & SISR_CLIP_F2_PLAYBACK) && ci->method != SISR_METHOD_PREDICTIVE && !r.err)
+        return SISR_E_UNSUPPORTED;
     uint64_t bf = sisr_rd_varint(&r);
     ci->dict_id = sisr_rd_le32(&r);
     size_t n;
@@ -200,6 +203,7 @@ int sisri_clip_info_read_ref(clip_info *ci, const unsigned char *p, size_t len, 
     ci->desc.block_scale = fk;
     ci->desc.transform = !!(ci->flags & SISR_CLIP_F_TRANSFORM);
     ci->desc.zeros = !!(ci->flags2 & SISR_CLIP_F2_ZEROS);
+    ci->desc.playback = !!(ci->flags2 & SISR_CLIP_F2_PLAYBACK);
     ci->desc.eol = (ci->flags & SISR_CLIP_F_CRLF) ? BVH_EOL_CRLF : (ci->flags & SISR_CLIP_F_CR) ? BVH_EOL_CR : BVH_EOL_LF;
     ci->desc.nchannels = (int)C;
     ci->desc.ch = calloc(C ? C : 1, sizeof(clip_channel));

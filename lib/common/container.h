@@ -56,7 +56,9 @@ enum {
                                          channel and block (SPEC.md 6.7) */
 #define SISR_CLIP_F2_VOCAB 0x02       /* the prefix is compressed with the skeleton vocabulary
                                          (SPEC.md 5.1, Appendix B; vocab.h) */
-#define SISR_CLIP_F2_KNOWN 0x03
+#define SISR_CLIP_F2_PLAYBACK 0x04    /* lossy, method predictive, no TRANSFORM: every block in
+                                         the playback coding (SPEC.md 6.12; playback.h) */
+#define SISR_CLIP_F2_KNOWN 0x07
 #define SISR_MAX_CLASSES 255
 
 /* Channel roles in the channel table (how the branch of an Euler angle is tracked). */

@@ -34,8 +34,30 @@ enum { PRED_CONST = 0, PRED_ORDER2 = 1, PRED_PREV = 2, PRED_INTERP2 = 3 /* .. 10
 void sisri_pred_order(int mode, size_t n, uint32_t *idx, uint8_t *lvl);
 
 /* Prediction of sample t (coded at context level `lvl`) from v[], whose entries at already
- * coded positions are valid. */
+ * coded positions are valid; pred_value is the same, inline for the playback decoder's loop. */
 double sisri_pred_value(int mode, const double *v, size_t n, size_t t, int lvl);
+static inline double pred_value(int mode, const double *v, size_t n, size_t t, int lvl)
+{
+    if (lvl == PRED_LVL_TIME) {
+        if (t == 0) return 0.0;
+        if (mode == PRED_PREV || t == 1) return v[t - 1];
+        return 2.0 * v[t - 1] - v[t - 2];
+    }
+    if (lvl == PRED_LVL_ANCHOR) {
+        size_t S = (size_t)1 << PRED_INTERP_LEVELS(mode);
+        if (t == 0) return 0.0;
+        if (t == S) return v[0];
+        return 2.0 * v[t - S] - v[t - 2 * S];
+    }
+    size_t h = (size_t)1 << lvl;
+    int has_r = t + h < n, has_l3 = t >= 3 * h, has_r3 = t + 3 * h < n;
+    if (has_r && has_l3 && has_r3)
+        return (-v[t - 3 * h] + 9.0 * v[t - h] + 9.0 * v[t + h] - v[t + 3 * h]) * (1.0 / 16.0);
+    if (has_r) return 0.5 * (v[t - h] + v[t + h]);
+    if (has_l3) return 1.5 * v[t - h] - 0.5 * v[t - 3 * h];
+    return v[t - h];
+}
+
 
 /* Whether `mode` can code a channel of n samples: interpolation needs more than 2^L of them. */
 static inline int pred_mode_fits(int mode, size_t n)

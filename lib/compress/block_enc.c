@@ -23,6 +23,7 @@
 #include "intcode_enc.h"
 #include "model_enc.h"
 #include "model_prune.h"
+#include "playback_enc.h"
 #include "quantise.h"
 #include "rc_enc.h"
 #include "sisr.h"
@@ -204,6 +205,15 @@ static int entropy_code(const clip_desc *clip, const bvh_block_text *txt, size_t
             sisr_buf_f64(payload, w->wl.g);
             sisr_buf_u8(payload, (unsigned)w->wl.L);
             sisr_buf_u8(payload, (unsigned)w->wl.rho);
+        }
+        if (clip->playback) {
+            /* (no model, lossy, no TRANSFORM: the clip's flags allow nothing else) */
+            rc = mo || clip->lossless || clip->transform
+                     ? SISR_E_GENERIC
+                     : sisri_pb_encode(clip, &w->br, w->q.mode, w->q.konst, w->q.r, w->q.lvl, n, payload);
+            free(md);
+            sisri_rc_enc_free(&e);
+            return rc;
         }
         sisri_branch_encode(&e, md, clip, &w->br, n);
         if (mo && !clip->lossless) {

@@ -42,6 +42,7 @@ struct sisr_cctx_s {
     double max_fk_error, max_fk_cm, cm_per_unit; /* SISR_P_MAX_FK_ERROR, _CM, SISR_P_UNITS */
     double mean_error;    /* SISR_P_MEAN_ERROR: the transform coding's target (0: none) */
     int lossless, method;
+    int playback;         /* SISR_P_PLAYBACK */
     int threads;          /* blocks coded at once (SISR_P_THREADS) */
     uint32_t block_frames;
     uint64_t input_size;
@@ -67,6 +68,7 @@ sisr_cctx *sisr_cctx_create(void)
     c->level = DEFAULT_LEVEL;
     c->block_frames = 4096;
     c->method = SISR_METHOD_AUTO;
+    c->playback = 1; /* since sisr 0.7 (SISR_P_PLAYBACK) */
     c->threads = 1;
     sisri_model_params_default(&c->mp);
     sisri_seg_params_default(&c->sp);
@@ -140,6 +142,10 @@ int sisr_cctx_set_param(sisr_cctx *c, sisr_param p, double v)
         return SISR_OK;
     case SISR_P_LOSSLESS:
         c->lossless = v != 0;
+        return SISR_OK;
+    case SISR_P_PLAYBACK:
+        if (v != 0 && v != 1) return fail(c, SISR_E_PARAM, "playback must be 0 or 1");
+        c->playback = (int)v;
         return SISR_OK;
     case SISR_P_MEAN_ERROR:
         if (!(v == 0 || (v >= 1e-4 && v <= 10)))
@@ -254,6 +260,15 @@ static int build_clip(sisr_cctx *c, const bvh_header *h, const char *name, clip_
                 (h->eol == BVH_EOL_CR && !c->lossless ? SISR_CLIP_F_CR : 0);
 
     int transform = c->mean_error > 0 && !c->lossless;
+    if (c->playback && !c->lossless && !transform && c->method != SISR_METHOD_SISR) {
+        /* the playback coding (SPEC.md 6.12): predictive blocks only (under auto the sparse
+         * model won no block of the corpus or of the sample clips, see README) */
+        ci->flags |= SISR_CLIP_F_FLAGS2;
+        ci->flags2 |= SISR_CLIP_F2_PLAYBACK;
+        ci->desc.playback = 1;
+        ci->method = SISR_METHOD_PREDICTIVE;
+        ci->dict_id = 0;
+    }
     double e = c->max_error > 0 ? c->max_error
                : transform  ? fmin(TRANSFORM_HARD_BOUND * c->mean_error, TRANSFORM_HARD_BOUND_MAX)
                             : LEVEL_MAX_ERROR[c->level];

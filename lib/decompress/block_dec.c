@@ -10,6 +10,7 @@
 #include "branch.h"
 #include "container.h"
 #include "model.h"
+#include "playback_dec.h"
 #include "sisr.h"
 #include "wavelet_dec.h"
 
@@ -57,21 +58,62 @@ static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double
  * them: round(o 10^d) / 10^d, one correctly rounded division while the integer is exact in
  * binary64 (what strtod of the text gives), then rounded to float.  SISR_E_LIMIT if an
  * integer is too large for that (the caller then parses the text). */
-static int lossy_floats(const clip_desc *clip, const double *fv, const block_branch *br,
-                        size_t n, size_t skip, size_t take, float *out)
+static int lossy_floats(const clip_desc *clip, const double *fv, const block_branch *br, size_t n,
+                        size_t skip, size_t take, float *out)
 {
-    static const double P10[10] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
     int C = clip->nchannels;
     for (size_t t = skip; t < skip + take; t++)
         for (int c = 0; c < C; c++) {
             size_t i = t * (size_t)C + (size_t)c;
             double o = br->sigma[i] * fv[(size_t)c * n + t] + 180.0 * br->a[i];
-            unsigned d = clip->ch[c].out_dec;
-            double m = (double)llround(o * P10[d]);
-            if (m >= 9007199254740992.0 || m <= -9007199254740992.0) return SISR_E_LIMIT;
-            *out++ = (float)(m / P10[d]);
+            if (sisri_text_float(o, clip->ch[c].out_dec, out++)) return SISR_E_LIMIT;
         }
     return SISR_OK;
+}
+
+/* A decoded lossy block out: the floats of frames skip..skip+take (vals set) or its text, from
+ * channel-major values fv (C x n). */
+static int lossy_output(const clip_desc *clip, const double *fv, const block_branch *br,
+                        size_t n, block_text *out, float *vals, size_t skip, size_t take)
+{
+    size_t C = (size_t)clip->nchannels, N = n * C;
+    if (vals) return skip + take > n ? SISR_E_CORRUPT : lossy_floats(clip, fv, br, n, skip, take, vals);
+    /* transpose channel-major values into frame-major for the renderer */
+    double *fq = malloc((N ? N : 1) * sizeof *fq);
+    if (!fq) return SISR_E_NOMEM;
+    for (size_t c = 0; c < C; c++)
+        for (size_t t = 0; t < n; t++) fq[t * C + c] = fv[c * n + t];
+    int rc = sisri_block_render_lossy(clip, fq, br, n, out);
+    free(fq);
+    return rc;
+}
+
+/* A block of a PLAYBACK clip after its fields of 5.2 (SPEC.md 6.12). */
+static int decode_playback(const clip_desc *clip, const unsigned char *p, size_t len, size_t n,
+                           block_text *out, float *vals, size_t skip, size_t take)
+{
+    if (vals) {
+        if (skip + take > n) return SISR_E_CORRUPT;
+        pb_out o = {vals, skip, take, NULL, NULL, 0};
+        return sisri_pb_decode(clip, p, len, n, &o);
+    }
+    /* channel-major integers, 32 bits where they fit (half the memory to touch), else 64; a
+     * stride off powers of two, so that the renderer's C streams do not share cache sets */
+    size_t stride = n + 16, C = (size_t)clip->nchannels;
+    int32_t *m32 = malloc((C ? C : 1) * stride * sizeof *m32);
+    if (!m32) return SISR_E_NOMEM;
+    pb_out o = {NULL, 0, 0, NULL, m32, stride};
+    int rc = sisri_pb_decode(clip, p, len, n, &o);
+    if (rc == SISR_OK) rc = sisri_block_render_ints(clip, NULL, m32, stride, n, out);
+    free(m32);
+    if (rc != SISR_E_LIMIT) return rc;
+    int64_t *m = malloc((C ? C : 1) * stride * sizeof *m);
+    if (!m) return SISR_E_NOMEM;
+    pb_out o64 = {NULL, 0, 0, m, NULL, stride};
+    rc = sisri_pb_decode(clip, p, len, n, &o64);
+    if (rc == SISR_OK) rc = sisri_block_render_ints(clip, m, NULL, stride, n, out);
+    free(m);
+    return rc;
 }
 
 int sisri_block_decode(const clip_desc *clip, const unsigned char *payload, size_t len,
@@ -117,6 +159,14 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
             free(sch); /* the FK channel copy, when the clip has both flags */
             return SISR_E_CORRUPT;
         }
+    }
+    if (clip->playback) {
+        int prc = mo || clip->lossless || clip->transform
+                      ? SISR_E_CORRUPT /* (the clip's flags allow none of them) */
+                      : decode_playback(clip, rd.p, sisr_rd_left(&rd), n, out, vals, skip, take);
+        free(sch);
+        if (prc == SISR_OK) *first_frame = first, *n_out = n;
+        return prc;
     }
     size_t N = n * (size_t)C;
     int rc = SISR_E_NOMEM;
@@ -274,18 +324,8 @@ int sisri_block_decode_floats(const clip_desc *clip, const unsigned char *payloa
         free(work);
         free(y);
     }
-    if (!clip->lossless && vals) {
-        rc = skip + take <= n ? lossy_floats(clip, fv, &br, n, skip, take, vals) : SISR_E_CORRUPT;
-        goto done;
-    }
     if (!clip->lossless) {
-        /* transpose channel-major q into frame-major for the renderer */
-        double *fq = malloc((N ? N : 1) * sizeof *fq);
-        if (!fq) { rc = SISR_E_NOMEM; goto done; }
-        for (int c = 0; c < C; c++)
-            for (size_t t = 0; t < n; t++) fq[t * (size_t)C + (size_t)c] = fv[(size_t)c * n + t];
-        rc = sisri_block_render_lossy(clip, fq, &br, n, out);
-        free(fq);
+        rc = lossy_output(clip, fv, &br, n, out, vals, skip, take);
         goto done;
     }
     /* Separators, text order. */

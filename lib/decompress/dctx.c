@@ -783,6 +783,7 @@ int sisri_dctx_fill_info(sisr_dctx *d, clip_info *ci, const clip_end *ce, unsign
     info->cm_per_unit = ci->cm_per_unit;
     info->units_guessed = ci->units_guessed;
     info->lossless_zeros = ci->desc.zeros;
+    info->playback = ci->desc.playback;
     info->blocks = (unsigned)ce->nblocks;
     info->dict_id = ci->dict_id;
     info->method = ci->method;

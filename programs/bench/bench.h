@@ -83,6 +83,7 @@ extern const bench_codec bench_codec_sisr_model;  /* --method sisr */
 extern const bench_codec bench_codec_predictive;  /* --method predictive */
 extern const bench_codec bench_codec_sisr_rd;     /* --mean-error E deg (transform coding) */
 extern const bench_codec bench_codec_sisr_fk;     /* --max-fk-error D cm */
+extern const bench_codec bench_codec_sisr_fk_range; /* ... --no-playback */
 extern const bench_codec bench_codec_resample;    /* resample to 15..60 fps, predictive, back */
 extern const bench_codec bench_codec_wavelet;     /* Beaudoin et al. 2007 style */
 extern const bench_codec bench_codec_zfp;         /* libzfp fixed accuracy */

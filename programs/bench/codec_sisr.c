@@ -5,10 +5,12 @@
  * into values by the project's reader (parse.c), so decode time includes writing and reading
  * the text, as a user of unsisrz pays it.
  *
- *   sisr        --method auto        (the default: per block and channel the smaller coder)
+ *   sisr        --method auto        (the default: since sisr 0.7 the predictive coder in the
+ *                                    playback coding; --no-playback: per block the smaller coder)
  *   sisr-model  --method sisr        (sparse model + residual on every rotation channel)
  *   predictive  --method predictive  (the error-bounded predictive coder alone)
  *   sisr-fk     --max-fk-error D     (the world-space bound, D in cm: SISR_P_MAX_FK_ERROR_CM)
+ *   sisr-fk-rc  --max-fk-error D --no-playback (the same bound, sisr 0.6's range-coded blocks)
  *
  * Settings: --max-error e from 0.005 to 16 degrees (beyond the presets, so that the coarse
  * matched-error columns are reached), geometric, `points` of them (rounded to
@@ -38,22 +40,25 @@ int bench_sisr_compress(const unsigned char *text, size_t len, int method, doubl
 }
 
 static int compress_with(const unsigned char *text, size_t len, int method, double max_error,
-                         double max_fk_cm, double mean_error, unsigned char **out, size_t *out_len);
+                         double max_fk_cm, double mean_error, int playback, unsigned char **out,
+                         size_t *out_len);
 
 int bench_sisr_compress_fk(const unsigned char *text, size_t len, int method, double max_error,
                            double max_fk_cm, unsigned char **out, size_t *out_len)
 {
-    return compress_with(text, len, method, max_error, max_fk_cm, 0, out, out_len);
+    return compress_with(text, len, method, max_error, max_fk_cm, 0, -1, out, out_len);
 }
 
 int bench_sisr_compress_mean(const unsigned char *text, size_t len, double mean_error,
                              unsigned char **out, size_t *out_len)
 {
-    return compress_with(text, len, SISR_METHOD_PREDICTIVE, 0, 0, mean_error, out, out_len);
+    return compress_with(text, len, SISR_METHOD_PREDICTIVE, 0, 0, mean_error, -1, out, out_len);
 }
 
+/* playback: SISR_P_PLAYBACK's value, -1 the library's default */
 static int compress_with(const unsigned char *text, size_t len, int method, double max_error,
-                         double max_fk_cm, double mean_error, unsigned char **out, size_t *out_len)
+                         double max_fk_cm, double mean_error, int playback, unsigned char **out,
+                         size_t *out_len)
 {
     *out = NULL;
     *out_len = 0;
@@ -63,6 +68,7 @@ static int compress_with(const unsigned char *text, size_t len, int method, doub
     int rc = sisr_cctx_set_param(cc, SISR_P_METHOD, method);
     if (rc == SISR_OK && max_fk_cm > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_FK_ERROR_CM, max_fk_cm);
     if (rc == SISR_OK && mean_error > 0) rc = sisr_cctx_set_param(cc, SISR_P_MEAN_ERROR, mean_error);
+    if (rc == SISR_OK && playback >= 0) rc = sisr_cctx_set_param(cc, SISR_P_PLAYBACK, playback);
     if (rc == SISR_OK && max_error > 0) rc = sisr_cctx_set_param(cc, SISR_P_MAX_ERROR, max_error);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_MAX_POS_ERROR, 0);
     if (rc == SISR_OK) rc = sisr_cctx_set_param(cc, SISR_P_INPUT_SIZE, (double)len);
@@ -178,6 +184,13 @@ static int enc_fk(const bench_clip *c, const bench_setting *s, void *ctx, unsign
     return bench_sisr_compress_fk(c->text, c->text_len, SISR_METHOD_AUTO, 0, s->param, out, out_len);
 }
 
+static int enc_fk_range(const bench_clip *c, const bench_setting *s, void *ctx,
+                        unsigned char **out, size_t *out_len)
+{
+    (void)ctx;
+    return compress_with(c->text, c->text_len, SISR_METHOD_AUTO, 0, s->param, 0, 0, out, out_len);
+}
+
 static int encode_method(const bench_clip *c, const bench_setting *s, int method,
                          unsigned char **out, size_t *out_len)
 {
@@ -232,11 +245,21 @@ const bench_codec bench_codec_sisr = {
 const bench_codec bench_codec_sisr_fk = {
     .name = "sisr-fk",
     .about = "sisr --max-fk-error D (every joint and End Site within D of its world position; "
-             "SPEC.md 10.1), D 0.01..10 cm geometric through the unit sisr guesses, --method "
-             "auto",
+             "SPEC.md 10.1), D 0.01..10 cm geometric through the unit sisr guesses, the "
+             "default coding (since sisr 0.7 the playback coding of SPEC.md 6.12)",
     .lossless = 0,
     .settings = fk_settings,
     .encode = enc_fk,
+    .decode = sisr_decode,
+};
+
+const bench_codec bench_codec_sisr_fk_range = {
+    .name = "sisr-fk-rc",
+    .about = "sisr --max-fk-error D --no-playback (sisr-fk's bound in the adaptive range-coded "
+             "blocks of sisr 0.6, --method auto)",
+    .lossless = 0,
+    .settings = fk_settings,
+    .encode = enc_fk_range,
     .decode = sisr_decode,
 };
 

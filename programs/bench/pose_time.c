@@ -189,7 +189,7 @@ bench_play_fn bench_play_timer(const bench_codec *cd)
 {
     if (!cd) return NULL;
     if (cd == &bench_codec_sisr || cd == &bench_codec_sisr_model || cd == &bench_codec_predictive ||
-        cd == &bench_codec_sisr_fk || cd == &bench_codec_sisr_rd)
+        cd == &bench_codec_sisr_fk || cd == &bench_codec_sisr_fk_range || cd == &bench_codec_sisr_rd)
         return sisr_play_ns;
     if (bench_acl_play_ns && ((&bench_codec_acl && cd == &bench_codec_acl) ||
                               (&bench_codec_acl_nopre && cd == &bench_codec_acl_nopre)))
@@ -201,7 +201,7 @@ bench_pose_fn bench_pose_timer(const bench_codec *cd)
 {
     if (!cd) return NULL;
     if (cd == &bench_codec_sisr || cd == &bench_codec_sisr_model || cd == &bench_codec_predictive ||
-        cd == &bench_codec_sisr_fk)
+        cd == &bench_codec_sisr_fk || cd == &bench_codec_sisr_fk_range)
         return sisr_pose_ns;
     if (bench_acl_pose_ns && ((&bench_codec_acl && cd == &bench_codec_acl) ||
                               (&bench_codec_acl_nopre && cd == &bench_codec_acl_nopre)))

@@ -35,7 +35,7 @@ extern const bench_codec bench_codec_acl __attribute__((weak));
 extern const bench_codec bench_codec_acl_nopre __attribute__((weak));
 
 static const bench_codec *const ALL[] = {
-    &bench_codec_sisr, &bench_codec_sisr_rd, &bench_codec_sisr_fk, &bench_codec_sisr_model, &bench_codec_predictive,
+    &bench_codec_sisr, &bench_codec_sisr_rd, &bench_codec_sisr_fk, &bench_codec_sisr_fk_range, &bench_codec_sisr_model, &bench_codec_predictive,
     &bench_codec_resample,
     &bench_codec_wavelet, &bench_codec_zfp, &bench_codec_arikan, &bench_codec_acl,
     &bench_codec_acl_nopre, &bench_codec_xz, &bench_codec_zstd, &bench_codec_gzip,

@@ -35,6 +35,7 @@ typedef struct {
     int max_fk_in_cm;
     double units_cm;           /* --units: centimetres per file unit, 0 = guessed */
     int lossless;
+    int playback;              /* 1 --playback, -1 --no-playback, 0 the library's default */
     int block_frames;          /* 0 = library default */
     int method;                /* -1 = library default */
     int train;                 /* --train: learn a .sisd dictionary from the operands */

@@ -99,6 +99,8 @@ static void list_row(const cli_options *opt, const sisr_info *info, const char *
         if (!info->lossless && info->mean_error > 0)
             printf("    coding:          transform, mean rotation error %g deg (SPEC.md 6.10)\n",
                    info->mean_error);
+        if (info->playback)
+            printf("    coding:          playback (SPEC.md 6.12)\n");
         if (info->lossless && info->lossless_zeros)
             printf("    coding:          lossless, padded decimals coded as held (SPEC.md 6.7)\n");
         if (info->lossless)

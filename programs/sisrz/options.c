@@ -27,6 +27,8 @@ enum {
     OPT_MAX_FK_ERROR,
     OPT_UNITS,
     OPT_LOSSLESS,
+    OPT_PLAYBACK,
+    OPT_NO_PLAYBACK,
     OPT_BLOCK_FRAMES,
     OPT_METHOD,
     OPT_MEMLIMIT,
@@ -58,7 +60,8 @@ static const long_option long_options[] = {
     { "best", 0, OPT_BEST },     { "max-error", 1, OPT_MAX_ERROR },
     { "max-pos-error", 1, OPT_MAX_POS_ERROR },
     { "max-fk-error", 1, OPT_MAX_FK_ERROR }, { "units", 1, OPT_UNITS },
-    { "lossless", 0, OPT_LOSSLESS },
+    { "lossless", 0, OPT_LOSSLESS }, { "playback", 0, OPT_PLAYBACK },
+    { "no-playback", 0, OPT_NO_PLAYBACK },
     { "block-frames", 1, OPT_BLOCK_FRAMES },
     { "method", 1, OPT_METHOD }, { "memlimit", 1, OPT_MEMLIMIT },
     { "frames", 1, OPT_FRAMES },
@@ -124,10 +127,15 @@ static void help(void)
         "      --units=U        the file's length unit: cm, mm, m, in, or a length such as\n"
         "                       5.644cm (default: guessed from the skeleton's size)\n"
         "      --lossless       reproduce the input file byte for byte\n"
+        "      --no-playback    blocks range-coded as by sisr 0.6 (about 1 %% smaller, 1.5 to\n"
+        "                       2.5 times slower to decode; --method auto then tries the\n"
+        "                       sparse model); --playback: the default, blocks coded for\n"
+        "                       fast decoding (lossy, without --mean-error or --method sisr)\n"
         "      --block-frames=N frames per independently decodable block (16..65536)\n"
-        "      --method=M       auto (default: per block and channel the smaller of the\n"
-        "                       sparse model + residual and the predictive coder alone),\n"
-        "                       predictive, or sisr (the model on every rotation channel)\n"
+        "      --method=M       auto (default: the predictive coder; with --no-playback per\n"
+        "                       block and channel the smaller of the sparse model + residual\n"
+        "                       and the predictive coder alone), predictive, or sisr (the\n"
+        "                       model on every rotation channel)\n"
         "  -D, --dictionary=F   use the .sisd dictionary F (both directions) instead of the\n"
         "                       built-in one\n"
         "\n"
@@ -342,6 +350,7 @@ int cli_apply_cparams(sisr_cctx *cctx, const cli_options *o, const char **which)
         o->max_fk_in_cm ? SISR_P_MAX_FK_ERROR_CM : SISR_P_MAX_FK_ERROR, o->max_fk_error);
     SET(o->units_cm > 0, "--units", SISR_P_UNITS, o->units_cm);
     SET(o->lossless, "--lossless", SISR_P_LOSSLESS, 1.0);
+    SET(o->playback != 0, o->playback > 0 ? "--playback" : "--no-playback", SISR_P_PLAYBACK, o->playback > 0);
     SET(o->block_frames > 0, "--block-frames", SISR_P_BLOCK_FRAMES, (double)o->block_frames);
     SET(o->method >= 0, "--method", SISR_P_METHOD, (double)o->method);
     SET(o->threads != 1, "-T", SISR_P_THREADS, (double)o->threads);
@@ -452,6 +461,8 @@ static void set_option(cli_options *o, mode_flags *m, int c, const char *arg, co
         break;
     case OPT_UNITS: o->units_cm = parse_units(spelled, arg); break;
     case OPT_LOSSLESS: o->lossless = 1; break;
+    case OPT_PLAYBACK: o->playback = 1; break;
+    case OPT_NO_PLAYBACK: o->playback = -1; break;
     case OPT_BLOCK_FRAMES:
         if (parse_u64(arg, &end, &v) != 0 || *end != '\0' || v == 0 || v > 1u << 30)
             die("invalid value for %s: '%s' (expected a number of frames)", spelled, arg);

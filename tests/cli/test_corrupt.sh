@@ -4,7 +4,8 @@
 # Four small files of one inline clip (40 frames, 9 channels, --block-frames 16, so 3 blocks
 # and a block index): lossy, lossy with the sparse model in every block (MODEL_BLOCK
 # sections), lossless (also with its values padded by two zeros: flag ZEROS), the transform
-# coding (with and without a world-space bound), and lossy through pipes (stdin and stdout: the
+# coding (with and without a world-space bound), the playback coding (with and without
+# one), and lossy through pipes (stdin and stdout: the
 # encoder cannot seek back, so the frame count in the CLIP section is not patched).  For every byte position p of each:
 #   - flip: byte p xor 0x55;  trunc: only the first p bytes (p = 0..size-1);
 #   - `unsisrz -c damaged > out` must exit 1 (not 0, not a signal, not a 10 s hang) and say
@@ -60,11 +61,13 @@ BVH
     "$SISRZ" --mean-error 0.2 --max-error 1 -c clip.bvh > transform.sisr 2>> "$T/err" &&
     "$SISRZ" --mean-error 0.2 --max-fk-error 0.5 --block-frames 16 -c clip.bvh > transform-fk.sisr 2>> "$T/err" &&
     awk 'm { for (i = 1; i <= NF; i++) $i = $i "00" } { print } /^Frame Time/ { m = 1 }' clip.bvh > padded.bvh &&
-    "$SISRZ" --block-frames 16 --lossless -c padded.bvh > zeros.sisr 2>> "$T/err"
+    "$SISRZ" --block-frames 16 --lossless -c padded.bvh > zeros.sisr 2>> "$T/err" &&
+    "$SISRZ" --block-frames 16 --playback -c clip.bvh > playback.sisr 2>> "$T/err" &&
+    "$SISRZ" --block-frames 16 --playback --max-fk-error 0.5 -c clip.bvh > playback-fk.sisr 2>> "$T/err"
 rc=$?
-check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr, transform-fk.sisr, zeros.sisr" rc_is 0
+check "make lossy.sisr, model.sisr, lossless.sisr, pipe.sisr, transform.sisr, transform-fk.sisr, zeros.sisr, playback.sisr, playback-fk.sisr" rc_is 0
 decodes_40() { rc_is 0 && [ "$(motion_lines "$T/out")" = 40 ]; }
-for f in lossy model lossless pipe transform transform-fk zeros; do
+for f in lossy model lossless pipe transform transform-fk zeros playback playback-fk; do
     run "$UNSISRZ" -c $f.sisr
     check "$f.sisr undamaged decodes (exit 0, 40 frames)" decodes_40
 done
@@ -117,7 +120,7 @@ sweep() {
 
 "$SISRZ" -lv model.sisr > "$T/l" 2>&1
 check "model.sisr is coded with the sparse model" grep -q '(3 with the sparse model)' "$T/l"
-for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr transform-fk.sisr zeros.sisr; do
+for f in lossy.sisr model.sisr lossless.sisr pipe.sisr transform.sisr transform-fk.sisr zeros.sisr playback.sisr playback-fk.sisr; do
     sweep flip "$f" "byte flips"
     sweep trunc "$f" "truncations"
 done

@@ -7,6 +7,7 @@
 #     nothing and name the error class of SPEC.md 9;
 #   - files made here with $SISRZ from corpus/bvh (every preset, lossless, blocks of 16,
 #     --method predictive and sisr, a trained dictionary, a world-space bound (CLIP flag FK),
+#     the playback coding (flags2 PLAYBACK: presets, blocks of 16, a world-space bound),
 #     a mean-error target (CLIP flag TRANSFORM, with and without corrections, with the sparse
 #     model in front, under a world-space bound: flags TRANSFORM and FK), CRLF and
 #     CR-only input, archives with and without an embedded dictionary) decode to what
@@ -147,6 +148,11 @@ for f in "$B"/*.bvh; do
     made "$b --max-fk-error 1cm" "$f" --max-fk-error 1cm
     made "$b --max-fk-error 0.5 --block-frames 16" "$f" --max-fk-error 0.5 --block-frames 16
     made "$b --max-fk-error 2 --method sisr --block-frames 16" "$f" --max-fk-error 2 --method sisr --block-frames 16
+    # the playback coding (SPEC.md 5.1 flags2 PLAYBACK, 6.12)
+    made "$b --playback" "$f" --playback
+    made "$b --playback -9 --block-frames 16" "$f" --playback -9 --block-frames 16
+    made "$b --playback -1" "$f" --playback -1
+    made "$b --playback --max-fk-error 0.5 --block-frames 16" "$f" --playback --max-fk-error 0.5 --block-frames 16
     # a mean-error target (SPEC.md 5.1 flag TRANSFORM, 5.2 the block's g, L, rho, 6.10, 10.2);
     # --max-error 0.5 under --mean-error 0.25 makes the predictive coder win in a TRANSFORM
     # clip (10.2); --max-error 0.6 leaves the transform with corrections (6.10) in mixed joints
@@ -180,6 +186,7 @@ for f in walk-crlf.bvh run-cr.bvh; do
     made "$f" "$f"
     made "$f --lossless" "$f" --lossless
     made "$f --method sisr --block-frames 16" "$f" --method sisr --block-frames 16
+    made "$f --playback --block-frames 16" "$f" --playback --block-frames 16
 done
 # from a pipe: FRAMES_EXACT clear, the header's frame count from CLIP_END
 "$SISRZ" -q < "$B/jump.bvh" | cat > pipe.sisr

@@ -10,6 +10,7 @@ section CRC is recomputed: a decoder must find the damage by its consistency che
 a checksum.  README.md in this folder says what each file exercises and what a decoder must
 do with it; tests/cli/test_conformance.sh checks that unsisrz does exactly that.
 """
+import math
 import os, struct, subprocess, sys, tempfile, zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -204,6 +205,67 @@ def good(name, bvh, *opts):
     write('good/' + name + '.bvh', r.stdout)
     return data
 
+def channels(bvh):
+    """C: the channels of a BVH text."""
+    head = bvh.decode().split('MOTION', 1)[0].split()
+    return sum(int(head[i + 1]) for i, w in enumerate(head) if w == 'CHANNELS')
+
+def svarint_skip(b, p):
+    return varint(b, p)[1]
+
+def playback_layout(b, C, fk=False, k=0):
+    """Absolute offsets in block k of a PLAYBACK file (SPEC.md 6.12): its first table's smax
+    byte and its rANS data."""
+    p = section(b, 2, k)[0] + 12
+    _, p = varint(b, p)
+    n, p = varint(b, p)
+    if fk:
+        p += 1
+    E, p = varint(b, p)
+    for _ in range(E):
+        _, p = varint(b, p); _, p = varint(b, p)
+        what = b[p]; p += 1
+        for j in range(3):
+            if what & (2 << j):
+                p = svarint_skip(b, p)
+    modes = []
+    for c in range(0, C, 2):
+        modes += [b[p] & 15, b[p] >> 4]; p += 1
+    for c in range(C):
+        if modes[c] == 0:
+            p = svarint_skip(b, p)
+    out = {'tables': p}
+    for x in range(70):
+        sm = b[p]; p += 1
+        if 2 <= sm <= 126:
+            p += 2
+        elif sm >= 130:
+            for _ in range(sm - 129):
+                _, p = varint(b, p)
+    R, p = varint(b, p)
+    out['rans'] = p
+    out['rans_len'] = R
+    return out
+
+def wrap_clip():
+    """40 frames of a hip and a spine whose angles wrap through +-180 and flip to the twin
+    triple: the branch state changes (SPEC.md 6.4; events of 6.12)."""
+    head = ('HIERARCHY\nROOT Hips\n{\n\tOFFSET 0.00 0.00 0.00\n\tCHANNELS 6 Xposition Yposition '
+            'Zposition Zrotation Xrotation Yrotation\n\tJOINT Spine\n\t{\n\t\tOFFSET 0.00 5.00 0.00\n'
+            '\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0.00 5.00 '
+            '0.00\n\t\t}\n\t}\n}\nMOTION\nFrames: 40\nFrame Time: 0.0333333\n')
+    rows = []
+    for i in range(40):
+        t = i / 30
+        v = [3 * math.sin(t), 90 + math.sin(2 * t), 0.5 * t, 30 * math.sin(t + 1), 170 * math.cos(0.7 * t),
+             -20 * t, 5 * math.sin(3 * t), 60 * math.cos(t), 179.5 + 2 * math.sin(4 * t)]
+        v = [(x + 180) % 360 - 180 for x in v[:3]] + [((x + 180) % 360) - 180 for x in v[3:]]
+        if 10 <= i < 20:  # the spine's twin triple (a + 180, 180 - b, c + 180), wrapped
+            a, b, c = v[6:9]
+            v[6:9] = [((a + 360) % 360) - 180, 180 - b, ((c + 360) % 360) - 180]
+        rows.append(' '.join('%.4f' % x for x in v))
+    return (head + '\n'.join(rows) + '\n').encode()
+
 def main():
     run_bvh = cut(os.path.join(TOP, 'corpus/bvh/run.bvh'), 40)
     walk_bvh = cut(os.path.join(TOP, 'corpus/bvh/walk.bvh'), 24)
@@ -248,6 +310,24 @@ def main():
     # flags2 bit (unsupported) together are corrupt
     b = bytearray(vocab); b[fv] |= 0x12; b[fv + 1] |= 0x80
     write('bad/clip-crlf-cr-before-flags2.sisr', fix_crcs(b))
+
+    # flags2 PLAYBACK (sisr 0.7): blocks in the playback coding (SPEC.md 6.12), one block of
+    # 40 frames; blocks of 16 under a world-space bound (the scale byte first); -9 blocks of
+    # 16 of a clip with Euler wraps (branch events)
+    pb = good('playback', run_bvh, '--playback')
+    fp = clip_fields(pb)['flags']
+    assert pb[fp] & 0x80 and pb[fp + 1] & 0x04
+    good('playback-fk-b16', walk_bvh, '--playback', '--max-fk-error', '1', '--block-frames', '16')
+    good('playback-9-b16', cut(os.path.join(TOP, 'corpus/bvh/jump.bvh'), 48), '--playback', '-9',
+         '--block-frames', '16')
+    good('playback-wraps-b16', wrap_clip(), '--playback', '--block-frames', '16')
+    lay = playback_layout(pb, channels(run_bvh))
+    b = bytearray(pb); struct.pack_into('<I', b, lay['rans'], 0x7FFFFF)  # below 2^23
+    write('bad/playback-state-low.sisr', fix_crcs(b))
+    b = bytearray(pb); b[lay['tables']] = 127
+    write('bad/playback-smax-127.sisr', fix_crcs(b))
+    b = bytearray(pb); q = lay['rans'] + lay['rans_len'] - 1; b[q] ^= 0x01
+    write('bad/playback-rans-last-byte.sisr', fix_crcs(b))
 
     # an unknown optional section of 1.2 MB after CLIP_END: skipped, even under a 1 MiB limit
     ce = section(lossy, 3)
@@ -360,6 +440,14 @@ def main():
     else:
         b = bytearray(patch(lossy, f['flags'] + 1, f['flags'] + 1, b'\x01')); b[f['flags']] |= 0x80
     write('unsupported/clip-zeros-lossy.sisr', fix_crcs(b))
+    # PLAYBACK in a lossless clip, with TRANSFORM, and with method auto (sisr 0.7)
+    for name, src in (('lossless', lossless), ('transform', tf)):
+        ff = clip_fields(src)['flags']
+        assert src[ff] & 0x80
+        b = bytearray(src); b[ff + 1] |= 0x04
+        write('unsupported/playback-%s.sisr' % name, fix_crcs(b))
+    b = bytearray(pb); b[fp + 2] = 0  # the method byte after flags2
+    write('unsupported/playback-method-auto.sisr', fix_crcs(b))
     b = bytearray(lossy); b[8] = 2
     write('unsupported/version-2.sisr', fix_crcs(b))
     hdr = struct.pack('<BBHI', 0x41, 0, 0, 4)

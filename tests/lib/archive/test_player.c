@@ -14,6 +14,10 @@
  *                blend along the short way
  *   threads      4 threads, each its own player of one shared archive: the same floats as
  *                one thread
+ *   playback     the playback coding (SISR_P_PLAYBACK, SPEC.md 6.12): players on such files
+ *                as above, and every frame's floats bit for bit those of the range-coded file
+ *                of the same clip and settings (SISR_P_PLAYBACK 0), on the sample clips and
+ *                every corpus clip
  *   errors       NaN time, an unknown layout, a frame past the end, a missing file, a
  *                corrupt one, an unknown clip name
  */
@@ -169,6 +173,19 @@ static const setting SETTINGS[] = {
     {"walk the sparse model", "corpus/bvh/walk.bvh", 2, {SISR_P_METHOD, SISR_P_BLOCK_FRAMES}, {SISR_METHOD_SISR, 64}},
     {"walk30_allpos fk 1", "corpus/bvh/walk30_allpos.bvh", 1, {SISR_P_MAX_FK_ERROR}, {1}},
     {"run mean 0.25", "corpus/bvh/run.bvh", 1, {SISR_P_MEAN_ERROR}, {0.25}},
+    {"walk playback", "corpus/bvh/walk.bvh", 1, {SISR_P_PLAYBACK}, {1}},
+    {"jump playback -9, blocks of 16", "corpus/bvh/jump.bvh", 3, {SISR_P_PLAYBACK, SISR_P_LEVEL, SISR_P_BLOCK_FRAMES}, {1, 9, 16}},
+    {"walk30_allpos playback fk 1", "corpus/bvh/walk30_allpos.bvh", 2, {SISR_P_PLAYBACK, SISR_P_MAX_FK_ERROR}, {1, 1}},
+};
+
+/* The settings of a playback test, the range-coded twin of each, with which its floats must
+ * agree bit for bit. */
+static const setting PLAYBACK_TWINS[] = {
+    {"walk", "corpus/bvh/walk.bvh", 0, {0}, {0}},
+    {"run -1", "corpus/bvh/run.bvh", 1, {SISR_P_LEVEL}, {1}},
+    {"jump -9, blocks of 16", "corpus/bvh/jump.bvh", 2, {SISR_P_LEVEL, SISR_P_BLOCK_FRAMES}, {9, 16}},
+    {"walk30_allpos fk 1", "corpus/bvh/walk30_allpos.bvh", 1, {SISR_P_MAX_FK_ERROR}, {1}},
+    {"walk max error 0.001", "corpus/bvh/walk.bvh", 1, {SISR_P_MAX_ERROR}, {0.001}},
 };
 
 /* The quaternion of a node's rotation channels composed from axis quaternions. */
@@ -532,8 +549,50 @@ done:
     fclose(f);
 }
 
+/* Every frame of the clip under st's settings, as floats (F x C into *out). */
+static int all_floats(const setting *st, int playback, float **out, uint64_t *F, int *C)
+{
+    setting s = *st;
+    s.params[s.np] = SISR_P_PLAYBACK; /* 0: the range-coded blocks (the method auto's) */
+    s.values[s.np] = playback;
+    s.np++;
+    FILE *f = encode(s.path, s.params, s.values, s.np);
+    sisr_dctx *d = sisr_dctx_create();
+    sisr_archive *a = NULL;
+    sisr_info info;
+    int rc = f ? sisr_archive_open(d, f, &a) : SISR_E_IO;
+    if (rc == SISR_OK) rc = sisr_archive_info(a, 0, &info);
+    if (rc == SISR_OK && info.playback != playback) rc = SISR_E_GENERIC;
+    if (rc == SISR_OK) {
+        *F = info.frames;
+        *C = (int)info.channels;
+        *out = malloc((size_t)*F * (size_t)*C * sizeof **out + 1);
+        rc = *out ? sisr_archive_decode_frames(a, 0, 0, *F, *out) : SISR_E_NOMEM;
+    }
+    sisr_archive_close(a);
+    sisr_dctx_free(d);
+    if (f) fclose(f);
+    return rc;
+}
+
+/* The playback coding decodes to the very floats of the range-coded file (the same residuals,
+ * SPEC.md 6.12), through the fused float path of a playback block. */
+static void test_playback_twin(const setting *st)
+{
+    float *a = NULL, *b = NULL;
+    uint64_t Fa = 0, Fb = 0;
+    int Ca = 0, Cb = 0;
+    int ra = all_floats(st, 1, &a, &Fa, &Ca), rb = all_floats(st, 0, &b, &Fb, &Cb);
+    CHECKF(ra == SISR_OK && rb == SISR_OK && Fa == Fb && Ca == Cb && Fa > 0 &&
+               memcmp(a, b, (size_t)Fa * (size_t)Ca * sizeof *a) == 0,
+           "%s: playback coding, every frame's floats those of the range-coded file (%llu x %d)",
+           st->name, (unsigned long long)Fa, Ca);
+    free(a);
+    free(b);
+}
+
 /* Every real clip of the corpus (SISR_CORPUS_DIR, when the tests unpacked it): the default
- * coding, and every fourth clip lossless too, through test_file. */
+ * coding, and every fourth clip lossless too, through test_file; every clip's playback twin. */
 static void test_corpus(void)
 {
     const char *dir = getenv("SISR_CORPUS_DIR");
@@ -551,6 +610,7 @@ static void test_corpus(void)
         const char *name = strstr(path, dir) == path ? path + strlen(dir) + 1 : path;
         setting st = {name, path, 0, {0}, {0}};
         test_file(&st);
+        test_playback_twin(&st);
         if (k++ % 4 == 0) {
             char lname[1100];
             snprintf(lname, sizeof lname, "%s lossless", name);
@@ -566,6 +626,7 @@ int main(void)
 {
     test_pose();
     for (size_t k = 0; k < sizeof SETTINGS / sizeof *SETTINGS; k++) test_file(&SETTINGS[k]);
+    for (size_t k = 0; k < sizeof PLAYBACK_TWINS / sizeof *PLAYBACK_TWINS; k++) test_playback_twin(&PLAYBACK_TWINS[k]);
     test_wraps();
     test_threads();
     test_corpus();
