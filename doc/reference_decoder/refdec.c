@@ -1040,7 +1040,7 @@ static void decode_branch_state(RC *rc, Models *M, const Clip *c, u32 n, signed 
             }
             for (int j = 0; j < nch; j++) {
                 i64 kk = k[3 * u + j];
-                if (kk > INT64_MAX / 4 || kk < INT64_MIN / 4) fail(E_CORRUPT, "block: branch k too large");
+                if (kk > (1 << 28) || kk < -(1 << 28)) fail(E_CORRUPT, "block: branch k beyond 2^28 in magnitude (6.4)");
                 size_t at = (size_t)t * C + (size_t)un->ch[j];
                 a[at] = 2 * kk + f[u];
                 sigma[at] = (j == 1 && f[u]) ? -1 : 1; /* the middle channel of a flipped triple */

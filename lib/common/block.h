@@ -172,13 +172,15 @@ typedef struct {
 
 /* Shared helpers (block_common.c). */
 int sisri_block_text_reserve(block_text *t, size_t extra);
-/* Appends the canonical text of n decoded frames; SISR_OK or SISR_E_NOMEM. */
-/* The text of n frames from each channel's integers round(o 10^d) (channel c's frame t at
+/* Appends the canonical text of n decoded frames (v: frame-major continuous values, br
+ * their branches); SISR_OK, SISR_E_NOMEM, or SISR_E_CORRUPT for a value the text cannot
+ * hold. */
+int sisri_block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
+                       size_t n, block_text *out);
+/* The same from each channel's integers round(o 10^d) (channel c's frame t at
  * [c * stride + t] of m, or of m32 when m is NULL); SISR_OK or SISR_E_NOMEM. */
 int sisri_block_render_ints(const clip_desc *clip, const int64_t *m, const int32_t *m32,
                             size_t stride, size_t n, block_text *out);
-int sisri_block_render_lossy(const clip_desc *clip, const double *v, const block_branch *br,
-                       size_t n, block_text *out);
 int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size);
 /* The kind, role and triple of every channel of d (d->ch: h->nchannels entries, zeroed by the
  * caller) from the skeleton: a joint's three rotation channels of distinct axes are a

@@ -112,24 +112,26 @@ int sisri_block_text_reserve(block_text *t, size_t extra)
  * unit_size[u] with 3 or 1; returns the number of units.  Arrays: 3 C and C entries. */
 int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
 {
-    int n = 0;
+    /* one pass: a triple's middle and last channel come after its first, and belong to the
+     * triple opened by the last first channel before them (SPEC.md 5.1, checked by the reader) */
+    int n = 0, open = -1;
     for (int c = 0; c < clip->nchannels; c++) {
         int role = clip->ch[c].role;
+        if ((role == SISR_ROLE_TRIPLE_2 || role == SISR_ROLE_TRIPLE_3) && open >= 0 &&
+            clip->ch[c].triple == unit_ch[3 * open]) {
+            unit_ch[3 * open + (role == SISR_ROLE_TRIPLE_2 ? 1 : 2)] = c;
+            continue;
+        }
         if (role != SISR_ROLE_ANGLE && role != SISR_ROLE_TRIPLE_1) continue;
         int *ch = unit_ch + 3 * n;
         ch[0] = c;
         ch[1] = ch[2] = c;
         unit_size[n] = role == SISR_ROLE_ANGLE ? 1 : 3;
-        if (role == SISR_ROLE_TRIPLE_1)
-            for (int k = 0; k < clip->nchannels; k++)
-                if (clip->ch[k].triple == c && k != c)
-                    ch[clip->ch[k].role == SISR_ROLE_TRIPLE_2 ? 1 : 2] = k;
+        if (role == SISR_ROLE_TRIPLE_1) open = n;
         n++;
     }
     return n;
 }
-
-static const double P10D[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
 
 int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
                        size_t n, block_text *out)
@@ -147,7 +149,7 @@ int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const bl
         for (int c = 0; c < C; c++) {
             size_t i = t * (size_t)C + (size_t)c;
             double o = br->sigma[i] * vals[i] + 180.0 * br->a[i];
-            double s = o * P10D[dec[c]];
+            double s = o * sisri_pow10_small(dec[c]);
             /* Only damaged data gets here with a value the text cannot hold (the encoder
              * checks every value against its bound first): corrupt, never an abort. */
             if (!(fabs(s) < BVH_MAX_FIXED)) {

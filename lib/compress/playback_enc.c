@@ -71,7 +71,6 @@ static void choose_table(const uint32_t *cnt, unsigned smax, unsigned *z_out, un
     if (zmax > 255) zmax = 255;
     double zr = 256.0 * (double)cnt[0] / (double)(N ? N : 1);
     unsigned z = zr < 1 ? 1 : zr > zmax ? zmax : (unsigned)lround(zr);
-    if (z < 1) z = 1;
     unsigned best_d = 0;
     double best = INFINITY;
     for (unsigned d = 0; d < 256; d += 8) {

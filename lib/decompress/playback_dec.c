@@ -12,10 +12,14 @@
 #include "predict.h"
 #include "sisr.h"
 
+/* A context's table.  A slot's symbol: the first whose range ends past it, from the symbol
+ * of the slot's 16-slot group on (a 4096-entry slot table cost 4 KB of writes per context and
+ * block, which a player's random access pays for every block it decodes). */
+#define PB_GROUP_BITS 4
 typedef struct {
     unsigned smax;
-    uint16_t f[PB_SYMBOLS], cum[PB_SYMBOLS];
-    uint8_t sym[PB_SCALE]; /* slot -> symbol */
+    uint16_t f[PB_SYMBOLS], cum[PB_SYMBOLS], end[PB_SYMBOLS];
+    uint8_t first[PB_SCALE >> PB_GROUP_BITS]; /* the symbol of slot 16 k */
 } pb_table;
 
 typedef struct {
@@ -55,7 +59,8 @@ static inline unsigned rans_get(rans_dec *d, int j, const pb_table *t)
 {
     uint32_t x = d->x[j];
     uint32_t slot = x & (PB_SCALE - 1);
-    unsigned s = t->sym[slot];
+    unsigned s = t->first[slot >> PB_GROUP_BITS];
+    while (slot >= t->end[s]) s++; /* ends at the last symbol: its end is PB_SCALE */
     x = t->f[s] * (x >> PB_SCALE_BITS) + slot - t->cum[s];
     while (x < PB_RANS_L) {
         if (d->p < d->end) x = (x << 8) | *d->p++;
@@ -90,11 +95,12 @@ static int read_tables(sisr_rd *rd, pb_table *tab)
             unsigned z = sisr_rd_u8(rd), d = sisr_rd_u8(rd);
             if (rd->err || sisri_pb_table_freqs(t->smax, z, d, t->f) != SISR_OK) return SISR_E_CORRUPT;
         }
-        unsigned c = 0;
+        unsigned c = 0, g = 0;
         for (unsigned s = 0; s < t->smax; s++) {
             t->cum[s] = (uint16_t)c;
-            memset(t->sym + c, (int)s, t->f[s]);
             c += t->f[s];
+            t->end[s] = (uint16_t)c;
+            for (; (g << PB_GROUP_BITS) < c; g++) t->first[g] = (uint8_t)s;
         }
     }
     return SISR_OK;
@@ -159,8 +165,10 @@ static int read_branch(sisr_rd *rd, const clip_desc *clip, size_t n, pb_branch *
         st->f ^= (uint8_t)(what & 1);
         for (int j = 0; j < size; j++) {
             if (!(what & (2u << j))) continue;
-            int64_t nk = (int64_t)st->k[j] + sisr_rd_svarint(rd);
-            if (rd->err || nk > (1 << 28) || nk < -(1 << 28)) goto done;
+            int64_t dk = sisr_rd_svarint(rd); /* |k| <= 2^28: a larger step is corrupt anyway */
+            if (rd->err || dk > (1 << 29) || dk < -(1 << 29)) goto done;
+            int64_t nk = (int64_t)st->k[j] + dk;
+            if (nk > (1 << 28) || nk < -(1 << 28)) goto done;
             st->k[j] = (int32_t)nk;
         }
         t_prev += dt;
@@ -193,7 +201,6 @@ static int channel_out(const clip_desc *clip, const pb_branch *b, int c, const d
                        const pb_out *o)
 {
     size_t C = (size_t)clip->nchannels, skip = o->vals ? o->skip : 0, take = o->vals ? o->take : n;
-    (void)C;
     unsigned d = clip->ch[c].out_dec;
     double p10 = sisri_pow10_small(d);
     int64_t *mq = o->text ? o->text + (size_t)c * o->stride : NULL;
@@ -295,7 +302,8 @@ int sisri_pb_decode(const clip_desc *clip, const unsigned char *p, size_t len, s
         limit |= orc == SISR_E_LIMIT;
         bad |= orc == SISR_E_CORRUPT;
     }
-    if (d.over || bits.over || d.p != d.end || bits.p != bits.end || bits.cnt >= 8 || bits.buf) goto done;
+    /* (a read takes whole bytes only as needed: what is left of the last is below 8 bits) */
+    if (d.over || bits.over || d.p != d.end || bits.p != bits.end || bits.buf) goto done;
     for (int j = 0; j < PB_STATES; j++)
         if (d.x[j] != PB_RANS_L) goto done;
     rc = bad ? SISR_E_CORRUPT : limit ? SISR_E_LIMIT : SISR_OK;

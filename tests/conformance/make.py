@@ -192,7 +192,11 @@ def write(name, data):
     open(path, 'wb').write(data)
 
 def good(name, bvh, *opts):
-    """A file the encoder writes, with the BVH the decoder must write from it."""
+    """A file the encoder writes, with the BVH the decoder must write from it.  The range
+    coder's blocks unless opts ask for --playback (the default since sisr 0.7), so that a file
+    keeps the coding its name says."""
+    if '--playback' not in opts:
+        opts = ('--no-playback',) + opts
     with tempfile.TemporaryDirectory() as d:
         src, out = os.path.join(d, 'clip.bvh'), os.path.join(d, 'clip.sisr')
         open(src, 'wb').write(bvh)
@@ -221,6 +225,7 @@ def playback_layout(b, C, fk=False, k=0):
     n, p = varint(b, p)
     if fk:
         p += 1
+    events = p
     E, p = varint(b, p)
     for _ in range(E):
         _, p = varint(b, p); _, p = varint(b, p)
@@ -234,7 +239,7 @@ def playback_layout(b, C, fk=False, k=0):
     for c in range(C):
         if modes[c] == 0:
             p = svarint_skip(b, p)
-    out = {'tables': p}
+    out = {'tables': p, 'events': events}
     for x in range(70):
         sm = b[p]; p += 1
         if 2 <= sm <= 126:
@@ -291,7 +296,8 @@ def main():
         with tempfile.TemporaryDirectory() as d:
             for n, t in (('a.bvh', run_bvh), ('b.bvh', walk_bvh)):
                 open(os.path.join(d, n), 'wb').write(t)
-            subprocess.run([SISRZ, '-q', '-o', os.path.join(d, 'x.sisr'), 'a.bvh', 'b.bvh'], cwd=d, check=True)
+            subprocess.run([SISRZ, '-q', '--no-playback', '-o', os.path.join(d, 'x.sisr'), 'a.bvh', 'b.bvh'],
+                           cwd=d, check=True)
             write('good/%s.sisr' % name, open(os.path.join(d, 'x.sisr'), 'rb').read())
             for n in ('a.bvh', 'b.bvh'):
                 r = subprocess.run([SISRZ, '-d', '-c', '--clip', n, os.path.join(d, 'x.sisr')],
@@ -328,6 +334,11 @@ def main():
     write('bad/playback-smax-127.sisr', fix_crcs(b))
     b = bytearray(pb); q = lay['rans'] + lay['rans_len'] - 1; b[q] ^= 0x01
     write('bad/playback-rans-last-byte.sisr', fix_crcs(b))
+    # two events on unit 0's first channel: k += 1, then k += 2^63 - 1 (a decoder adding them
+    # unchecked overflows int64; found by review): corrupt, whatever follows
+    ev = bytes([0x02, 0x00, 0x00, 0x02, 0x02, 0x01, 0x00, 0x02, 0xfe] + [0xff] * 8 + [0x01])
+    b = bytearray(pb); q = lay['events']; b[q:q + len(ev)] = ev
+    write('bad/playback-k-overflow.sisr', fix_crcs(b))
 
     # an unknown optional section of 1.2 MB after CLIP_END: skipped, even under a 1 MiB limit
     ce = section(lossy, 3)
