@@ -128,7 +128,7 @@ static void help(void)
         "                       5.644cm (default: guessed from the skeleton's size)\n"
         "      --lossless       reproduce the input file byte for byte\n"
         "      --no-playback    blocks range-coded as by sisr 0.6 (about 1 %% smaller, 1.5 to\n"
-        "                       2.5 times slower to decode; --method auto then tries the\n"
+        "                       3.5 times slower to decode; --method auto then tries the\n"
         "                       sparse model); --playback: the default, blocks coded for\n"
         "                       fast decoding (lossy, without --mean-error or --method sisr)\n"
         "      --block-frames=N frames per independently decodable block (16..65536)\n"
