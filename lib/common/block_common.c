@@ -133,19 +133,30 @@ int sisri_branch_units(const clip_desc *clip, int *unit_ch, int *unit_size)
     return n;
 }
 
+/* What both renderers need: a row of C integers, each channel's decimals, and room for n
+ * frames of text.  SISR_OK, or SISR_E_NOMEM with nothing left allocated. */
+static int render_setup(const clip_desc *clip, size_t n, block_text *out, int64_t **mm, unsigned char **dec)
+{
+    size_t C = (size_t)(clip->nchannels ? clip->nchannels : 1);
+    *mm = malloc(C * sizeof **mm);
+    *dec = malloc(C);
+    if (!*mm || !*dec || sisri_block_text_reserve(out, n * sisri_bvh_frame_bound(clip->nchannels))) {
+        free(*mm);
+        free(*dec);
+        return SISR_E_NOMEM;
+    }
+    for (int c = 0; c < clip->nchannels; c++) (*dec)[c] = clip->ch[c].out_dec;
+    return SISR_OK;
+}
+
 int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const block_branch *br,
                        size_t n, block_text *out)
 {
-    int C = clip->nchannels;
-    int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
-    unsigned char *dec = malloc((size_t)(C ? C : 1));
-    if (!mm || !dec || sisri_block_text_reserve(out, n * sisri_bvh_frame_bound(C))) {
-        free(mm);
-        free(dec);
-        return SISR_E_NOMEM;
-    }
-    for (int c = 0; c < C; c++) dec[c] = clip->ch[c].out_dec;
-    for (size_t t = 0; t < n; t++) {
+    int C = clip->nchannels, rc = SISR_OK;
+    int64_t *mm;
+    unsigned char *dec;
+    if (render_setup(clip, n, out, &mm, &dec)) return SISR_E_NOMEM;
+    for (size_t t = 0; t < n && rc == SISR_OK; t++) {
         for (int c = 0; c < C; c++) {
             size_t i = t * (size_t)C + (size_t)c;
             double o = br->sigma[i] * vals[i] + 180.0 * br->a[i];
@@ -153,31 +164,25 @@ int sisri_block_render_lossy(const clip_desc *clip, const double *vals, const bl
             /* Only damaged data gets here with a value the text cannot hold (the encoder
              * checks every value against its bound first): corrupt, never an abort. */
             if (!(fabs(s) < BVH_MAX_FIXED)) {
-                free(mm);
-                free(dec);
-                return SISR_E_CORRUPT;
+                rc = SISR_E_CORRUPT;
+                break;
             }
-            mm[c] = (int64_t)llround(s);
+            mm[c] = sisri_round_half_away(s);
         }
-        out->len += sisri_bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
+        if (rc == SISR_OK) out->len += sisri_bvh_format_frame(out->text + out->len, mm, dec, C, clip->eol);
     }
     free(mm);
     free(dec);
-    return SISR_OK;
+    return rc;
 }
 
 int sisri_block_render_ints(const clip_desc *clip, const int64_t *m, const int32_t *m32,
                             size_t stride, size_t n, block_text *out)
 {
     int C = clip->nchannels;
-    int64_t *mm = malloc(sizeof(int64_t) * (size_t)(C ? C : 1));
-    unsigned char *dec = malloc((size_t)(C ? C : 1));
-    if (!mm || !dec || sisri_block_text_reserve(out, n * sisri_bvh_frame_bound(C))) {
-        free(mm);
-        free(dec);
-        return SISR_E_NOMEM;
-    }
-    for (int c = 0; c < C; c++) dec[c] = clip->ch[c].out_dec;
+    int64_t *mm;
+    unsigned char *dec;
+    if (render_setup(clip, n, out, &mm, &dec)) return SISR_E_NOMEM;
     for (size_t t = 0; t < n; t++) {
         if (m)
             for (int c = 0; c < C; c++) mm[c] = m[(size_t)c * stride + t];

@@ -54,10 +54,9 @@ static void decode_lossy(rc_dec *d, block_models *md, int mode, size_t n, double
     }
 }
 
-/* The numbers of frames skip..skip+take of a decoded lossy block, as the text would spell
- * them: round(o 10^d) / 10^d, one correctly rounded division while the integer is exact in
- * binary64 (what strtod of the text gives), then rounded to float.  SISR_E_LIMIT if an
- * integer is too large for that (the caller then parses the text). */
+/* The numbers of frames skip..skip+take of a decoded lossy block (fv channel-major), as the
+ * text would spell them (sisri_text_float).  SISR_E_LIMIT if one is too large for that (the
+ * caller then parses the text). */
 static int lossy_floats(const clip_desc *clip, const double *fv, const block_branch *br, size_t n,
                         size_t skip, size_t take, float *out)
 {

@@ -21,26 +21,8 @@ B=$SISR_TOP/corpus/bvh
 has_playback() { "$SISRZ" -lv "$1" 2>/dev/null | grep -q 'coding: *playback'; }
 
 # a clip whose angles wrap through +-180 and whose spine flips to its twin triple
-cat > wraps.bvh <<'BVH'
-HIERARCHY
-ROOT Hips
-{
-	OFFSET 0.00 0.00 0.00
-	CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-	JOINT Spine
-	{
-		OFFSET 0.00 5.00 0.00
-		CHANNELS 3 Zrotation Xrotation Yrotation
-		End Site
-		{
-			OFFSET 0.00 5.00 0.00
-		}
-	}
-}
-MOTION
-Frames: 60
-Frame Time: 0.0333333
-BVH
+tiny_bvh tiny.bvh # its skeleton: a hip of 6 channels and a spine of 3
+{ sed -n '1,/^MOTION/p' tiny.bvh; printf 'Frames: 60\nFrame Time: 0.0333333\n'; } > wraps.bvh
 awk 'function w(x) { x = (x + 180) % 360; if (x < 0) x += 360; return x - 180 }
     BEGIN { for (i = 0; i < 60; i++) { t = i / 30; a = 5 * sin(3 * t); b = 60 * cos(t); c = 179.5 + 2 * sin(4 * t);
         if (i >= 20 && i < 35) { a = a + 180; b = 180 - b; c = c + 180 }
