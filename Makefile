@@ -1,13 +1,16 @@
 # Makefile - sisr: libsisr.a, the sisrz/unsisrz command line, tests and tools (GNU make).
 #
-#   make              libsisr.a sisrz unsisrz sisr-analyze (installs missing Debian packages
+#   make              libsisr.a libsisr.so sisrz unsisrz sisr-analyze (installs missing Debian packages
 #                     first, as root)
 #   make test         everything, then tests/run.sh (V=1 shows all test output)
+#   make blender-addon  build/sisr_io.zip, the Blender add-on with the Python package
 #   make demo         round trip of corpus/bvh/*.bvh, or DEMO=path.bvh, with an error table
 #   make check-decoder  the decoder alone (lib/common, bvh writer, decompress, archive
 #                     reading) must link without FFTW, BLAS or ZSTD_compress
 #   make corpus       regenerate corpus/bvh with tools/gen_clips
 #   make install PREFIX=/usr/local DESTDIR=    make uninstall    make clean
+#                     (libsisr.a and libsisr.so, the headers, sisr.pc, the programs, the
+#                     man pages, the Python package)
 # Settings live in config.mk.  CI=true (or WERROR=1) adds -Werror.
 
 include config.mk
@@ -22,6 +25,9 @@ LIB_SRC := $(sort $(foreach d,$(LIB_DIRS),$(wildcard lib/$(d)/*.c)))
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 LIB_INCS = $(addprefix -Ilib/,$(LIB_DIRS))
 $(BUILD)/lib/%.o: INCS += $(LIB_INCS)
+# The same objects go into libsisr.a and libsisr.so: position-independent, and only what
+# include/sisr.h and sisr_experimental.h mark SISR_API is exported from the shared library.
+$(BUILD)/lib/%.o: LIB_CFLAGS = -fPIC -fvisibility=hidden
 # The decoder-only library: what reading a file needs, nothing of the encoder.
 DEC_SRC := $(sort $(wildcard lib/common/*.c lib/decompress/*.c)) lib/bvh/bvh_write.c \
 	lib/archive/archive_index.c lib/archive/archive_read.c lib/archive/one_clip.c \
@@ -46,16 +52,23 @@ PKG_LIBS = $(eval PKG_LIBS := $$(shell $(PKG_CONFIG) --libs $(PKGS)))$(PKG_LIBS)
 LA_LIBS = $(eval LA_LIBS := $$(shell $(PKG_CONFIG) --libs $(LA_PKGS)))$(LA_LIBS)
 
 BASE_CFLAGS = $(CSTD) $(OPT) $(WARN) $(WERROR_FLAG) $(FP)
-ALL_CFLAGS = $(BASE_CFLAGS) $(INCS) $(PKG_CFLAGS) $(CPPFLAGS) $(CFLAGS)
+ALL_CFLAGS = $(BASE_CFLAGS) $(LIB_CFLAGS) $(INCS) $(PKG_CFLAGS) $(CPPFLAGS) $(CFLAGS)
 ALL_LIBS = $(LDFLAGS) $(PKG_LIBS) -lm -pthread $(LDLIBS)
 
 VERSION = $(shell sed -n 's/^\#define SISR_VERSION_STRING "\(.*\)"/\1/p' include/sisr.h)
+VERSION_MAJOR = $(word 1,$(subst ., ,$(VERSION)))
+VERSION_MINOR = $(word 2,$(subst ., ,$(VERSION)))
+# libsisr.so's soname changes whenever the ABI may: while the major version is 0 with each
+# minor version (public structs such as sisr_info grow between 0.x releases), from 1.0 with
+# the major version.  The file is libsisr.so.VERSION, with the soname and libsisr.so as links.
+SONAME = libsisr.so.$(if $(filter 0,$(VERSION_MAJOR)),0.$(VERSION_MINOR),$(VERSION_MAJOR))
+SOFILE = libsisr.so.$(VERSION)
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
-.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan tsan fuzz
+.PHONY: all test demo install uninstall clean check-decoder corpus deps test-env test-clients builtin-dict bench asan ubsan tsan fuzz blender-addon
 
-all: libsisr.a sisrz unsisrz sisr-analyze
+all: libsisr.a libsisr.so sisrz unsisrz sisr-analyze
 
 deps: $(DEPS_STAMP)
 $(DEPS_STAMP): tools/deps.sh
@@ -68,6 +81,15 @@ $(BUILD)/%.o: %.c | $(DEPS_STAMP)
 libsisr.a: $(LIB_OBJ)
 	@rm -f $@
 	$(AR) $(ARFLAGS) $@ $^
+
+# The shared library (the Python package loads it): the codec's objects with FFTW and zstd;
+# -z defs makes a missing dependency a link error here rather than a load error later.
+$(SOFILE): $(LIB_OBJ)
+	$(CC) -shared -Wl,-soname,$(SONAME) -Wl,-z,defs $(CFLAGS) -o $@ $^ $(ALL_LIBS)
+
+libsisr.so: $(SOFILE)
+	ln -sf $(SOFILE) $(SONAME)
+	ln -sf $(SOFILE) $@
 
 sisrz: $(CLI_OBJ) libsisr.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(CLI_OBJ) libsisr.a $(ALL_LIBS)
@@ -267,8 +289,10 @@ test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB) $(ANALYZE_LIB)
 
 # Decoded files in real readers: Blender's BVH importer and three.js's BVHLoader (installed if
 # missing, as root), against the corpus clips; not part of `make test`.  See tests/clients/README.md.
-test-clients: all
-	@SISR_BUILD='$(BUILD)' V='$(V)' bash tests/clients/run.sh
+# Then the Blender add-on, installed from its zip (tests/clients/addon.sh).
+test-clients: all blender-addon
+	@SISR_BUILD='$(BUILD)' V='$(V)' bash tests/clients/run.sh; a=$$?; \
+	    SISR_BUILD='$(BUILD)' bash tests/clients/addon.sh && exit $$a
 
 test-env: $(BENCH_LIB) $(ANALYZE_LIB) | $(DEPS_STAMP)
 	@echo "export $(TEST_ENV)"
@@ -277,6 +301,13 @@ demo: all $(BUILD)/bvhcmp
 	@BVHCMP='$(BUILD)/bvhcmp' bash tools/demo.sh $(DEMO)
 
 # ---------------------------------------------------------------- install
+
+# The Python package (python/sisr) goes where Debian's python3 looks for PREFIX's packages:
+# PREFIX/lib/python3.X/dist-packages (on sys.path for /usr/local and /usr).  It loads the
+# installed libsisr.so by its soname.  (pip install ./python is the other way: README.)
+PYTHON_VERSION = $(shell /usr/bin/python3 -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || echo 3)
+PYTHONDIR ?= $(PREFIX)/lib/python$(PYTHON_VERSION)/dist-packages
+PY_FILES = $(wildcard python/sisr/*.py) python/sisr/py.typed
 
 $(BUILD)/sisr.pc: sisr.pc.in include/sisr.h
 	@mkdir -p $(@D)
@@ -295,6 +326,13 @@ install: all $(BUILD)/sisr.pc
 	$(INSTALL) -m 644 programs/analyze/sisr-analyze.1 $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1
 	ln -sf sisrz $(DESTDIR)$(BINDIR)/unsisrz
 	$(INSTALL) -m 644 libsisr.a $(DESTDIR)$(LIBDIR)/libsisr.a
+	$(INSTALL) -m 755 $(SOFILE) $(DESTDIR)$(LIBDIR)/$(SOFILE)
+	ln -sf $(SOFILE) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libsisr.so
+	$(INSTALL) -d $(DESTDIR)$(PYTHONDIR)/sisr
+	$(INSTALL) -m 644 $(PY_FILES) $(DESTDIR)$(PYTHONDIR)/sisr/
+	@if [ -z "$(DESTDIR)" ] && [ "$$(id -u)" = 0 ] && command -v ldconfig > /dev/null; then ldconfig; fi
+	@echo "install: the Python package is in $(PYTHONDIR)/sisr (import sisr; it loads $(LIBDIR)/$(SONAME))"
 	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
 	$(INSTALL) -m 644 include/sisr_experimental.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h
 	$(INSTALL) -m 644 $(BUILD)/sisr.pc $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc
@@ -304,15 +342,30 @@ install: all $(BUILD)/sisr.pc
 	    echo '.so man1/sisrz.1' > $(DESTDIR)$(MANDIR)/man1/unsisrz.1; \
 	else echo "install: programs/sisrz/sisrz.1 not found, no man page installed"; fi
 
+# make blender-addon: $(BUILD)/sisr_io.zip, the Blender add-on (blender/sisr_io) with the
+# Python package and libsisr.so inside it, for Preferences > Add-ons > Install (README
+# "Blender").  It runs on the machine it was built for (the library is this machine's).
+ADDON_ZIP = $(BUILD)/sisr_io.zip
+.PHONY: blender-addon
+blender-addon: $(ADDON_ZIP)
+$(ADDON_ZIP): blender/sisr_io/__init__.py $(PY_FILES) libsisr.so
+	rm -rf $(BUILD)/addon && mkdir -p $(BUILD)/addon/sisr_io/sisr
+	cp blender/sisr_io/__init__.py $(BUILD)/addon/sisr_io/
+	cp $(PY_FILES) $(SOFILE) $(BUILD)/addon/sisr_io/sisr/
+	rm -f $@ && cd $(BUILD)/addon && python3 -m zipfile -c $(abspath $@) sisr_io
+
 uninstall:
+	rm -rf $(DESTDIR)$(PYTHONDIR)/sisr
 	rm -f $(DESTDIR)$(BINDIR)/sisrz $(DESTDIR)$(BINDIR)/unsisrz $(DESTDIR)$(BINDIR)/sisr-analyze \
 	    $(DESTDIR)$(MANDIR)/man1/sisr-analyze.1 \
-	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(INCLUDEDIR)/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h \
+	    $(DESTDIR)$(LIBDIR)/libsisr.a $(DESTDIR)$(LIBDIR)/$(SOFILE) $(DESTDIR)$(LIBDIR)/$(SONAME) \
+	    $(DESTDIR)$(LIBDIR)/libsisr.so $(DESTDIR)$(INCLUDEDIR)/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h \
 	    $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc \
 	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
 
 clean:
-	rm -rf $(BUILD) libsisr.a sisrz unsisrz sisr-bench sisr-analyze
+	rm -rf $(BUILD) libsisr.a libsisr.so libsisr.so.* sisrz unsisrz sisr-bench sisr-analyze \
+	    python/build python/sisr.egg-info
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(ANALYZE_SRC:%.c=$(BUILD)/%.d) $(BENCH_SRC:%.c=$(BUILD)/%.d) \
 	$(BUILD)/tests/decoder_only.d \

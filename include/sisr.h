@@ -23,6 +23,14 @@
 extern "C" {
 #endif
 
+/* What libsisr.so exports: the functions of this header and sisr_experimental.h.  The library
+ * is built with -fvisibility=hidden, so everything else (the sisri_ internals) stays inside. */
+#if defined(__GNUC__) && __GNUC__ >= 4
+#define SISR_API __attribute__((visibility("default")))
+#else
+#define SISR_API
+#endif
+
 #define SISR_VERSION_MAJOR 0
 #define SISR_VERSION_MINOR 7
 #define SISR_VERSION_PATCH 0
@@ -31,10 +39,10 @@ extern "C" {
 /* Version of the .sisr container bitstream (SPEC.md), bumped independently of the library. */
 #define SISR_FORMAT_VERSION 1
 
-unsigned sisr_version_number(void);
+SISR_API unsigned sisr_version_number(void);
 /* Cores online (at least 1): what a thread count of 0 means. */
-int sisr_cores(void);
-const char *sisr_version_string(void);
+SISR_API int sisr_cores(void);
+SISR_API const char *sisr_version_string(void);
 
 /* Error codes.  Values are pinned: they never change meaning. */
 typedef enum {
@@ -55,7 +63,7 @@ typedef enum {
     SISR_E_DICTIONARY = -14   /* the file needs a dictionary that was not given (or another) */
 } sisr_error;
 
-const char *sisr_error_name(int code);
+SISR_API const char *sisr_error_name(int code);
 
 /* Messages the library wants shown to the user (warnings such as "Frames: says 8 but the file
  * has 10 frames").  level: 1 = warning, 2 = informational.  Called synchronously. */
@@ -120,25 +128,25 @@ typedef struct {
 
 /* Reads a whole BVH file from `in` (named `name` in messages).  SISR_OK, or an error with
  * its detail ("name:line:col: expected ...") in err (errlen bytes, may be NULL). */
-int sisr_motion_read(FILE *in, const char *name, sisr_motion *m, char *err, size_t errlen);
+SISR_API int sisr_motion_read(FILE *in, const char *name, sisr_motion *m, char *err, size_t errlen);
 /* The same from a path. */
-int sisr_motion_read_path(const char *path, sisr_motion *m, char *err, size_t errlen);
+SISR_API int sisr_motion_read_path(const char *path, sisr_motion *m, char *err, size_t errlen);
 /* Writes m as BVH text: its skeleton section verbatim, then MOTION, Frames:, Frame Time: and
  * the values with `decimals` digits after the point (0..9; the line ending of m). */
-int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals);
-void sisr_motion_free(sisr_motion *m); /* frees the members; accepts a zeroed struct */
+SISR_API int sisr_motion_write(const sisr_motion *m, FILE *out, int decimals);
+SISR_API void sisr_motion_free(sisr_motion *m); /* frees the members; accepts a zeroed struct */
 
 /* The file's length unit as sisr guesses it (SPEC.md 10.1): centimetres per file unit, from
  * the size of the rest pose against a person's (1 for CMU Daz and Bandai-Namco rigs, 2.54 /
  * 0.45 for the CMU MotionBuilder rigs, 100 for metres, ...).  BVH has no unit; this is what
  * --max-fk-error 1cm and sisr-bench's centimetres use unless the user says (--units). */
-double sisr_skeleton_cm_per_unit(const sisr_skeleton *skel);
+SISR_API double sisr_skeleton_cm_per_unit(const sisr_skeleton *skel);
 
 /* The world position of every node (joints and End Sites, in skel's order) in one frame
  * (skel->nchannels values): pos[3 * nnodes] (x, y, z), by the forward kinematics of SPEC.md
  * 10.1 (what --max-fk-error bounds).  scratch: 9 * nnodes doubles, the nodes' world rotation
  * matrices (row-major) on return. */
-void sisr_skeleton_positions(const sisr_skeleton *skel, const double *frame, double *pos,
+SISR_API void sisr_skeleton_positions(const sisr_skeleton *skel, const double *frame, double *pos,
                              double *scratch);
 
 /* ------------------------------------------------------------------ compression */
@@ -206,17 +214,17 @@ typedef enum {
     SISR_METHOD_SISR = 2        /* sparse model + residual on every rotation channel (study) */
 } sisr_method;
 
-sisr_cctx *sisr_cctx_create(void);
-void sisr_cctx_free(sisr_cctx *cctx);
-int sisr_cctx_set_param(sisr_cctx *cctx, sisr_param param, double value);
-void sisr_cctx_set_callbacks(sisr_cctx *cctx, sisr_message_fn msg, sisr_progress_fn progress,
+SISR_API sisr_cctx *sisr_cctx_create(void);
+SISR_API void sisr_cctx_free(sisr_cctx *cctx);
+SISR_API int sisr_cctx_set_param(sisr_cctx *cctx, sisr_param param, double value);
+SISR_API void sisr_cctx_set_callbacks(sisr_cctx *cctx, sisr_message_fn msg, sisr_progress_fn progress,
                              void *opaque);
 /* Detail of the last error (never NULL; "" when none). */
-const char *sisr_cctx_message(const sisr_cctx *cctx);
+SISR_API const char *sisr_cctx_message(const sisr_cctx *cctx);
 /* Use the dictionary in the .sisd image data[0..len) for the sparse model instead of the
  * built-in one (the decoder then needs the same dictionary: sisr_dctx_load_dictionary).
  * SISR_OK, or FORMAT / CORRUPT / UNSUPPORTED / TRUNCATED / NOMEM. */
-int sisr_cctx_load_dictionary(sisr_cctx *cctx, const void *data, size_t len);
+SISR_API int sisr_cctx_load_dictionary(sisr_cctx *cctx, const void *data, size_t len);
 
 /* What the last sisr_compress_stream did (for study: how much the sparse model was used). */
 typedef struct {
@@ -230,55 +238,55 @@ typedef struct {
     int fk_scale_min, fk_scale_max;
     uint64_t fk_trials;
 } sisr_cstats;
-void sisr_cctx_stats(const sisr_cctx *cctx, sisr_cstats *stats);
+SISR_API void sisr_cctx_stats(const sisr_cctx *cctx, sisr_cstats *stats);
 
 /* Compress the BVH text read from `in` (named `in_name` in messages and stored as the original
  * file name; may be NULL) into a .sisr container written to `out`.  Returns SISR_OK or an
  * error; on error, what was written to `out` must be discarded by the caller. */
-int sisr_compress_stream(sisr_cctx *cctx, FILE *in, const char *in_name, FILE *out);
+SISR_API int sisr_compress_stream(sisr_cctx *cctx, FILE *in, const char *in_name, FILE *out);
 
 /* A clip in memory compressed as sisr_compress_stream would the same values written as BVH
  * text with 9 decimals (lossless: byte for byte that text). */
-int sisr_compress_motion(sisr_cctx *cctx, const sisr_motion *m, FILE *out);
+SISR_API int sisr_compress_motion(sisr_cctx *cctx, const sisr_motion *m, FILE *out);
 
 /* ------------------------------------------------------------------ decompression */
 
 typedef struct sisr_dctx_s sisr_dctx;
 
-sisr_dctx *sisr_dctx_create(void);
-void sisr_dctx_free(sisr_dctx *dctx);
+SISR_API sisr_dctx *sisr_dctx_create(void);
+SISR_API void sisr_dctx_free(sisr_dctx *dctx);
 /* Blocks decoded at once, each in its own thread (1..256, 0 = one per core; default 1).  The
  * output does not depend on it.  The memory limit applies per block in flight. */
-int sisr_dctx_set_threads(sisr_dctx *dctx, int threads);
+SISR_API int sisr_dctx_set_threads(sisr_dctx *dctx, int threads);
 /* Upper bound on the memory the decoder may allocate for one file (bytes); default 512 MiB. */
-int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
+SISR_API int sisr_dctx_set_memlimit(sisr_dctx *dctx, uint64_t bytes);
 /* Upper bound on the bytes of BVH text one decode may write (0, the default: none).  The
  * size is known from a file's index (sisr_info.output_size), so a decompression bomb (a small
  * file that decodes to gigabytes) is refused with SISR_E_LIMIT before any block is decoded;
  * from a pipe, or for a frame range, the decode stops as soon as the limit is passed (what
  * was written must then be discarded, as on any error). */
-int sisr_dctx_set_max_output(sisr_dctx *dctx, uint64_t bytes);
-void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,
+SISR_API int sisr_dctx_set_max_output(sisr_dctx *dctx, uint64_t bytes);
+SISR_API void sisr_dctx_set_callbacks(sisr_dctx *dctx, sisr_message_fn msg, sisr_progress_fn progress,
                              void *opaque);
-const char *sisr_dctx_message(const sisr_dctx *dctx);
+SISR_API const char *sisr_dctx_message(const sisr_dctx *dctx);
 /* The dictionary of files made with sisr_cctx_load_dictionary (-D); the built-in one is
  * always known.  A file whose dictionary is neither gives SISR_E_DICTIONARY. */
-int sisr_dctx_load_dictionary(sisr_dctx *dctx, const void *data, size_t len);
+SISR_API int sisr_dctx_load_dictionary(sisr_dctx *dctx, const void *data, size_t len);
 
 /* Decode the .sisr container read from `in` and write the BVH text to `out` (out may be NULL:
  * decode and verify only, which is what -t does).  Every checksum is verified; a mismatch is
  * SISR_E_CORRUPT.  On error, what was written to `out` must be discarded by the caller. */
-int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
+SISR_API int sisr_decompress_stream(sisr_dctx *dctx, FILE *in, FILE *out);
 
 /* Decode only frames [first, first + count) (count 0 = to the end), seeking through the block
  * index (`in` must be seekable).  The output is a complete BVH file holding those frames.
  * first at or past the clip's end is SISR_E_PARAM (nothing written); a range that runs past
  * the end is cut there, with a warning through the message callback. */
-int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
+SISR_API int sisr_decompress_range(sisr_dctx *dctx, FILE *in, uint64_t first, uint64_t count, FILE *out);
 
 /* A one-clip .sisr file (or an archive of one clip) decoded into values: the numbers the BVH
  * text of sisr_decompress_stream holds, as binary64 (*m zeroed first; sisr_motion_free). */
-int sisr_decompress_motion(sisr_dctx *dctx, FILE *in, sisr_motion *m);
+SISR_API int sisr_decompress_motion(sisr_dctx *dctx, FILE *in, sisr_motion *m);
 
 /* What -l shows of a one-clip file.  Strings point into the context and live until the next call on it. */
 typedef struct {
@@ -328,18 +336,18 @@ typedef struct {
                              (default 1; 0 = all cores); the result does not depend on it */
 } sisr_train_params;
 
-void sisr_train_defaults(sisr_train_params *p);
+SISR_API void sisr_train_defaults(sisr_train_params *p);
 
 /* Learns a dictionary from BVH files (Split Bregman + coherent batch OMP on the speed-
  * normalised rotation channels, SPEC.md 13) and returns the .sisd image in *out (malloc'ed,
  * *out_len bytes).  msg receives progress lines (may be NULL); err (may be NULL, size
  * errlen) the detail of an error.  Deterministic for given files and parameters. */
-int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_train_params *p,
+SISR_API int sisr_train_dictionary(const char *const *files, size_t nfiles, const sisr_train_params *p,
                           const char *about, sisr_message_fn msg, void *opaque,
                           unsigned char **out, size_t *out_len, char *err, size_t errlen);
 
 /* Read the header, index and trailer (the whole stream if it cannot seek). */
-int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);
+SISR_API int sisr_get_info(sisr_dctx *dctx, FILE *in, sisr_info *info);
 
 
 /* ------------------------------------------------------------------ archives */
@@ -367,35 +375,35 @@ typedef struct {
     uint64_t output_size;        /* bytes of the BVH file the decoder writes */
 } sisr_clip_entry;
 
-int sisr_archive_open(sisr_dctx *dctx, FILE *in, sisr_archive **out);
-void sisr_archive_close(sisr_archive *a);
-size_t sisr_archive_clips(const sisr_archive *a);
+SISR_API int sisr_archive_open(sisr_dctx *dctx, FILE *in, sisr_archive **out);
+SISR_API void sisr_archive_close(sisr_archive *a);
+SISR_API size_t sisr_archive_clips(const sisr_archive *a);
 /* 1 if the file is an archive (has an ARCHIVE_INDEX), 0 for a plain one-clip file. */
-int sisr_archive_indexed(const sisr_archive *a);
+SISR_API int sisr_archive_indexed(const sisr_archive *a);
 /* Entry i (< sisr_archive_clips); strings live as long as the archive. */
-void sisr_archive_entry(const sisr_archive *a, size_t i, sisr_clip_entry *e);
+SISR_API void sisr_archive_entry(const sisr_archive *a, size_t i, sisr_clip_entry *e);
 /* What -lv shows of clip i (its CLIP and CLIP_END are read; strings live until the next call
  * on the dctx); compressed_size is the clip's sections. */
-int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info);
+SISR_API int sisr_archive_info(sisr_archive *a, size_t i, sisr_info *info);
 /* The index of the clip named NAME, or -1. */
-long sisr_archive_find(const sisr_archive *a, const char *name);
+SISR_API long sisr_archive_find(const sisr_archive *a, const char *name);
 /* Bytes of the file that are not in any clip: header, dictionaries, index, END. */
-uint64_t sisr_archive_overhead(const sisr_archive *a);
+SISR_API uint64_t sisr_archive_overhead(const sisr_archive *a);
 /* Clip i as a whole BVH file (out NULL: decode and verify every checksum, as -t does). */
-int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out);
+SISR_API int sisr_archive_decode(sisr_archive *a, size_t i, FILE *out);
 /* Frames [first, first + count) of clip i (count 0 = to the end) as a complete BVH file; an
  * empty or partly outside range as for sisr_decompress_range. */
-int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out);
+SISR_API int sisr_archive_decode_range(sisr_archive *a, size_t i, uint64_t first, uint64_t count, FILE *out);
 /* Frames [first, first + count) of clip i into values (count x channels floats, frame-major,
  * the channels in the file's order): the numbers the BVH text of a full decode holds, each
  * rounded to float.  For playback: only the blocks holding those frames are read and, in a
  * lossy clip, their numbers are made without writing their text, so what is checked is the
  * CRC of each section read (the compressed bytes); sisr_archive_decode (and -t) also checks
  * the CRCs of the decoded text.  first + count beyond the clip is SISR_E_PARAM. */
-int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
+SISR_API int sisr_archive_decode_frames(sisr_archive *a, size_t i, uint64_t first, uint64_t count,
                                float *values);
 /* Bytes read from the file since sisr_archive_open (its own reads included). */
-uint64_t sisr_archive_bytes_read(const sisr_archive *a);
+SISR_API uint64_t sisr_archive_bytes_read(const sisr_archive *a);
 
 /* ------------------------------------------------------------------ playback */
 
@@ -426,29 +434,35 @@ enum {
 };
 
 /* A player of clip `clip` of a (for a plain file: clip 0). */
-int sisr_player_open(sisr_player **p, const sisr_archive *a, size_t clip);
+SISR_API int sisr_player_open(sisr_player **p, const sisr_archive *a, size_t clip);
 /* The same for a .sisr file by its path (its first clip, or the clip named `clip` of an
  * archive when not NULL); err (errlen bytes, may be NULL) receives the message of an error. */
-int sisr_player_open_file(sisr_player **p, const char *path, const char *clip, char *err,
+SISR_API int sisr_player_open_file(sisr_player **p, const char *path, const char *clip, char *err,
                           size_t errlen);
-void sisr_player_free(sisr_player *p);
-uint64_t sisr_player_frames(const sisr_player *p);
-double sisr_player_frame_time(const sisr_player *p);
+SISR_API void sisr_player_free(sisr_player *p);
+SISR_API uint64_t sisr_player_frames(const sisr_player *p);
+SISR_API double sisr_player_frame_time(const sisr_player *p);
 /* The clip's skeleton: joint names, parents, offsets, channels (lives as long as p). */
-const sisr_skeleton *sisr_player_skeleton(const sisr_player *p);
+SISR_API const sisr_skeleton *sisr_player_skeleton(const sisr_player *p);
 /* Floats a sample of `layout` writes (0 for an unknown layout). */
-size_t sisr_player_layout_size(const sisr_player *p, int layout);
+SISR_API size_t sisr_player_layout_size(const sisr_player *p, int layout);
 /* The pose at t seconds (frame k at t = k * frame time; clamped to the clip): between two
  * frames positions are interpolated linearly and rotations by quaternion slerp along the
  * shorter arc (never by lerping Euler angles); within a billionth of a frame of a frame's
  * time, that frame as decoded (SISR_LAYOUT_CHANNELS: the numbers sisr_archive_decode_frames
  * gives).  SISR_OK, SISR_E_PARAM (t NaN, a clip of no frames, an unknown layout), or the
  * decoder's error. */
-int sisr_player_sample(sisr_player *p, double t, int layout, float *out);
+SISR_API int sisr_player_sample(sisr_player *p, double t, int layout, float *out);
 /* The pose of frame f (< frames), as decoded. */
-int sisr_player_frame(sisr_player *p, uint64_t f, int layout, float *out);
+SISR_API int sisr_player_frame(sisr_player *p, uint64_t f, int layout, float *out);
+/* Frames [first, first + count) of `layout` into out (count times
+ * sisr_player_layout_size(p, layout) floats, frame after frame), each as sisr_player_frame
+ * gives it: what bindings (the Python package) call to fill an array in one call.
+ * first + count beyond the clip is SISR_E_PARAM (nothing written). */
+SISR_API int sisr_player_frames_into(sisr_player *p, uint64_t first, uint64_t count, int layout,
+                                     float *out);
 /* What the last failed call of p was about. */
-const char *sisr_player_message(const sisr_player *p);
+SISR_API const char *sisr_player_message(const sisr_player *p);
 
 /* Writing an archive (encoder library).  Clips come in as one-clip .sisr images, as
  * sisr_compress_stream makes them (so they can be coded in parallel, one cctx per thread,
@@ -457,21 +471,21 @@ const char *sisr_player_message(const sisr_player *p);
  * on error, discard it. */
 typedef struct sisr_archive_writer_s sisr_archive_writer;
 
-sisr_archive_writer *sisr_archive_writer_create(FILE *out);
-void sisr_archive_writer_free(sisr_archive_writer *w);
-const char *sisr_archive_writer_message(const sisr_archive_writer *w);
+SISR_API sisr_archive_writer *sisr_archive_writer_create(FILE *out);
+SISR_API void sisr_archive_writer_free(sisr_archive_writer *w);
+SISR_API const char *sisr_archive_writer_message(const sisr_archive_writer *w);
 /* Embed a .sisd image (a DICTIONARY section), before any clip: the archive's clips that use
  * it then decode without -D. */
-int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image, size_t len);
+SISR_API int sisr_archive_writer_add_dictionary(sisr_archive_writer *w, const void *image, size_t len);
 /* Append mode: copy the dictionaries and every clip of an existing archive (or plain file)
  * verbatim, first thing.  `old` must be seekable. */
-int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old);
+SISR_API int sisr_archive_writer_copy(sisr_archive_writer *w, sisr_dctx *dctx, FILE *old);
 /* Store the one-clip .sisr image data[0..len) as the clip NAME (a relative path: '/'
  * separated, no "." or ".." component, no backslash).  SISR_E_PARAM for a bad name or an
  * image that is not one clip. */
-int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len, const char *name);
+SISR_API int sisr_archive_writer_add(sisr_archive_writer *w, const void *data, size_t len, const char *name);
 /* Write the index and END.  SISR_E_PARAM if two clips have the same name. */
-int sisr_archive_writer_finish(sisr_archive_writer *w);
+SISR_API int sisr_archive_writer_finish(sisr_archive_writer *w);
 
 #ifdef __cplusplus
 }

@@ -51,13 +51,13 @@ typedef struct sisr_x_dict {
 } sisr_x_dict;
 
 /* The dictionary built into the library (NULL only when out of memory); never freed. */
-const sisr_x_dict *sisr_x_dict_builtin(void);
+SISR_API const sisr_x_dict *sisr_x_dict_builtin(void);
 /* Parses a .sisd image into *out (free with sisr_x_dict_free, also after an error):
  * SISR_OK, SISR_E_FORMAT, SISR_E_UNSUPPORTED, SISR_E_CORRUPT, SISR_E_TRUNCATED, SISR_E_NOMEM. */
-int sisr_x_dict_load(const void *image, size_t len, sisr_x_dict *out);
-void sisr_x_dict_free(sisr_x_dict *d);
+SISR_API int sisr_x_dict_load(const void *image, size_t len, sisr_x_dict *out);
+SISR_API void sisr_x_dict_free(sisr_x_dict *d);
 /* What a sisr_x_dict_load error means, in words that name .sisd (not .sisr). */
-const char *sisr_x_dict_error(int rc);
+SISR_API const char *sisr_x_dict_error(int rc);
 
 /* ------------------------------------------------------------------ sparse coding */
 
@@ -80,11 +80,11 @@ typedef struct sisr_x_omp_params {
 /* Coherent non-negative batch OMP: m signals of n samples S[j * n + t] sharing activation
  * times, each its own bases and weights.  atoms[j] (malloc'ed, the caller frees each) gets
  * natoms[j] activations of signal j by time; residual (m * n, may be NULL) what is left. */
-int sisr_x_sparse_code(const sisr_x_bases *d, const double *S, size_t m, size_t n,
+SISR_API int sisr_x_sparse_code(const sisr_x_bases *d, const double *S, size_t m, size_t n,
                        const sisr_x_omp_params *p, sisr_x_atom **atoms, size_t *natoms,
                        double *residual);
 /* out[0..n) = the sum of the activations' weighted bases (samples outside [0, n) dropped). */
-void sisr_x_reconstruct(const sisr_x_bases *d, const sisr_x_atom *atoms, size_t natoms,
+SISR_API void sisr_x_reconstruct(const sisr_x_bases *d, const sisr_x_atom *atoms, size_t natoms,
                         double *out, size_t n);
 
 /* ------------------------------------------------------------------ segmentation */
@@ -131,20 +131,20 @@ typedef struct sisr_x_segments {
     unsigned char *active; /* keep_env: nseries flags */
 } sisr_x_segments;
 
-void sisr_x_seg_defaults(sisr_x_seg_params *p);
+SISR_API void sisr_x_seg_defaults(sisr_x_seg_params *p);
 /* Segments frames [0, n) of values (n x s->nchannels, frame-major, degrees) of a clip with
  * skeleton s: one quaternion series per joint with rotation channels.  *r is overwritten
  * (sisr_x_segments_free, also after an error). */
-int sisr_x_segment(const sisr_skeleton *s, const double *values, size_t n,
+SISR_API int sisr_x_segment(const sisr_skeleton *s, const double *values, size_t n,
                    const sisr_x_seg_params *p, sisr_x_segments *r);
-void sisr_x_segments_free(sisr_x_segments *r);
+SISR_API void sisr_x_segments_free(sisr_x_segments *r);
 
 /* Natural cubic spline through in[j * in_stride] (j < n), sampled at m points spread over the
  * same span, into out[j * out_stride]; 0, or -1 for an empty size or a zero stride. */
-int sisr_x_resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
+SISR_API int sisr_x_resample_cubic(const double *in, size_t n, size_t in_stride, double *out, size_t m,
                           size_t out_stride);
 /* The samples a clip of n frames becomes at a resampling factor (at least 2). */
-size_t sisr_x_resample_len(size_t n, double factor);
+SISR_API size_t sisr_x_resample_len(size_t n, double factor);
 
 /* ------------------------------------------------------------------ the model of a block */
 
@@ -168,12 +168,12 @@ typedef struct sisr_x_block_model {
 
 /* Fits the model to frames [0, n) of values (n x s->nchannels) with dictionary d and the
  * encoder's default parameters.  *m is overwritten (sisr_x_block_model_free). */
-int sisr_x_block_model_fit(const sisr_skeleton *s, const double *values, size_t n,
+SISR_API int sisr_x_block_model_fit(const sisr_skeleton *s, const double *values, size_t n,
                            const sisr_x_bases *d, sisr_x_block_model *m);
 /* The model's values of channel c over the block's n frames (as the decoder forms them). */
-int sisr_x_block_model_values(const sisr_x_block_model *m, const sisr_x_bases *d, int c,
+SISR_API int sisr_x_block_model_values(const sisr_x_block_model *m, const sisr_x_bases *d, int c,
                               double *y);
-void sisr_x_block_model_free(sisr_x_block_model *m);
+SISR_API void sisr_x_block_model_free(sisr_x_block_model *m);
 
 /* ------------------------------------------------------------------ the entropy coder */
 
@@ -207,28 +207,28 @@ typedef struct sisr_x_dec {
     int over;              /* read past the end: the stream is corrupt */
 } sisr_x_dec;
 
-void sisr_x_probs_init(sisr_x_prob *p, size_t n);
-void sisr_x_intmodels_init(sisr_x_intmodel *m, int n);
+SISR_API void sisr_x_probs_init(sisr_x_prob *p, size_t n);
+SISR_API void sisr_x_intmodels_init(sisr_x_intmodel *m, int n);
 /* The context bucket of a previous integer's magnitude (0..SISR_X_BUCKETS - 1), and a bit
  * length. */
 #define SISR_X_BUCKETS 6
-int sisr_x_bucket(int64_t v);
-int sisr_x_bitlen(uint64_t v);
+SISR_API int sisr_x_bucket(int64_t v);
+SISR_API int sisr_x_bitlen(uint64_t v);
 
-void sisr_x_enc_init(sisr_x_enc *e);
-void sisr_x_enc_bit(sisr_x_enc *e, sisr_x_prob *p, unsigned bit);
-void sisr_x_enc_tree(sisr_x_enc *e, sisr_x_prob *probs, int bits, unsigned sym);
-void sisr_x_enc_int(sisr_x_enc *e, sisr_x_intmodel *m, int64_t v);     /* |v| < 2^63 */
+SISR_API void sisr_x_enc_init(sisr_x_enc *e);
+SISR_API void sisr_x_enc_bit(sisr_x_enc *e, sisr_x_prob *p, unsigned bit);
+SISR_API void sisr_x_enc_tree(sisr_x_enc *e, sisr_x_prob *probs, int bits, unsigned sym);
+SISR_API void sisr_x_enc_int(sisr_x_enc *e, sisr_x_intmodel *m, int64_t v);     /* |v| < 2^63 */
 /* The same with the zero flag from a finer context than the rest of the model. */
-void sisr_x_enc_int2(sisr_x_enc *e, sisr_x_prob *zero, sisr_x_intmodel *m, int64_t v);
-void sisr_x_enc_finish(sisr_x_enc *e);
-void sisr_x_enc_free(sisr_x_enc *e);
+SISR_API void sisr_x_enc_int2(sisr_x_enc *e, sisr_x_prob *zero, sisr_x_intmodel *m, int64_t v);
+SISR_API void sisr_x_enc_finish(sisr_x_enc *e);
+SISR_API void sisr_x_enc_free(sisr_x_enc *e);
 
-void sisr_x_dec_init(sisr_x_dec *d, const unsigned char *p, size_t n);
-unsigned sisr_x_dec_bit(sisr_x_dec *d, sisr_x_prob *p);
-unsigned sisr_x_dec_tree(sisr_x_dec *d, sisr_x_prob *probs, int bits);
-int64_t sisr_x_dec_int(sisr_x_dec *d, sisr_x_intmodel *m);
-int64_t sisr_x_dec_int2(sisr_x_dec *d, sisr_x_prob *zero, sisr_x_intmodel *m);
+SISR_API void sisr_x_dec_init(sisr_x_dec *d, const unsigned char *p, size_t n);
+SISR_API unsigned sisr_x_dec_bit(sisr_x_dec *d, sisr_x_prob *p);
+SISR_API unsigned sisr_x_dec_tree(sisr_x_dec *d, sisr_x_prob *probs, int bits);
+SISR_API int64_t sisr_x_dec_int(sisr_x_dec *d, sisr_x_intmodel *m);
+SISR_API int64_t sisr_x_dec_int2(sisr_x_dec *d, sisr_x_prob *zero, sisr_x_intmodel *m);
 
 /* ------------------------------------------------------------------ byte buffers */
 
@@ -240,16 +240,16 @@ typedef struct sisr_buf {
     int oom; /* set when a growth failed; later writes are dropped */
 } sisr_buf;
 
-void sisr_buf_free(sisr_buf *b);
-int sisr_buf_reserve(sisr_buf *b, size_t extra); /* 0 ok, -1 out of memory */
-void sisr_buf_put(sisr_buf *b, const void *p, size_t n);
-void sisr_buf_u8(sisr_buf *b, unsigned v);
-void sisr_buf_le32(sisr_buf *b, uint32_t v);
-void sisr_buf_le64(sisr_buf *b, uint64_t v);
-void sisr_buf_f64(sisr_buf *b, double v);
-void sisr_buf_varint(sisr_buf *b, uint64_t v);
-void sisr_buf_svarint(sisr_buf *b, int64_t v); /* zigzag */
-void sisr_buf_bytes(sisr_buf *b, const void *p, size_t n); /* varint length + bytes */
+SISR_API void sisr_buf_free(sisr_buf *b);
+SISR_API int sisr_buf_reserve(sisr_buf *b, size_t extra); /* 0 ok, -1 out of memory */
+SISR_API void sisr_buf_put(sisr_buf *b, const void *p, size_t n);
+SISR_API void sisr_buf_u8(sisr_buf *b, unsigned v);
+SISR_API void sisr_buf_le32(sisr_buf *b, uint32_t v);
+SISR_API void sisr_buf_le64(sisr_buf *b, uint64_t v);
+SISR_API void sisr_buf_f64(sisr_buf *b, double v);
+SISR_API void sisr_buf_varint(sisr_buf *b, uint64_t v);
+SISR_API void sisr_buf_svarint(sisr_buf *b, int64_t v); /* zigzag */
+SISR_API void sisr_buf_bytes(sisr_buf *b, const void *p, size_t n); /* varint length + bytes */
 
 typedef struct sisr_rd {
     const unsigned char *p, *end;
@@ -263,21 +263,21 @@ static inline void sisr_rd_init(sisr_rd *r, const void *p, size_t n)
     r->err = 0;
 }
 static inline size_t sisr_rd_left(const sisr_rd *r) { return (size_t)(r->end - r->p); }
-unsigned sisr_rd_u8(sisr_rd *r);
-uint32_t sisr_rd_le32(sisr_rd *r);
-uint64_t sisr_rd_le64(sisr_rd *r);
-double sisr_rd_f64(sisr_rd *r);
-uint64_t sisr_rd_varint(sisr_rd *r);
-int64_t sisr_rd_svarint(sisr_rd *r);
+SISR_API unsigned sisr_rd_u8(sisr_rd *r);
+SISR_API uint32_t sisr_rd_le32(sisr_rd *r);
+SISR_API uint64_t sisr_rd_le64(sisr_rd *r);
+SISR_API double sisr_rd_f64(sisr_rd *r);
+SISR_API uint64_t sisr_rd_varint(sisr_rd *r);
+SISR_API int64_t sisr_rd_svarint(sisr_rd *r);
 /* varint length + bytes; a pointer into the buffer (not NUL-terminated), or NULL. */
-const unsigned char *sisr_rd_bytes(sisr_rd *r, size_t *len, size_t max_len);
+SISR_API const unsigned char *sisr_rd_bytes(sisr_rd *r, size_t *len, size_t max_len);
 
 /* ------------------------------------------------------------------ players */
 
 /* Drops the blocks a player keeps decoded, so that the next sample decodes from the
  * compressed bytes again (what sisr-bench's playback timing needs: a pass over a clip that
  * costs its decoding, not only the blend). */
-void sisr_x_player_forget(sisr_player *p);
+SISR_API void sisr_x_player_forget(sisr_player *p);
 
 #ifdef __cplusplus
 }

@@ -272,6 +272,24 @@ int sisr_player_frame(sisr_player *p, uint64_t f, int layout, float *out)
     return SISR_OK;
 }
 
+int sisr_player_frames_into(sisr_player *p, uint64_t first, uint64_t count, int layout,
+                            float *out)
+{
+    p->message[0] = 0;
+    size_t n = sisr_player_layout_size(p, layout);
+    if (n == 0 && layout != SISR_LAYOUT_CHANNELS)
+        return fail(p, SISR_E_PARAM, "unknown layout %d", layout);
+    if (first > p->pc.frames || count > p->pc.frames - first)
+        return fail(p, SISR_E_PARAM, "frames %llu..%llu: the clip has %llu",
+                    (unsigned long long)first, (unsigned long long)(first + count),
+                    (unsigned long long)p->pc.frames);
+    for (uint64_t i = 0; i < count; i++) {
+        int rc = sisr_player_frame(p, first + i, layout, out + i * n);
+        if (rc) return rc;
+    }
+    return SISR_OK;
+}
+
 int sisr_player_sample(sisr_player *p, double t, int layout, float *out)
 {
     p->message[0] = 0;

@@ -282,6 +282,20 @@ static void test_file(const setting *st)
         for (int j = 0; j < 3 * sk->nnodes; j++) worst = fmax(worst, fabs(out[j] - (float)pos[j]));
     }
     CHECKF(worst == 0, "%s: the world layout of a frame is its forward kinematics (max %.2g)", st->name, worst);
+    /* frames into an array in one call (what the Python package uses): frame by frame's */
+    for (int layout = SISR_LAYOUT_CHANNELS; layout <= SISR_LAYOUT_WORLD; layout++) {
+        size_t n = sisr_player_layout_size(p, layout);
+        uint64_t first = F / 3, count = F - first;
+        float *many = malloc((size_t)count * n * sizeof *many), *one = malloc(n * sizeof *one);
+        size_t differ = 0;
+        rc = sisr_player_frames_into(p, first, count, layout, many);
+        for (uint64_t k = 0; k < count && rc == SISR_OK; k++)
+            if (sisr_player_frame(p, first + k, layout, one) || memcmp(one, many + k * n, n * sizeof *one)) differ++;
+        CHECKF(rc == SISR_OK && differ == 0, "%s: sisr_player_frames_into layout %d, frames %llu.., is frame by frame's (%zu differ)",
+               st->name, layout, (unsigned long long)first, differ);
+        free(many);
+        free(one);
+    }
     /* between frames: against the independent blend */
     double wq = 0, wt = 0, wworld = 0, wbranch = 0;
     float *qt = malloc(7 * (size_t)sk->njoints * sizeof *qt), *w = malloc(3 * (size_t)sk->nnodes * sizeof *w);
@@ -433,6 +447,10 @@ static void test_wraps(void)
     CHECK(sisr_player_sample(p, 0, 7, a) == SISR_E_PARAM && sisr_player_layout_size(p, 7) == 0,
           "errors: an unknown layout is SISR_E_PARAM");
     CHECK(sisr_player_frame(p, 4, SISR_LAYOUT_CHANNELS, a) == SISR_E_PARAM, "errors: a frame past the end");
+    CHECK(sisr_player_frames_into(p, 3, 2, SISR_LAYOUT_CHANNELS, a) == SISR_E_PARAM &&
+              sisr_player_frames_into(p, 0, 1, 9, a) == SISR_E_PARAM &&
+              sisr_player_frames_into(p, 4, 0, SISR_LAYOUT_CHANNELS, a) == SISR_OK,
+          "errors: sisr_player_frames_into past the end or of an unknown layout; an empty range at the end");
     sisr_player_free(p);
     p = NULL;
     CHECK(sisr_player_open_file(&p, sisr_path, "no/such.bvh", err, sizeof err) == SISR_E_PARAM && !p &&
