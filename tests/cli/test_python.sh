@@ -10,9 +10,10 @@
 #     FK against the tests' own conversions, compression bounds, every error path, threads,
 #     no leak; each pytest result is one PASS/FAIL/SKIP line here.
 # Needs Debian's python3 with numpy and pytest (tools/deps.sh installs python3-numpy,
-# python3-pytest, python3-pip when root); SKIPs without them.  Under the sanitizers the
-# Python part is skipped: an instrumented libsisr.so cannot be loaded into an uninstrumented
-# interpreter (the C tests cover the same library code there).
+# python3-pytest, python3-pip when root); SKIPs without them.  Under the sanitizers only the
+# soname is checked: an instrumented libsisr.so exports the sanitizer's hooks and cannot be
+# loaded into an uninstrumented program or interpreter (the C tests cover the same library
+# code there).
 . "$(dirname "$0")/lib/common.sh"
 
 fresh python
@@ -26,6 +27,14 @@ if [ ! -f "$SO" ]; then
 else
     soname=$(readelf -d "$SO" | sed -n 's/.*Library soname: \[\(.*\)\].*/\1/p')
     check "libsisr.so: soname libsisr.so.0.$MINOR" test "$soname" = "libsisr.so.0.$MINOR"
+fi
+if [ -n "${SISR_SANITIZED:-}" ]; then
+    # an instrumented library exports the sanitizer's hooks and must not be loaded after
+    # the sanitizer's runtime
+    skip "libsisr.so: exports, a program linked against it, python" "built with $SISR_SANITIZED"
+    finish
+fi
+if [ -f "$SO" ]; then
     nm -D --defined-only "$SO" | awk '$2 == "T" || $2 == "D" || $2 == "B" || $2 == "R" { print $3 }' | sort > exported
     # declared: every sisr_ name followed by "(" at the start of a declaration, minus inline ones
     grep -h '^SISR_API' "$TOP/include/sisr.h" "$TOP/include/sisr_experimental.h" |
@@ -49,10 +58,6 @@ fi
 # ---- the Python package
 PY=/usr/bin/python3
 [ -x "$PY" ] || PY=$(command -v python3)
-if [ -n "${SISR_SANITIZED:-}" ]; then
-    skip "python" "built with $SISR_SANITIZED: libsisr.so cannot load into an uninstrumented python3"
-    finish
-fi
 if ! "$PY" -c 'import numpy, pytest' 2> /dev/null; then
     skip "python" "$PY has no numpy or pytest (apt-get install python3-numpy python3-pytest)"
     finish
