@@ -248,6 +248,21 @@ $(BUILD)/libsisr_dec.a: $(DEC_OBJ)
 $(BUILD)/decoder_only: $(BUILD)/tests/decoder_only.o $(BUILD)/libsisr_dec.a
 	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libsisr_dec.a $(DEC_LIBS)
 
+# ---------------------------------------------------------------- the web (issue 19)
+# make web: web/sisr.wasm, the decoder-only sources above (with zstd's decompressor built from
+# Debian's source package) for wasm32-wasi, by web/build.sh (README "On the web").
+# make test-web: tests/web/run.sh (node: the wasm decoder against unsisrz, SISRLoader against
+# three.js's BVHLoader; headless Chromium: the player page), installing three from npm into
+# web/node_modules and Debian's chromium when root.  `make test` runs it when node is there.
+.PHONY: web test-web
+web: web/sisr.wasm
+web/sisr.wasm: web/build.sh web/src/sisr_web.c web/compat/pthread.h $(DEC_SRC) include/sisr.h \
+		$(wildcard lib/*/*.h) | $(DEPS_STAMP)
+	sh web/build.sh $(BUILD) $(DEC_SRC)
+
+test-web: all web
+	@SISRZ=$(abspath sisrz) SISR_BUILD='$(BUILD)' bash tests/web/run.sh
+
 # ---------------------------------------------------------------- experiments
 # make experiments: the research and development tools of tools/ (paper_repro: the paper's
 # Tables 1 and 2; sparse_experiment: model + residual against the predictive coder;
@@ -284,7 +299,12 @@ TEST_ENV = SISR_CC='$(CC)' SISR_CFLAGS='$(ALL_CFLAGS) $(LIB_INCS) -Iprograms/com
 	SISR_LDLIBS='$(ANALYZE_LIB) $(BENCH_LIB) libsisr.a $(ALL_LIBS) $(BENCH_LIBS)' SISR_BUILD='$(BUILD)' \
 	SISR_DECODER_ONLY='$(BUILD)/decoder_only'
 
-test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB) $(ANALYZE_LIB)
+# With node on the machine the web build is tested too (tests/cli/test_web.sh), so it is made
+# first; not in the sanitizer runs, where it would check nothing instrumented, nor without
+# root when the wasm tools are missing (the test then SKIPs and says so).
+WEB_CAN_BUILD := $(shell [ "$$(id -u)" = 0 ] || [ -f /usr/lib/wasm32-wasi/libc.a ] && echo yes)
+WEB ?= $(if $(SISR_SANITIZED),,$(if $(shell command -v node 2>/dev/null),$(if $(WEB_CAN_BUILD),web)))
+test: all check-decoder $(BUILD)/bvhcmp $(BENCH_LIB) $(ANALYZE_LIB) $(WEB)
 	@$(TEST_ENV) V='$(V)' bash tests/run.sh
 
 # Decoded files in real readers: Blender's BVH importer and three.js's BVHLoader (installed if
@@ -332,7 +352,7 @@ install: all $(BUILD)/sisr.pc
 	$(INSTALL) -d $(DESTDIR)$(PYTHONDIR)/sisr
 	$(INSTALL) -m 644 $(PY_FILES) $(DESTDIR)$(PYTHONDIR)/sisr/
 	@if [ -z "$(DESTDIR)" ] && [ "$$(id -u)" = 0 ] && command -v ldconfig > /dev/null; then ldconfig; fi
-	@echo "install: the Python package is in $(PYTHONDIR)/sisr (import sisr; it loads $(LIBDIR)/$(SONAME))"
+	@echo "install: the Python package is in $(PYTHONDIR)/sisr (import sisr; it loads $(SONAME) through the dynamic loader's path, or SISR_LIBRARY=$(LIBDIR)/$(SONAME))"
 	$(INSTALL) -m 644 include/sisr.h $(DESTDIR)$(INCLUDEDIR)/sisr.h
 	$(INSTALL) -m 644 include/sisr_experimental.h $(DESTDIR)$(INCLUDEDIR)/sisr_experimental.h
 	$(INSTALL) -m 644 $(BUILD)/sisr.pc $(DESTDIR)$(PKGCONFIGDIR)/sisr.pc
@@ -364,7 +384,7 @@ uninstall:
 	    $(DESTDIR)$(MANDIR)/man1/sisrz.1 $(DESTDIR)$(MANDIR)/man1/unsisrz.1
 
 clean:
-	rm -rf $(BUILD) libsisr.a libsisr.so libsisr.so.* sisrz unsisrz sisr-bench sisr-analyze \
+	rm -rf $(BUILD) libsisr.a libsisr.so libsisr.so.* sisrz unsisrz sisr-bench sisr-analyze web/sisr.wasm \
 	    python/build python/sisr.egg-info
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(ANALYZE_SRC:%.c=$(BUILD)/%.d) $(BENCH_SRC:%.c=$(BUILD)/%.d) \

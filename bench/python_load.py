@@ -143,7 +143,8 @@ def main():
         f"sisrz -T 2 took {tc:.1f} s); largest rotation difference of the decoded "
         f"channels from the original {err:.3g} deg.",
         "",
-        "| what | seconds (median of %d) | MB/s of BVH text | time / sisr.channels |" % a.rounds,
+        "| what | seconds (median of %d; the line-by-line reader: of %d) | MB/s of BVH text | "
+        "time / sisr.channels |" % (a.rounds, max(1, a.rounds - 2)),
         "|---|---|---|---|",
     ]
     for name, t in rows:

@@ -101,10 +101,13 @@ class Clip:
         return self.info.fps
 
     def _open_player(self):
+        """The clip's player (opened on first use); the caller holds self._lock."""
         if not self._player:
-            a = self._archive._handle()
-            rc = lib.sisr_player_open(ctypes.byref(self._player), a, self.index)
-            check(rc, f"{self._archive.path}: {self.name}", lib.sisr_dctx_message(self._archive._dctx))
+            with self._archive._lock:
+                a = self._archive._handle()
+                rc = lib.sisr_player_open(ctypes.byref(self._player), a, self.index)
+                check(rc, f"{self._archive.path}: {self.name}",
+                      lib.sisr_dctx_message(self._archive._dctx))
         return self._player
 
     @property
@@ -131,13 +134,16 @@ class Clip:
         first, count = self._range(start, stop)
         out = np.empty((count, self.info.channels), dtype=np.float32)
         if count:
-            a = self._archive._handle()
-            rc = lib.sisr_archive_decode_frames(a, self.index, first, count,
-                                                out.ctypes.data_as(ctypes.c_void_p))
-            check(rc, f"{self._archive.path}: {self.name}", lib.sisr_dctx_message(self._archive._dctx))
+            with self._archive._lock:
+                a = self._archive._handle()
+                rc = lib.sisr_archive_decode_frames(a, self.index, first, count,
+                                                    out.ctypes.data_as(ctypes.c_void_p))
+                check(rc, f"{self._archive.path}: {self.name}",
+                      lib.sisr_dctx_message(self._archive._dctx))
         return out
 
-    def _layout(self, layout: int, start: int, stop: Optional[int], per: int, width: int):
+    def _layout(self, layout: int, start: int, stop: Optional[int], width: int) -> np.ndarray:
+        """Frames [start, stop) of a player layout, shaped frames x items x width."""
         first, count = self._range(start, stop)
         with self._lock:
             p = self._open_player()
@@ -147,13 +153,13 @@ class Clip:
                 rc = lib.sisr_player_frames_into(p, first, count, layout,
                                                  out.ctypes.data_as(ctypes.c_void_p))
                 check(rc, f"{self._archive.path}: {self.name}", lib.sisr_player_message(p))
-        return out.reshape(count, n // width if width else per, width)
+        return out.reshape(count, n // width, width)
 
     def local_transforms(self, start: int = 0, stop: Optional[int] = None) -> np.ndarray:
         """Frames x joints x 7: each joint's local rotation as a unit quaternion (x, y, z, w,
         w >= 0) and its translation from the parent (the OFFSET, with the position channels
         in place of its components)."""
-        return self._layout(_lib.LAYOUT_LOCAL_QT, start, stop, 0, 7)
+        return self._layout(_lib.LAYOUT_LOCAL_QT, start, stop, 7)
 
     def local_quaternions(self, start: int = 0, stop: Optional[int] = None) -> np.ndarray:
         """Frames x joints x 4: each joint's local rotation (x, y, z, w), w >= 0."""
@@ -166,7 +172,7 @@ class Clip:
     def world_positions(self, start: int = 0, stop: Optional[int] = None) -> np.ndarray:
         """Frames x nodes x 3: the world position of every joint and End Site (forward
         kinematics of the file's hierarchy, SPEC.md 10.1; what max_fk_error bounds)."""
-        return self._layout(_lib.LAYOUT_WORLD, start, stop, 0, 3)
+        return self._layout(_lib.LAYOUT_WORLD, start, stop, 3)
 
     def sample(self, t: float, layout: str = "channels") -> np.ndarray:
         """The pose at t seconds, interpolated between the two nearest frames (positions
@@ -190,20 +196,30 @@ class Clip:
         whole = first == 0 and count == self.frames
         if count == 0:
             raise SisrError(E_PARAM, f"{self.name}: an empty frame range")
-        a = self._archive._handle()
 
         def write(fp):
+            a = self._archive._handle()
             if whole:
                 return lib.sisr_archive_decode(a, self.index, fp)
             return lib.sisr_archive_decode_range(a, self.index, first, count, fp)
 
-        _write_atomically(bvh_path, write, f"{self._archive.path}: {self.name}",
-                          lambda: lib.sisr_dctx_message(self._archive._dctx))
+        with self._archive._lock:
+            _write_atomically(bvh_path, write, f"{self._archive.path}: {self.name}",
+                              lambda: lib.sisr_dctx_message(self._archive._dctx))
 
     def _close(self) -> None:
         if self._player:
             lib.sisr_player_free(self._player)
             self._player = ctypes.c_void_p()
+
+
+def _read_umask() -> int:
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+_UMASK = _read_umask()  # read once, at import: os.umask can only be read by setting it
 
 
 def _write_atomically(path: PathLike, write, what: str, message) -> None:
@@ -212,6 +228,7 @@ def _write_atomically(path: PathLike, write, what: str, message) -> None:
     path = os.fspath(path)
     fd, tmp = tempfile.mkstemp(prefix=".sisr-", dir=os.path.dirname(os.path.abspath(path)))
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp's 0600 would outlive the rename; sisrz's mode
     try:
         with CFile(tmp, "wb") as f:
             rc = write(f.fp)
@@ -242,6 +259,9 @@ class Archive:
     def __init__(self, path: PathLike, dictionary=None, threads: int = 1,
                  memlimit: Optional[int] = None):
         self.path = os.fspath(path)
+        # held around every call on the C archive and its dctx (whose message an error
+        # reads), and by close(): a clip's call never meets a closed archive
+        self._lock = threading.RLock()
         self._a = ctypes.c_void_p()
         self._dctx = lib.sisr_dctx_create()
         if not self._dctx:
@@ -274,8 +294,9 @@ class Archive:
 
     def _clip_info(self, i: int, name: str) -> ClipInfo:
         info = _lib.Info()
-        rc = lib.sisr_archive_info(self._handle(), i, ctypes.byref(info))
-        check(rc, f"{self.path}: {name}", lib.sisr_dctx_message(self._dctx))
+        with self._lock:
+            rc = lib.sisr_archive_info(self._handle(), i, ctypes.byref(info))
+            check(rc, f"{self.path}: {name}", lib.sisr_dctx_message(self._dctx))
         return ClipInfo(
             name=name, frames=int(info.frames), frame_time=float(info.frame_time),
             frame_time_text=text(info.frame_time_text), joints=int(info.joints),
@@ -295,7 +316,8 @@ class Archive:
     @property
     def indexed(self) -> bool:
         """True for an archive, False for a plain one-clip file."""
-        return bool(lib.sisr_archive_indexed(self._handle()))
+        with self._lock:
+            return bool(lib.sisr_archive_indexed(self._handle()))
 
     def __len__(self) -> int:
         return len(self._clips)
@@ -305,28 +327,36 @@ class Archive:
 
     def __getitem__(self, key: Union[int, str]) -> Clip:
         if isinstance(key, str):
-            i = lib.sisr_archive_find(self._handle(), key.encode())
+            with self._lock:
+                i = lib.sisr_archive_find(self._handle(), key.encode())
             if i < 0:
                 raise KeyError(key)
             return self._clips[i]
         return self._clips[key]
 
     def __contains__(self, name: str) -> bool:
-        return isinstance(name, str) and lib.sisr_archive_find(self._handle(), name.encode()) >= 0
+        if not isinstance(name, str):
+            return False
+        with self._lock:
+            return lib.sisr_archive_find(self._handle(), name.encode()) >= 0
 
     def close(self) -> None:
-        """Release the file and the decoders (also done when the object is collected)."""
-        for c in self._clips:
-            c._close()
-        if self._a:
-            lib.sisr_archive_close(self._a)
-            self._a = ctypes.c_void_p()
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-        if self._dctx:
-            lib.sisr_dctx_free(self._dctx)
-            self._dctx = None
+        """Release the file and the decoders (also done when the object is collected).  Calls
+        still running in other threads finish first; later ones raise SisrError."""
+        with self._lock:  # no archive call is running, and none starts: _handle() refuses
+            a, self._a = self._a, ctypes.c_void_p()
+        for c in self._clips:  # a clip's player call runs under its lock
+            with c._lock:
+                c._close()
+        with self._lock:
+            if a:
+                lib.sisr_archive_close(a)
+            if self._file is not None:
+                self._file.close()
+                self._file = None
+            if self._dctx:
+                lib.sisr_dctx_free(self._dctx)
+                self._dctx = None
 
     def __enter__(self) -> "Archive":
         return self

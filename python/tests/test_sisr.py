@@ -362,3 +362,39 @@ def test_no_leak_over_many_opens(coded):
     grown = _rss_kib() - before
     assert grown < 4096, f"RSS grew {grown} KiB over 400 opens"
     assert len(os.listdir("/proc/self/fd")) == fds
+
+
+def test_close_while_other_threads_decode(coded):
+    """Closing an archive while threads use its clips: their calls finish or raise
+    SisrError (closed), never touch freed memory."""
+    s, _ = coded[SAMPLES[0]]
+    for _ in range(5):
+        a = sisr.open(s)
+        c = a[0]
+        errors, stop = [], threading.Event()
+
+        def run(k):
+            while not stop.is_set():
+                try:
+                    c.world_positions(0, 50) if k else c.channels(0, 50)
+                except sisr.SisrError as e:
+                    if e.code != sisr.E_PARAM:
+                        errors.append(e)
+                    return
+
+        ts = [threading.Thread(target=run, args=(k,)) for k in range(2)]
+        for t in ts:
+            t.start()
+        a.close()
+        stop.set()
+        for t in ts:
+            t.join()
+        assert not errors
+
+
+def test_output_mode_follows_umask(work):
+    old = os.umask(0o027)
+    os.umask(old)
+    info = sisr.compress(SAMPLES[0], work / "m.sisr")
+    assert info.frames > 0
+    assert os.stat(work / "m.sisr").st_mode & 0o777 == 0o666 & ~old

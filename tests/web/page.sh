@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# tests/web/page.sh TMP - web/index.html in headless Chromium (Debian's chromium; installed
+# with apt-get when root and missing): a static server (python3 -m http.server) over a folder
+# holding web/ and a sample .sisr file, the page opened with ?file=walk.sisr&frame=42, then
+#   - a screenshot (PNG) whose canvas is not blank: many colours, and enough pixels away
+#     from the background (tests/web/png_stats.py reads the PNG with the standard library);
+#   - the DOM after load: the frame counter says 42, the clip's frame count is there, the page
+#     says it is ready and shows no error.
+set -u
+T=$1
+TOP=$(cd "$(dirname "$0")/../.." && pwd)
+SISRZ=${SISRZ:-$TOP/sisrz}
+CHROME=$(command -v chromium || command -v chromium-browser || true)
+if [ -z "$CHROME" ] && [ "$(id -u)" = 0 ] && command -v apt-get > /dev/null 2>&1; then
+    echo "web page: apt-get install chromium" >&2
+    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium > "$T/apt-chromium.log" 2>&1 ||
+        { apt-get update >> "$T/apt-chromium.log" 2>&1 &&
+          DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium >> "$T/apt-chromium.log" 2>&1; }
+    CHROME=$(command -v chromium || true)
+fi
+if [ -z "$CHROME" ]; then echo "SKIP web page: no chromium (apt-get install chromium)"; exit 0; fi
+S=$T/site
+rm -rf "$S" && mkdir -p "$S" && ln -s "$TOP/web" "$S/web"
+"$SISRZ" -q -c "$TOP/corpus/bvh/walk.bvh" > "$S/walk.sisr" || { echo "FAIL web page: sisrz"; exit 1; }
+port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+(cd "$S" && exec python3 -m http.server "$port" --bind 127.0.0.1) > "$T/http.log" 2>&1 &
+server=$!
+trap 'kill $server 2> /dev/null' EXIT
+for _ in $(seq 50); do python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/walk.sisr')" 2> /dev/null && break; sleep 0.1; done
+url="http://127.0.0.1:$port/web/index.html?file=../walk.sisr&frame=42"
+flags="--headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=960,600 --virtual-time-budget=15000 --user-data-dir=$T/chrome"
+failed=0
+# shellcheck disable=SC2086
+timeout 120 "$CHROME" $flags --screenshot="$T/shot.png" "$url" > "$T/chrome1.log" 2>&1
+# shellcheck disable=SC2086
+timeout 120 "$CHROME" $flags --dump-dom "$url" > "$T/dom.html" 2> "$T/chrome2.log"
+if [ -s "$T/shot.png" ] && stats=$(python3 "$TOP/tests/web/png_stats.py" "$T/shot.png" 0 0 960 500) &&
+   python3 -c "import sys; c, f = map(float, sys.argv[1:3]); sys.exit(0 if c >= 16 and f >= 0.002 else 1)" $stats; then
+    echo "PASS web page: the canvas shows the skeleton ($stats: colours, share of pixels off the background)"
+else
+    failed=1; echo "FAIL web page: screenshot blank or missing (${stats:-no stats}); $(tail -n 3 "$T/chrome1.log" | tr '\n' ' ')"
+fi
+if grep -q 'id="frame" class="num">42<' "$T/dom.html" && grep -q 'id="frames" class="num">480<' "$T/dom.html" &&
+   grep -q 'data-ready="1"' "$T/dom.html" && grep -q '<span id="error"></span>' "$T/dom.html"; then
+    echo "PASS web page: stepped to frame 42 of 480, no error"
+else
+    failed=1; echo "FAIL web page: the DOM: $(grep -o 'id="\(frame\|frames\|error\)"[^<]*<' "$T/dom.html" | tr '\n' ' ')"
+fi
+exit $failed
