@@ -25,14 +25,32 @@ for c in "${clips[@]}"; do
     "$TOP/sisrz" -q -d -c "$T/site/$n.sisr" > "$T/site/$n.bvh"
     names="$names${names:+,}$n"
 done
-port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-(cd "$T/site" && exec python3 -m http.server "$port" --bind 127.0.0.1) > /dev/null 2>&1 &
+cat > "$T/serve.py" <<'PY'
+# a static server over the site that also takes POST /result, writes it and exits
+import http.server, socketserver, sys
+out = sys.argv[2]
+class H(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *a): pass
+    def do_POST(self):
+        body = self.rfile.read(int(self.headers["Content-Length"]))
+        open(out, "wb").write(body)
+        self.send_response(204); self.end_headers()
+        raise KeyboardInterrupt
+with socketserver.TCPServer(("127.0.0.1", 0), H) as s:
+    open(out + ".port", "w").write(str(s.server_address[1]))
+    try: s.serve_forever()
+    except KeyboardInterrupt: pass
+PY
+(cd "$T/site" && exec python3 "$T/serve.py" x "$T/out.json") &
 server=$!
-sleep 1
+for _ in $(seq 50); do [ -s "$T/out.json.port" ] && break; sleep 0.1; done
 chromium --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
-    --user-data-dir="$T/chrome" --virtual-time-budget=600000 --dump-dom \
-    "http://127.0.0.1:$port/web/bench.html?clips=$names&rounds=7" 2> /dev/null |
-    sed -n 's/.*<pre id="out">\(.*\)<\/pre>.*/\1/p' > "$T/out.json"
+    --user-data-dir="$T/chrome" "http://127.0.0.1:$(cat "$T/out.json.port")/web/bench.html?clips=$names&rounds=7" \
+    > /dev/null 2>&1 &
+chrome=$!
+wait "$server" || true
+server=
+kill "$chrome" 2> /dev/null || true
 python3 - "$T/out.json" "$T/site" <<'PY'
 import gzip, json, os, sys
 r = json.load(open(sys.argv[1]))
