@@ -5,7 +5,9 @@
 #   - a screenshot (PNG) whose canvas is not blank: many colours, and enough pixels away
 #     from the background (tests/web/png_stats.py reads the PNG with the standard library);
 #   - the DOM after load: the frame counter says 42, the clip's frame count is there, the page
-#     says it is ready and shows no error.
+#     says it is ready and shows no error;
+#   - a real corpus clip (CORPUS_CLIP, when given) opened without a frame plays: the counter
+#     has moved past 0 by the time the page settles, with the clip's frame count and no error.
 set -u
 T=$1
 TOP=$(cd "$(dirname "$0")/../.." && pwd)
@@ -45,5 +47,20 @@ if grep -q 'id="frame" class="num">42<' "$T/dom.html" && grep -q 'id="frames" cl
     echo "PASS web page: stepped to frame 42 of 480, no error"
 else
     failed=1; echo "FAIL web page: the DOM: $(grep -o 'id="\(frame\|frames\|error\)"[^<]*<' "$T/dom.html" | tr '\n' ' ')"
+fi
+# a real corpus clip (tests/web/run.sh passes CORPUS_CLIP), opened without a frame: it plays,
+# so after the page's (virtual) seconds the frame counter has moved on from 0
+if [ -n "${CORPUS_CLIP:-}" ] && "$SISRZ" -q -c "$CORPUS_CLIP" > "$S/real.sisr"; then
+    n=$("$SISRZ" -q -l "$S/real.sisr" | awk 'NR == 2 { print $1 }')
+    # shellcheck disable=SC2086
+    timeout 120 "$CHROME" $flags --dump-dom "http://127.0.0.1:$port/web/index.html?file=../real.sisr" \
+        > "$T/dom2.html" 2> "$T/chrome3.log"
+    k=$(sed -n 's/.*id="frame" class="num">\([0-9]*\)<.*/\1/p' "$T/dom2.html")
+    if grep -q "id=\"frames\" class=\"num\">$n<" "$T/dom2.html" && [ -n "$k" ] && [ "$k" -gt 0 ] &&
+       grep -q '<span id="error"></span>' "$T/dom2.html"; then
+        echo "PASS web page: $(basename "$(dirname "$CORPUS_CLIP")")/$(basename "$CORPUS_CLIP") plays (at frame $k of $n)"
+    else
+        failed=1; echo "FAIL web page: $CORPUS_CLIP does not play: frame '${k}' of $n; $(grep -o 'id="\(frames\|error\)"[^<]*<' "$T/dom2.html" | tr '\n' ' ')"
+    fi
 fi
 exit $failed

@@ -93,5 +93,7 @@ printf '{"clips":[%s]}\n' "$json_loader" > "$T/loader.json"
 
 node tests/web/decode.mjs "$T/cases.json" || failed=1
 node tests/web/loader.mjs "$T/loader.json" || failed=1
-if [ -f tests/web/page.sh ]; then bash tests/web/page.sh "$T" || failed=1; fi
+real=
+[ -n "$corpus" ] && real=$(ls "$corpus"/cmu_mb/*.bvh 2> /dev/null | head -n 1)
+CORPUS_CLIP=$real SISRZ=$SISRZ bash tests/web/page.sh "$T" || failed=1
 exit $failed
