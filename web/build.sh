@@ -82,4 +82,4 @@ clang --target=wasm32-wasi --sysroot=/usr -std=c11 -O2 -ffp-contract=off -DNDEBU
     -mexec-model=reactor -Wl,-z,stack-size=1048576 -Wl,--strip-debug \
     -o "$OUT.tmp" "$@" web/src/sisr_web.c $ZSRC -lm
 mv "$OUT.tmp" "$OUT"
-echo "web: $OUT ($(wc -c < "$OUT") bytes, $(gzip -9 -c "$OUT" | wc -c) gzip'd; zstd $(basename "$(dirname "$Z")"))"
+echo "web: $OUT ($(wc -c < "$OUT") bytes, $(gzip -9 -n -c "$OUT" | wc -c) with gzip -9 -n; zstd $(basename "$(dirname "$Z")"))"

@@ -154,7 +154,13 @@ def test_archive(work):
     ({"max_fk_error": "1cm"}, "fk"),
     ({"lossless": True}, "bytes"),
     ({"level": 9}, "rot"),
-], ids=["max_error", "max_fk_error", "lossless", "level9"])
+    ({"max_error": 0.3, "max_pos_error": 0.05, "block_frames": 64}, "rot"),
+    ({"max_fk_error": "5mm", "units": 1.0}, "fk"),
+    ({"mean_error": 0.25}, "mean"),
+    ({"playback": False, "threads": 2}, "rot"),
+    ({"max_fk_error": 0.5}, "fk"),
+], ids=["max_error", "max_fk_error", "lossless", "level9", "bounds_blocks", "fk_mm_units",
+        "mean_error", "no_playback_threads", "fk_units"])
 def test_compress_bounds(work, opts, check):
     src = SAMPLES[0]
     info = sisr.compress(src, work / "c.sisr", **opts)
@@ -171,6 +177,10 @@ def test_compress_bounds(work, opts, check):
         return
     nodes, orig = parse(open(src).read())
     _, dec = parse((work / "c.bvh").read_text())
+    if check == "mean":
+        rot = np.array([c.endswith("rotation") for n in nodes for c in n["ch"]])
+        assert abs(np.abs(dec - orig)[:, rot].mean() - opts["mean_error"]) <= 0.05 * opts["mean_error"]
+        return
     if check == "rot":
         rot = np.array([c.endswith("rotation") for n in nodes for c in n["ch"]])
         assert np.abs(dec - orig)[:, rot].max() <= info.max_error + 1e-9
@@ -187,6 +197,10 @@ def _cli(opts):
             out.append("--lossless")
         elif k == "level":
             out.append(f"-{v}")
+        elif k == "playback":
+            out.append("--playback" if v else "--no-playback")
+        elif k == "threads":
+            out.append(f"-T{v}")
         else:
             out.append(f"--{k.replace('_', '-')}={v}")
     return out
@@ -398,3 +412,40 @@ def test_output_mode_follows_umask(work):
     info = sisr.compress(SAMPLES[0], work / "m.sisr")
     assert info.frames > 0
     assert os.stat(work / "m.sisr").st_mode & 0o777 == 0o666 & ~old
+
+
+def test_layouts_ranges_and_archive_inputs(coded, work):
+    s, text = coded[SAMPLES[2]]
+    nodes, vals = parse(text)
+    with sisr.open(s) as a:
+        c = a[0]
+        lt = c.local_transforms(3, 9)
+        assert lt.shape == (6, len(c.skeleton.joints), 7)
+        assert np.array_equal(lt[:, :, :4], c.local_quaternions(3, 9))
+        assert np.array_equal(lt[:, :, 4:], c.local_translations(3, 9))
+        assert np.array_equal(c.sample(5 * c.frame_time, "local_qt"), lt[2])
+        assert c.skeleton.text.startswith("HIERARCHY") and c.info.ratio > 1
+        assert abs(c.info.duration - c.frames * c.frame_time) < 1e-12
+        assert all(j.rotation_order in ("ZXY", "ZYX", "XYZ", "YXZ", "XZY", "YZX", "") for j in c.skeleton.nodes)
+    sisr.decompress(s, work / "r.bvh", start=10, stop=30)
+    assert np.array_equal(parse((work / "r.bvh").read_text())[1], vals[10:30])
+    # an archive from a list of paths (stored under their file names), from a Motion, with a
+    # dictionary embedded
+    m = sisr.read_bvh(SAMPLES[0])
+    n = sisr.compress_archive({"m/edited.bvh": m, "plain.bvh": SAMPLES[1]}, work / "mix.sisr",
+                              max_error=0.5)
+    assert n == 2
+    with sisr.open(work / "mix.sisr") as a:
+        assert [c.name for c in a] == ["m/edited.bvh", "plain.bvh"]
+        rot = np.array(["rotation" in x for x in m.skeleton.channel_names])
+        assert np.abs(a["m/edited.bvh"].channels().astype(np.float64) - m.values)[:, rot].max() <= 0.5 + 1e-5
+    assert sisr.compress_archive(SAMPLES[:2], work / "list.sisr") == 2
+    with sisr.open(work / "list.sisr") as a:
+        assert [c.name for c in a] == [os.path.basename(p) for p in SAMPLES[:2]]
+    sisrz("--train", *SAMPLES[:3], "-o", str(work / "d.sisd"))
+    sisr.compress_archive(SAMPLES[:2], work / "dict.sisr", dictionary=work / "d.sisd")
+    with sisr.open(work / "dict.sisr") as a:  # the dictionary travels with the archive
+        assert a[1].channels().shape[0] == a[1].frames
+    with pytest.raises(TypeError):  # an unknown option, refused before anything is written
+        sisr.compress_archive(SAMPLES[:1], work / "x.sisr", colour="red")
+    assert not (work / "x.sisr").exists()

@@ -2,7 +2,8 @@
 #
 #   BLENDER_USER_SCRIPTS=DIR blender -b --factory-startup --python-exit-code 2 \
 #       --python tests/clients/blender_addon.py -- ADDON.zip WORKDIR CASE...
-#   CASE: LABEL:FILE.sisr:CLIP:FIRST:COUNT:DECODED.bvh   (CLIP "" = the first; COUNT 0 = all)
+#   CASE: LABEL:FILE.sisr:CLIP:FIRST:COUNT:DECODED.bvh   (CLIP "" = the first, "#K" = the
+#   Clip menu's K-th item, else the clip's path; COUNT 0 = all)
 #
 # Installs the add-on from its zip as a user would (Preferences > Add-ons > Install, into
 # BLENDER_USER_SCRIPTS), enables it, then for each case imports the clip through File > Import >
@@ -12,7 +13,7 @@
 # tail in every frame within 1e-4.  Last, File > Export > SISR of the first imported armature
 # at a bound of 0.01 degrees: the file must open (sisr package) with the armature's frames and
 # bones, and its channels must be within the bound of Blender's own BVH export of the same
-# armature.  Prints one "ADDON label status=PASS|FAIL ..." line per check; exit 1 on any FAIL.
+# armature; and lossless: the file restores that BVH export byte for byte.  Prints one "ADDON label status=PASS|FAIL ..." line per check; exit 1 on any FAIL.
 import builtins
 import os
 import sys
@@ -68,7 +69,9 @@ for case in CASES:
     first, count = int(first), int(count)
     kw = dict(filepath=path, first_frame=first, frame_count=count, rotate_mode="NATIVE",
               update_scene_fps=True, update_scene_duration=True)
-    if clip:
+    if clip.startswith("#"):
+        kw["clip"] = clip[1:]  # the Clip menu's item: the clip's index
+    elif clip:
         kw["clip_name"] = clip
     rc1, a1 = import_with(bpy.ops.import_anim.sisr, **kw)
     fps1 = bpy.context.scene.render.fps / bpy.context.scene.render.fps_base
@@ -123,5 +126,16 @@ if first_arm is not None:
               and err <= 0.01 + 1e-6)
         detail = f"frames={got.shape[0]} joints={len(names)} max_rot_err={err:.3g}"
     say("export", ok, detail)
+
+    # lossless: the .sisr holds Blender's BVH export byte for byte
+    out2 = os.path.join(WORK, "export-lossless.sisr")
+    rc = bpy.ops.export_anim.sisr(filepath=out2, bound="LOSSLESS", frame_start=fs, frame_end=fe)
+    ok, detail = rc == {"FINISHED"} and os.path.exists(out2), f"rc={rc}"
+    if ok:
+        back = os.path.join(WORK, "export-lossless.bvh")
+        sisrlib.decompress(out2, back)
+        ok = open(back, "rb").read() == open(ref, "rb").read()
+        detail = f"{os.path.getsize(ref)} bytes of BVH in {os.path.getsize(out2)}, restored byte for byte: {ok}"
+    say("export-lossless", ok, detail)
 
 sys.exit(1 if failed else 0)

@@ -30,6 +30,54 @@ function parseText(text) {
   return { names, frames, values };
 }
 
+// The 'world' and 'local_qt' layouts against this test's own kinematics of the decoded
+// channels (SPEC.md 10.1: the OFFSET with the position channels in place of its components,
+// then the rotation channels in the order listed, degrees), in doubles by 3x3 matrices.
+function layoutError(skel, ch, world, qt) {
+  const N = skel.nodes.length, C = skel.channels, F = ch.length / C;
+  const J = skel.nodes.filter((n) => !n.endSite).length;
+  let we = 0, qe = 0, te = 0, size = 1;
+  const R = new Array(N), P = new Array(N);
+  const mul = (a, b) => [0, 1, 2].flatMap((i) => [0, 1, 2].map((j) => a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]));
+  for (let k = 0; k < F; k++) {
+    let jj = 0;
+    for (let i = 0; i < N; i++) {
+      const n = skel.nodes[i];
+      const t = [...n.offset];
+      let r = [1, 0, 0, 0, 1, 0, 0, 0, 1], q = [0, 0, 0, 1];
+      n.channels.forEach((name, c) => {
+        const v = ch[k * C + n.firstChannel + c], ax = 'XYZ'.indexOf(name[0]);
+        if (name.endsWith('position')) { t[ax] = v; return; }
+        const a = v * Math.PI / 180, co = Math.cos(a), si = Math.sin(a);
+        const m = [1, 0, 0, 0, 1, 0, 0, 0, 1], j1 = (ax + 1) % 3, j2 = (ax + 2) % 3;
+        m[3 * j1 + j1] = co; m[3 * j2 + j2] = co; m[3 * j1 + j2] = -si; m[3 * j2 + j1] = si;
+        r = mul(r, m);
+        const s = Math.sin(a / 2), b = [0, 0, 0, Math.cos(a / 2)];
+        b[ax] = s;
+        q = [q[3] * b[0] + q[0] * b[3] + q[1] * b[2] - q[2] * b[1], q[3] * b[1] - q[0] * b[2] + q[1] * b[3] + q[2] * b[0],
+             q[3] * b[2] + q[0] * b[1] - q[1] * b[0] + q[2] * b[3], q[3] * b[3] - q[0] * b[0] - q[1] * b[1] - q[2] * b[2]];
+      });
+      if (n.parent < 0) { P[i] = t; R[i] = r; } else {
+        const pr = R[n.parent], pp = P[n.parent];
+        P[i] = [0, 1, 2].map((x) => pp[x] + pr[3 * x] * t[0] + pr[3 * x + 1] * t[1] + pr[3 * x + 2] * t[2]);
+        R[i] = mul(pr, r);
+      }
+      for (let x = 0; x < 3; x++) {
+        we = Math.max(we, Math.abs(world[(k * N + i) * 3 + x] - P[i][x]));
+        size = Math.max(size, Math.abs(P[i][x]));
+      }
+      if (!n.endSite) {
+        const g = qt.subarray((k * J + jj) * 7, (k * J + jj) * 7 + 7);
+        const dot = Math.abs(g[0] * q[0] + g[1] * q[1] + g[2] * q[2] + g[3] * q[3]);
+        qe = Math.max(qe, 1 - dot, g[3] < 0 ? 1 : 0);
+        for (let x = 0; x < 3; x++) te = Math.max(te, Math.abs(g[4 + x] - t[x]));
+        jj++;
+      }
+    }
+  }
+  return { world: we, quat: qe, trans: te, size };
+}
+
 for (const c of cases.clips) {
   const bytes = readFileSync(c.sisr);
   const want = parseText(readFileSync(c.bvh, 'latin1'));
@@ -42,9 +90,20 @@ for (const c of cases.clips) {
   if (d.frames.length !== want.values.length) bad = -2;
   else for (let i = 0; i < want.values.length; i++) if (Math.fround(want.values[i]) !== d.frames[i]) { bad = i; break; }
   const names = d.skeleton.nodes.filter((n) => !n.endSite).map((n) => n.name);
-  const ok = bad === -1 && d.frameCount === want.frames && names.join('|') === want.names.join('|');
+  let ok = bad === -1 && d.frameCount === want.frames && names.join('|') === want.names.join('|');
+  // the text too, byte for byte unsisrz's (the same range)
+  const f = sisr.open(bytes);
+  try {
+    const text = f.text(c.clip ?? 0, c.first ?? 0, c.count ?? 0);
+    if (text !== readFileSync(c.bvh, 'latin1') && text !== readFileSync(c.bvh, 'utf8')) { ok = false; bad = -3; }
+    if (c.layouts) {
+      const e = layoutError(f.skeleton(c.clip ?? 0), d.frames, f.frames(c.clip ?? 0, 0, undefined, 'world'),
+                            f.frames(c.clip ?? 0, 0, undefined, 'local_qt'));
+      if (!(e.world <= 1e-4 * e.size && e.quat <= 1e-5 && e.trans <= 1e-4 * e.size)) { ok = false; bad = -4; c.e = e; }
+    }
+  } finally { f.close(); }
   if (ok) pass(`${c.label}: ${d.frameCount} frames x ${d.channels} channels equal unsisrz's numbers`);
-  else fail(`${c.label}: ${bad === -2 ? `${d.frames.length} values, unsisrz ${want.values.length}` : bad >= 0 ? `value ${bad}: ${d.frames[bad]} against ${want.values[bad]}` : `frames ${d.frameCount}/${want.frames} or names differ`}`);
+  else fail(`${c.label}: ${bad === -2 ? `${d.frames.length} values, unsisrz ${want.values.length}` : bad >= 0 ? `value ${bad}: ${d.frames[bad]} against ${want.values[bad]}` : bad === -3 ? 'the text differs from unsisrz\'s' : bad === -4 ? `layouts: ${JSON.stringify(c.e)}` : `frames ${d.frameCount}/${want.frames} or names differ`}`);
 }
 
 for (const a of cases.archives) {

@@ -1,6 +1,7 @@
 // tests/web/loader.mjs - SISRLoader against three.js's BVHLoader, in node.
 //
-//   node tests/web/loader.mjs CASES.json      ({"clips": [{"sisr", "bvh", "label"}]})
+//   node tests/web/loader.mjs CASES.json      ({"clips": [{"sisr", "bvh", "label", "clip"?,
+//                                              "first"?, "count"?}]}: setClip, setFrames)
 //
 // For each clip: BVHLoader.parse(unsisrz's text) and SISRLoader.parse(the .sisr bytes) must
 // give the same bones (names, parents, rest positions), the same tracks (names, times) and,
@@ -34,7 +35,10 @@ function world(result, frames, ft) {
 for (const c of cases.clips) {
   const text = readFileSync(c.bvh, 'latin1');
   const a = new BVHLoader().parse(text);
-  const b = new SISRLoader().parse(readFileSync(c.sisr));
+  const loader = new SISRLoader();
+  if (c.clip) loader.setClip(c.clip);
+  if (c.first !== undefined) loader.setFrames(c.first, c.count);
+  const b = loader.parse(readFileSync(c.sisr));
   const msgs = [];
   const ba = a.skeleton.bones, bb = b.skeleton.bones;
   if (ba.map((x) => x.name).join('|') !== bb.map((x) => x.name).join('|')) msgs.push('bone names');

@@ -4,8 +4,9 @@
 #   decode   tests/web/decode.mjs: every corpus clip (../shared/corpus, when there) and every
 #            sample clip at the default bound, the sample clips at --max-fk-error 1cm and
 #            lossless, frame ranges, an archive's clips by name and its listing: the numbers
-#            of unsisrz's text exactly (as float32); every bad and unsupported conformance
-#            file: the C decoder's error class
+#            of unsisrz's text exactly (as float32), and its text byte for byte; the 'world'
+#            and 'local_qt' layouts of the sample clips against the test's own kinematics;
+#            every bad and unsupported conformance file: the C decoder's error class
 #   loader   tests/web/loader.mjs: SISRLoader against BVHLoader on unsisrz's output: the same
 #            bones and tracks, and the same world position of every bone in every frame
 #   page     tests/web/page.sh: web/index.html in headless Chromium (when chromium is there,
@@ -49,7 +50,7 @@ code() { # code SISRZ-ARGS... : compress $src with them into $T/c/$n.sisr and de
 }
 for src in corpus/bvh/*.bvh; do
     b=$(basename "$src")
-    code && add "$b default" "$T/c/$n.sisr" "$T/c/$n.bvh" &&
+    code && add "$b default" "$T/c/$n.sisr" "$T/c/$n.bvh" '"layouts":true' &&
         json_loader="$json_loader${json_loader:+,}{\"label\":\"$b\",\"sisr\":\"$T/c/$n.sisr\",\"bvh\":\"$T/c/$n.bvh\"}"
     "$SISRZ" -q -d -c --frames 37:87 "$T/c/$n.sisr" > "$T/c/$n.range.bvh" &&
         add "$b frames 37..86" "$T/c/$n.sisr" "$T/c/$n.range.bvh" '"first":37,"count":50'
@@ -89,6 +90,9 @@ bad=$(sed -n 's/^| \(\(bad\|unsupported\)\/[^ |]*\.sisr\) | \([a-z ]*\) |.*/\1 \
       done)
 printf '{"clips":[%s],"archives":[{"label":"samples","sisr":"%s","names":[%s]}],"bad":[%s]}\n' \
     "$json_clips" "$T/c/samples.sisr" "$names" "${bad%,}" > "$T/cases.json"
+# an archive's clip and a frame range through SISRLoader.setClip / setFrames
+"$SISRZ" -q -d -c --clip run.bvh --frames 100:160 "$T/c/samples.sisr" > "$T/c/a-run-100.bvh" &&
+    json_loader="$json_loader,{\"label\":\"archive run.bvh frames 100..159\",\"sisr\":\"$T/c/samples.sisr\",\"bvh\":\"$T/c/a-run-100.bvh\",\"clip\":\"run.bvh\",\"first\":100,\"count\":60}"
 printf '{"clips":[%s]}\n' "$json_loader" > "$T/loader.json"
 
 node tests/web/decode.mjs "$T/cases.json" || failed=1
