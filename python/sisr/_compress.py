@@ -77,8 +77,39 @@ def read_bvh(path: PathLike) -> Motion:
 _FK_UNITS = {"cm": 1.0, "mm": 0.1, "m": 100.0, "in": 2.54}
 
 
-def _cctx(max_error, max_pos_error, max_fk_error, units, lossless, level, mean_error,
-          block_frames, playback, threads, dictionary):
+# compress()'s options that map one to one onto a sisr_param: (name, param, C value of it)
+_PARAMS = [
+    ("level", _lib.P_LEVEL, float),
+    ("lossless", _lib.P_LOSSLESS, lambda v: 1.0 if v else None),
+    ("max_error", _lib.P_MAX_ERROR, float),
+    ("max_pos_error", _lib.P_MAX_POS_ERROR, float),
+    ("units", _lib.P_UNITS, float),
+    ("mean_error", _lib.P_MEAN_ERROR, float),
+    ("block_frames", _lib.P_BLOCK_FRAMES, float),
+    ("playback", _lib.P_PLAYBACK, lambda v: 1.0 if v else 0.0),
+    ("threads", _lib.P_THREADS, float),
+]
+_OPTIONS = {name for name, _, _ in _PARAMS} | {"max_fk_error"}
+
+
+def _fk_param(v):
+    """max_fk_error as (param, value): a number of file units, or a string with a unit."""
+    if not isinstance(v, str):
+        return _lib.P_MAX_FK_ERROR, float(v)
+    mt = re.fullmatch(r"\s*([0-9.eE+-]+)\s*(cm|mm|m|in)?\s*", v)
+    if not mt:
+        raise SisrError(E_PARAM, f"max_fk_error {v!r}: expected a number of file units, or one "
+                        "with cm, mm, m or in")
+    if mt.group(2):
+        return _lib.P_MAX_FK_ERROR_CM, float(mt.group(1)) * _FK_UNITS[mt.group(2)]
+    return _lib.P_MAX_FK_ERROR, float(mt.group(1))
+
+
+def _cctx(options, dictionary):
+    """A compression context with the options of compress() (None: the default)."""
+    unknown = set(options) - _OPTIONS
+    if unknown:
+        raise TypeError(f"unknown options {sorted(unknown)}")
     c = lib.sisr_cctx_create()
     if not c:
         raise MemoryError("sisr_cctx_create")
@@ -87,36 +118,12 @@ def _cctx(max_error, max_pos_error, max_fk_error, units, lossless, level, mean_e
         check(lib.sisr_cctx_set_param(c, p, float(v)), what, lib.sisr_cctx_message(c))
 
     try:
-        if level is not None:
-            setp(_lib.P_LEVEL, level, "level")
-        if lossless:
-            setp(_lib.P_LOSSLESS, 1, "lossless")
-        if max_error is not None:
-            setp(_lib.P_MAX_ERROR, max_error, "max_error")
-        if max_pos_error is not None:
-            setp(_lib.P_MAX_POS_ERROR, max_pos_error, "max_pos_error")
-        if units is not None:
-            setp(_lib.P_UNITS, units, "units")
-        if max_fk_error is not None:
-            if isinstance(max_fk_error, str):
-                mt = re.fullmatch(r"\s*([0-9.eE+-]+)\s*(cm|mm|m|in)?\s*", max_fk_error)
-                if not mt:
-                    raise SisrError(E_PARAM, f"max_fk_error {max_fk_error!r}: expected a "
-                                    "number of file units, or one with cm, mm, m or in")
-                if mt.group(2):
-                    setp(_lib.P_MAX_FK_ERROR_CM, float(mt.group(1)) * _FK_UNITS[mt.group(2)],
-                         "max_fk_error")
-                else:
-                    setp(_lib.P_MAX_FK_ERROR, float(mt.group(1)), "max_fk_error")
-            else:
-                setp(_lib.P_MAX_FK_ERROR, max_fk_error, "max_fk_error")
-        if mean_error is not None:
-            setp(_lib.P_MEAN_ERROR, mean_error, "mean_error")
-        if block_frames is not None:
-            setp(_lib.P_BLOCK_FRAMES, block_frames, "block_frames")
-        if playback is not None:
-            setp(_lib.P_PLAYBACK, 1 if playback else 0, "playback")
-        setp(_lib.P_THREADS, threads, "threads")
+        for name, param, conv in _PARAMS:
+            v = options.get(name)
+            if v is not None and conv(v) is not None:
+                setp(param, conv(v), name)
+        if options.get("max_fk_error") is not None:
+            setp(*_fk_param(options["max_fk_error"]), "max_fk_error")
         if dictionary is not None:
             img = _read_bytes(dictionary)
             check(lib.sisr_cctx_load_dictionary(c, img, len(img)), "dictionary",
@@ -158,8 +165,9 @@ def compress(src: Union[PathLike, Motion], out_path: PathLike, *,
     per block; playback: False for sisr 0.6's range coding; threads: blocks coded at once
     (0 = one per core; the bytes do not depend on it); dictionary: a .sisd path or bytes.
     The output appears only once it is whole."""
-    c = _cctx(max_error, max_pos_error, max_fk_error, units, lossless, level, mean_error,
-              block_frames, playback, threads, dictionary)
+    c = _cctx(dict(max_error=max_error, max_pos_error=max_pos_error, max_fk_error=max_fk_error,
+                   units=units, lossless=lossless, level=level, mean_error=mean_error,
+                   block_frames=block_frames, playback=playback, threads=threads), dictionary)
     try:
         _write_atomically(out_path, lambda fp: _compress_to(src, fp, c) or 0, "compress",
                           lambda: b"")
@@ -194,14 +202,7 @@ def compress_archive(inputs: Union[Iterable[PathLike], Mapping[str, Union[PathLi
         for p in inputs:
             p = os.fspath(p)
             items.append((p if not os.path.isabs(p) else os.path.basename(p), p))
-    c = _cctx(options.pop("max_error", None), options.pop("max_pos_error", None),
-              options.pop("max_fk_error", None), options.pop("units", None),
-              options.pop("lossless", False), options.pop("level", None),
-              options.pop("mean_error", None), options.pop("block_frames", None),
-              options.pop("playback", None), options.pop("threads", 1), dictionary)
-    if options:
-        lib.sisr_cctx_free(c)
-        raise TypeError(f"compress_archive: unknown options {sorted(options)}")
+    c = _cctx({"threads": 1, **options}, dictionary)
     try:
         with tempfile.TemporaryDirectory(prefix="sisr-") as tmp:
             one = os.path.join(tmp, "clip.sisr")
