@@ -25,23 +25,7 @@ for c in "${clips[@]}"; do
     "$TOP/sisrz" -q -d -c "$T/site/$n.sisr" > "$T/site/$n.bvh"
     names="$names${names:+,}$n"
 done
-cat > "$T/serve.py" <<'PY'
-# a static server over the site that also takes POST /result, writes it and exits
-import http.server, socketserver, sys
-out = sys.argv[2]
-class H(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *a): pass
-    def do_POST(self):
-        body = self.rfile.read(int(self.headers["Content-Length"]))
-        open(out, "wb").write(body)
-        self.send_response(204); self.end_headers()
-        raise KeyboardInterrupt
-with socketserver.TCPServer(("127.0.0.1", 0), H) as s:
-    open(out + ".port", "w").write(str(s.server_address[1]))
-    try: s.serve_forever()
-    except KeyboardInterrupt: pass
-PY
-(cd "$T/site" && exec python3 "$T/serve.py" x "$T/out.json") &
+python3 "$TOP/tests/web/serve.py" "$T/site" "$T/out.json" &
 server=$!
 for _ in $(seq 50); do [ -s "$T/out.json.port" ] && break; sleep 0.1; done
 chromium --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \

@@ -165,12 +165,20 @@ function tick(now) {
   }
   controls.update();
   renderer.render(scene, camera);
+  report();
   requestAnimationFrame(tick);
 }
 requestAnimationFrame(tick);
 
-// ?file=URL&clip=NAME&frame=K
+// ?file=URL&clip=NAME&frame=K; &report=URL (tests): after 30 animation frames of playing,
+// POST {frame, frames, error} there
 const q = new URLSearchParams(location.search);
+let ticks = 0;
+function report() {
+  if (!q.get('report') || !playing || ++ticks !== 30) return;
+  fetch(q.get('report'), { method: 'POST', body: JSON.stringify({
+    frame: Number($('frame').textContent), frames, error: $('error').textContent }) }).catch(() => {});
+}
 if (q.get('file')) {
   fetch(q.get('file')).then((r) => {
     if (!r.ok) throw new Error(`${q.get('file')}: ${r.status}`);

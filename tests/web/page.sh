@@ -6,8 +6,9 @@
 #     from the background (tests/web/png_stats.py reads the PNG with the standard library);
 #   - the DOM after load: the frame counter says 42, the clip's frame count is there, the page
 #     says it is ready and shows no error;
-#   - a real corpus clip (CORPUS_CLIP, when given) opened without a frame plays: the counter
-#     has moved past 0 by the time the page settles, with the clip's frame count and no error.
+#   - a real corpus clip (CORPUS_CLIP, when given) opened without a frame plays: after 30
+#     animation frames in real time its counter has moved past 0, with the clip's frame count
+#     and no error (the page reports them to tests/web/serve.py).
 set -u
 T=$1
 TOP=$(cd "$(dirname "$0")/../.." && pwd)
@@ -48,19 +49,28 @@ if grep -q 'id="frame" class="num">42<' "$T/dom.html" && grep -q 'id="frames" cl
 else
     failed=1; echo "FAIL web page: the DOM: $(grep -o 'id="\(frame\|frames\|error\)"[^<]*<' "$T/dom.html" | tr '\n' ' ')"
 fi
-# a real corpus clip (tests/web/run.sh passes CORPUS_CLIP), opened without a frame: it plays,
-# so after the page's (virtual) seconds the frame counter has moved on from 0
+# a real corpus clip (tests/web/run.sh passes CORPUS_CLIP), opened without a frame: it plays.
+# In real time (playback needs it), the page reports its frame counter after 30 animation
+# frames to tests/web/serve.py, which the page's report= parameter names.
 if [ -n "${CORPUS_CLIP:-}" ] && "$SISRZ" -q -c "$CORPUS_CLIP" > "$S/real.sisr"; then
     n=$("$SISRZ" -q -l "$S/real.sisr" | awk 'NR == 2 { print $1 }')
-    # shellcheck disable=SC2086
-    timeout 120 "$CHROME" $flags --dump-dom "http://127.0.0.1:$port/web/index.html?file=../real.sisr" \
-        > "$T/dom2.html" 2> "$T/chrome3.log"
-    k=$(sed -n 's/.*id="frame" class="num">\([0-9]*\)<.*/\1/p' "$T/dom2.html")
-    if grep -q "id=\"frames\" class=\"num\">$n<" "$T/dom2.html" && [ -n "$k" ] && [ "$k" -gt 0 ] &&
-       grep -q '<span id="error"></span>' "$T/dom2.html"; then
-        echo "PASS web page: $(basename "$(dirname "$CORPUS_CLIP")")/$(basename "$CORPUS_CLIP") plays (at frame $k of $n)"
+    rm -f "$T/played.json" "$T/played.json.port"
+    python3 "$TOP/tests/web/serve.py" "$S" "$T/played.json" &
+    rserver=$!
+    for _ in $(seq 50); do [ -s "$T/played.json.port" ] && break; sleep 0.1; done
+    rport=$(cat "$T/played.json.port")
+    "$CHROME" --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+        --window-size=960,600 --user-data-dir="$T/chrome2" \
+        "http://127.0.0.1:$rport/web/index.html?file=../real.sisr&report=/played" > "$T/chrome3.log" 2>&1 &
+    chrome=$!
+    for _ in $(seq 1200); do [ -s "$T/played.json" ] && break; kill -0 "$rserver" 2> /dev/null || break; sleep 0.1; done
+    kill "$chrome" "$rserver" 2> /dev/null
+    wait "$chrome" "$rserver" 2> /dev/null
+    r=$(cat "$T/played.json" 2> /dev/null)
+    if python3 -c "import json, sys; r = json.loads(sys.argv[1]); sys.exit(0 if r['frame'] > 0 and r['frames'] == int(sys.argv[2]) and not r['error'] else 1)" "$r" "$n" 2> /dev/null; then
+        echo "PASS web page: $(basename "$(dirname "$CORPUS_CLIP")")/$(basename "$CORPUS_CLIP") plays (after 30 animation frames: $r)"
     else
-        failed=1; echo "FAIL web page: $CORPUS_CLIP does not play: frame '${k}' of $n; $(grep -o 'id="\(frames\|error\)"[^<]*<' "$T/dom2.html" | tr '\n' ' ')"
+        failed=1; echo "FAIL web page: $CORPUS_CLIP does not play: ${r:-no report in 120 s}; $(tail -n 2 "$T/chrome3.log" | tr '\n' ' ')"
     fi
 fi
 exit $failed
