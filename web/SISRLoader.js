@@ -50,17 +50,15 @@ class SISRLoader extends Loader {
     }, onProgress, onError);
   }
 
-  /** Decode buffer (ArrayBuffer or Uint8Array of a .sisr file); sisr.init() must have
-   * completed (load() and loadAsync() see to it). */
+  /** Decode buffer (ArrayBuffer or Uint8Array of a .sisr file, or a file sisr.open() gave,
+   * which stays open); sisr.init() must have completed (load() and loadAsync() see to it). */
   parse(buffer) {
-    const file = sisr.open(buffer);
-    let d, skel;
+    const file = buffer instanceof sisr.SISRFile ? buffer : sisr.open(buffer);
     try {
       const i = file.clipIndex(this.clipName ?? 0);
-      d = file.frames(i, this.first, this.count);
-      skel = file.skeleton(i);
-    } finally { file.close(); }
-    return build(skel, d, this.animateBonePositions, this.animateBoneRotations);
+      return build(file.skeleton(i), file.frames(i, this.first, this.count),
+                   this.animateBonePositions, this.animateBoneRotations);
+    } finally { if (file !== buffer) file.close(); }
   }
 }
 
@@ -91,18 +89,20 @@ function build(skel, values, withPositions, withRotations) {
     // BVHLoader reads one ROOT; tracks of other roots' joints could bind to its bones by name
     if (n.endSite || !threeOf.has(i)) continue;
     const pos = new Float32Array(3 * F), rot = new Float32Array(4 * F);
+    // the node's channels as 0..5 (X/Y/Z position, X/Y/Z rotation), once, not per sample
+    const kinds = n.channels.map((ch) => 'XYZ'.indexOf(ch[0]) + (ch.endsWith('rotation') ? 3 : 0));
     for (let k = 0; k < F; k++) {
       let px = 0, py = 0, pz = 0, qx = 0, qy = 0, qz = 0, qw = 1;
       const row = k * C + n.firstChannel;
-      for (let c = 0; c < n.channels.length; c++) {
-        const v = values[row + c], ch = n.channels[c];
-        if (ch === 'Xposition') px = v;
-        else if (ch === 'Yposition') py = v;
-        else if (ch === 'Zposition') pz = v;
+      for (let c = 0; c < kinds.length; c++) {
+        const v = values[row + c], kind = kinds[c];
+        if (kind === 0) px = v;
+        else if (kind === 1) py = v;
+        else if (kind === 2) pz = v;
         else {
           // q = q * (rotation by v degrees about the axis), as Quaternion.multiply does
           const h = (v * Math.PI / 180) / 2, s = Math.sin(h), w = Math.cos(h);
-          const bx = ch === 'Xrotation' ? s : 0, by = ch === 'Yrotation' ? s : 0, bz = ch === 'Zrotation' ? s : 0;
+          const bx = kind === 3 ? s : 0, by = kind === 4 ? s : 0, bz = kind === 5 ? s : 0;
           const x = qx * w + qw * bx + qy * bz - qz * by;
           const y = qy * w + qw * by + qz * bx - qx * bz;
           const z = qz * w + qw * bz + qx * by - qy * bx;

@@ -17,7 +17,7 @@ const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 1e6);
 const controls = new OrbitControls(camera, renderer.domElement);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x444455, 2));
 let grid = null, helper = null, root = null, mixer = null, action = null;
-let bytes = null, frames = 0, frameTime = 0, playing = false, speed = 1, last = 0, clock = 0;
+let file = null, frames = 0, frameTime = 0, playing = false, speed = 1, last = 0, clock = 0;
 
 function resize() {
   const w = view.clientWidth, h = view.clientHeight;
@@ -66,14 +66,9 @@ function loadClip(clip) {
   showError('');
   const loader = new SISRLoader();
   if (clip !== undefined) loader.setClip(clip);
-  const { skeleton, clip: anim } = loader.parse(bytes);
-  const f = sisr.open(bytes);
-  let info, name;
-  try {
-    const index = f.clipIndex(clip ?? 0);
-    info = f.info(index);
-    name = f.clips[index].name;
-  } finally { f.close(); }
+  const { skeleton, clip: anim } = loader.parse(file);
+  const index = file.clipIndex(clip ?? 0);
+  const info = file.info(index), name = file.clips[index].name;
   if (root) scene.remove(root);
   if (helper) scene.remove(helper);
   if (grid) scene.remove(grid);
@@ -115,8 +110,10 @@ function loadClip(clip) {
 
 async function openBytes(b, clip) {
   await sisr.init();
-  bytes = b;
-  const list = sisr.listClips(bytes);
+  const opened = sisr.open(b); // before the old file goes: a bad file leaves the clip shown
+  if (file) file.close();
+  file = opened;
+  const list = file.clips;
   const sel = $('clip');
   sel.replaceChildren(...list.map((c, i) => new Option(`${c.name} (${c.frames} frames)`, String(i))));
   sel.hidden = list.length < 2;

@@ -159,6 +159,7 @@ export class SISRFile {
     const w = need();
     const u8 = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
     this.size = u8.length;
+    this._players = new Map();
     this._buf = alloc(u8.length);
     new Uint8Array(w.memory.buffer).set(u8, this._buf);
     const rc = w.sw_alloc(4);
@@ -208,16 +209,18 @@ export class SISRFile {
     return json(this._call((rc) => wasm.sw_info_json(this._h, i, rc)));
   }
 
-  _player(i) {
-    const p = this._call((rc) => wasm.sw_player_open(this._h, i, rc));
+  _player(i) { // clip i's player, opened on first use and kept until close()
+    let p = this._players.get(i);
+    if (!p) {
+      p = this._call((rc) => wasm.sw_player_open(this._h, i, rc));
+      this._players.set(i, p);
+    }
     return p;
   }
 
   /** The clip's hierarchy: {frameTime, channels, nodes: [...]}. */
   skeleton(clip = 0) {
-    const i = this.clipIndex(clip);
-    const p = this._player(i);
-    try { return json(wasm.sw_skeleton_json(p)); } finally { wasm.sw_player_free(p); }
+    return json(wasm.sw_skeleton_json(this._player(this.clipIndex(clip))));
   }
 
   _range(i, first, count) {
@@ -251,15 +254,13 @@ export class SISRFile {
       } finally { wasm.sw_free(out); }
     }
     const p = this._player(i);
+    const per = wasm.sw_player_layout_size(p, L);
+    const out = alloc(count * per * 4);
     try {
-      const per = wasm.sw_player_layout_size(p, L);
-      const out = alloc(count * per * 4);
-      try {
-        const r = wasm.sw_player_frames_into(p, first, count, L, out);
-        if (r) fail(r, cstring(wasm.sw_player_message(p)));
-        return new Float32Array(wasm.memory.buffer, out, count * per).slice();
-      } finally { wasm.sw_free(out); }
-    } finally { wasm.sw_player_free(p); }
+      const r = wasm.sw_player_frames_into(p, first, count, L, out);
+      if (r) fail(r, cstring(wasm.sw_player_message(p)));
+      return new Float32Array(wasm.memory.buffer, out, count * per).slice();
+    } finally { wasm.sw_free(out); }
   }
 
   /** The clip (or frames [first, first + count) of it) as the BVH text unsisrz writes. */
@@ -279,6 +280,8 @@ export class SISRFile {
 
   close() {
     if (this._h) {
+      for (const p of this._players.values()) wasm.sw_player_free(p);
+      this._players.clear();
       wasm.sw_close(this._h);
       wasm.sw_free(this._buf);
       this._h = 0;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # tests/web/page.sh TMP - web/index.html in headless Chromium (Debian's chromium; installed
-# with apt-get when root and missing): a static server (python3 -m http.server) over a folder
+# with apt-get when root and missing): one static server (tests/web/serve.py) over a folder
 # holding web/ and a sample .sisr file, the page opened with ?file=walk.sisr&frame=42, then
 #   - a screenshot (PNG) whose canvas is not blank: many colours, and enough pixels away
 #     from the background (tests/web/png_stats.py reads the PNG with the standard library);
@@ -25,11 +25,13 @@ if [ -z "$CHROME" ]; then echo "SKIP web page: no chromium (apt-get install chro
 S=$T/site
 rm -rf "$S" && mkdir -p "$S" && ln -s "$TOP/web" "$S/web"
 "$SISRZ" -q -c "$TOP/corpus/bvh/walk.bvh" > "$S/walk.sisr" || { echo "FAIL web page: sisrz"; exit 1; }
-port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-(cd "$S" && exec python3 -m http.server "$port" --bind 127.0.0.1) > "$T/http.log" 2>&1 &
+# one server for the whole test: it serves the site until the page's playing report (below)
+rm -f "$T/played.json" "$T/played.json.port"
+python3 "$TOP/tests/web/serve.py" "$S" "$T/played.json" &
 server=$!
 trap 'kill $server 2> /dev/null' EXIT
-for _ in $(seq 50); do python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/walk.sisr')" 2> /dev/null && break; sleep 0.1; done
+for _ in $(seq 50); do [ -s "$T/played.json.port" ] && break; sleep 0.1; done
+port=$(cat "$T/played.json.port")
 url="http://127.0.0.1:$port/web/index.html?file=../walk.sisr&frame=42"
 flags="--headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=960,600 --virtual-time-budget=15000 --user-data-dir=$T/chrome"
 failed=0
@@ -51,21 +53,16 @@ else
 fi
 # a real corpus clip (tests/web/run.sh passes CORPUS_CLIP), opened without a frame: it plays.
 # In real time (playback needs it), the page reports its frame counter after 30 animation
-# frames to tests/web/serve.py, which the page's report= parameter names.
+# frames to the server (tests/web/serve.py), whose POST ends it.
 if [ -n "${CORPUS_CLIP:-}" ] && "$SISRZ" -q -c "$CORPUS_CLIP" > "$S/real.sisr"; then
     n=$("$SISRZ" -q -l "$S/real.sisr" | awk 'NR == 2 { print $1 }')
-    rm -f "$T/played.json" "$T/played.json.port"
-    python3 "$TOP/tests/web/serve.py" "$S" "$T/played.json" &
-    rserver=$!
-    for _ in $(seq 50); do [ -s "$T/played.json.port" ] && break; sleep 0.1; done
-    rport=$(cat "$T/played.json.port")
     "$CHROME" --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
         --window-size=960,600 --user-data-dir="$T/chrome2" \
-        "http://127.0.0.1:$rport/web/index.html?file=../real.sisr&report=/played" > "$T/chrome3.log" 2>&1 &
+        "http://127.0.0.1:$port/web/index.html?file=../real.sisr&report=/played" > "$T/chrome3.log" 2>&1 &
     chrome=$!
-    for _ in $(seq 1200); do [ -s "$T/played.json" ] && break; kill -0 "$rserver" 2> /dev/null || break; sleep 0.1; done
-    kill "$chrome" "$rserver" 2> /dev/null
-    wait "$chrome" "$rserver" 2> /dev/null
+    for _ in $(seq 1200); do [ -s "$T/played.json" ] && break; kill -0 "$server" 2> /dev/null || break; sleep 0.1; done
+    kill "$chrome" 2> /dev/null
+    wait "$chrome" 2> /dev/null
     r=$(cat "$T/played.json" 2> /dev/null)
     if python3 -c "import json, sys; r = json.loads(sys.argv[1]); sys.exit(0 if r['frame'] > 0 and r['frames'] == int(sys.argv[2]) and not r['error'] else 1)" "$r" "$n" 2> /dev/null; then
         echo "PASS web page: $(basename "$(dirname "$CORPUS_CLIP")")/$(basename "$CORPUS_CLIP") plays (after 30 animation frames: $r)"
