@@ -6,6 +6,8 @@
 #   - `pip install --no-index ./python` works offline (here into a --target directory, so
 #     the system's site-packages are not touched) and the installed package loads the
 #     library it bundles, from outside the source tree;
+#   - `make install DESTDIR=...`: the library and its links, sisr.pc, and the Python package,
+#     which imports and loads the installed library by its soname;
 #   - python/tests (pytest): values against unsisrz's text, ranges, archives, quaternions and
 #     FK against the tests' own conversions, compression bounds, every error path, threads,
 #     no leak; each pytest result is one PASS/FAIL/SKIP line here.
@@ -82,6 +84,26 @@ print(sisr.__version__)") > "$T/out" 2> "$T/err"
     fi
 else
     skip "pip install ./python" "$PY has no pip (apt-get install python3-pip)"
+fi
+
+# make install (into a DESTDIR): the library, its links, sisr.pc and the Python package, which
+# then loads the installed library by its soname (no SISR_LIBRARY), from outside the tree
+if (cd "$TOP" && env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s install DESTDIR="$T/inst" \
+        PREFIX=/usr/local) > "$T/install.log" 2>&1; then
+    L=$T/inst/usr/local/lib
+    P=$(ls -d "$L"/python3*/dist-packages 2> /dev/null | head -n 1)
+    if [ -f "$L/libsisr.so.$VERSION" ] && [ "$(readlink "$L/libsisr.so.0.$MINOR")" = "libsisr.so.$VERSION" ] &&
+       [ -L "$L/libsisr.so" ] && grep -q "^Version: $VERSION" "$L/pkgconfig/sisr.pc" && [ -f "$P/sisr/_lib.py" ] &&
+       (cd "$T" && env -u SISR_LIBRARY LD_LIBRARY_PATH="$L" PYTHONPATH="$P" "$PY" -c "
+import sisr
+print(sisr.open('$TOP/tests/conformance/good/lossy.sisr').clips[0].channels().shape)
+assert sisr._lib.lib._name == 'libsisr.so.0.$MINOR', sisr._lib.lib._name") > "$T/out" 2> "$T/err"; then
+        pass "make install: the library, its links, sisr.pc, the Python package loading it by soname ($(cat "$T/out"))"
+    else
+        fail "make install" "$(ls -R "$T/inst" | tr '\n' ' ' | cut -c1-200) $(detail)"
+    fi
+else
+    fail "make install" "$(tail -n 5 "$T/install.log" | tr '\n' ' ')"
 fi
 
 cd "$TOP" || exit 1

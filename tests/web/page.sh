@@ -6,6 +6,8 @@
 #     from the background (tests/web/png_stats.py reads the PNG with the standard library);
 #   - the DOM after load: the frame counter says 42, the clip's frame count is there, the page
 #     says it is ready and shows no error;
+#   - an archive of three sample clips opened with &clip=run.bvh&frame=10: its menu lists the
+#     three, the page shows run.bvh at frame 10 of 420;
 #   - a real corpus clip (CORPUS_CLIP, when given) opened without a frame plays: after 30
 #     animation frames in real time its counter has moved past 0, with the clip's frame count
 #     and no error (the page reports them to tests/web/serve.py).
@@ -51,6 +53,19 @@ if grep -q 'id="frame" class="num">42<' "$T/dom.html" && grep -q 'id="frames" cl
 else
     failed=1; echo "FAIL web page: the DOM: $(grep -o 'id="\(frame\|frames\|error\)"[^<]*<' "$T/dom.html" | tr '\n' ' ')"
 fi
+# an archive, its clip picked by name (the Clip menu shows every clip), and a frame of it
+(cd "$TOP/corpus/bvh" && "$SISRZ" -q -o "$S/clips.sisr" walk.bvh run.bvh jump.bvh)
+# shellcheck disable=SC2086
+timeout 120 "$CHROME" $flags --dump-dom "http://127.0.0.1:$port/web/index.html?file=../clips.sisr&clip=run.bvh&frame=10" \
+    > "$T/dom3.html" 2> "$T/chrome4.log"
+if grep -q 'id="frame" class="num">10<' "$T/dom3.html" && grep -q 'id="frames" class="num">420<' "$T/dom3.html" &&
+   [ "$(grep -o '<option value="[0-9]"' "$T/dom3.html" | wc -l)" = 3 ] && grep -q 'run.bvh: 420 frames' "$T/dom3.html" &&
+   grep -q '<span id="error"></span>' "$T/dom3.html"; then
+    echo "PASS web page: an archive's clip by name (3 in its menu): run.bvh, frame 10 of 420"
+else
+    failed=1; echo "FAIL web page: archive clip: $(grep -o 'id="\(frame\|frames\|error\|about\)"[^<]*<' "$T/dom3.html" | tr '\n' ' ')"
+fi
+
 # a real corpus clip (tests/web/run.sh passes CORPUS_CLIP), opened without a frame: it plays.
 # In real time (playback needs it), the page reports its frame counter after 30 animation
 # frames to the server (tests/web/serve.py), whose POST ends it.
